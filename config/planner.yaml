@@ -1,0 +1,54 @@
+# Jump / trajectory planner parameters (ROS 2 params file; the planner core reads the
+# keys under `planner.` with wheelleg_planner.config.load_planner_config).
+# Heights are of the torso CoM or the wheel bottom above the ground, natural frame.
+# Robot data (torso mass, link lengths, wheel radius, knee torque limit) is not here:
+# the node takes it from the URDF.
+/**:
+  ros__parameters:
+    planner:
+      # --- Jump key points (Xin et al. 2023, §2, Table 1, Eq. 8) -------------------
+      gravity: 9.81                 # g [m/s^2]; must match the simulator's gravity
+      stand_height: 0.85            # H0 [m], torso CoM in stance; DESIGN.md §3 suggestion
+      liftoff_height: 1.00          # H1 [m], torso CoM at liftoff; DESIGN.md §3 (below the
+                                    #   1.25 m of fully stretched legs, DESIGN.md §2)
+      retracted_height: 0.80        # H_s [m], torso CoM to wheel bottom with the legs
+                                    #   retracted in flight; DESIGN.md §3
+      min_jump_height: 0.25         # smallest H_pt [m]; must exceed H1 - H_s = 0.20 so that
+                                    #   v1 > 0 (Eq. 8); paper Fig. 4 uses 0.25/0.35/0.45
+      max_jump_height: 0.45         # largest H_pt [m]; paper §4 / Fig. 4 top value (the
+                                    #   knee torque rule alone would allow ~0.50 m)
+      buffer_duration: 0.40         # p3 -> p4 [s]; DESIGN.md §3 (0.45 m jump: 0.17 m dip,
+                                    #   28 m/s^2 peak); not given in the paper
+      min_buffer_torso_height: 0.65 # [m]; lowest torso CoM the buffer may plan: hip-to-axle
+                                    #   0.40 m = knee bent 133 deg with 0.5 m links; keep in
+                                    #   step with the URDF's knee range
+      torque_safety_factor: 0.9     # [-]; planned knee torque <= limit x factor; leaves 10 %
+                                    #   of the actuator for the controller's feedback
+      # --- Reference fields -----------------------------------------------------------
+      wheel_x: 0.0                  # [m], wheel bottom x relative to the torso CoM; the hips
+                                    #   sit at x = 0 under the CoM (DESIGN.md §2)
+      pitch_reference: 0.0          # [rad], torso pitch reference (paper keeps it level)
+      # --- Forward speed and yaw rate (cmd_vel) ---------------------------------------
+      max_forward_speed: 3.0        # [m/s], cmd_vel clamp; above the paper's 2 m/s run
+      max_forward_acceleration: 0.8 # [m/s^2], ramp bound; with the jerk below 0 -> 2 m/s
+                                    #   takes 2/0.8 + 0.8/1.6 = 3.0 s (paper §4.1)
+      max_forward_jerk: 1.6         # [m/s^3], ramp jerk bound (see above)
+      max_yaw_rate: 1.5             # [rad/s], cmd_vel clamp; not in the paper
+      # --- Jump command limits and obstacle timing ------------------------------------
+      max_jump_speed: 2.5           # [m/s], no jump above this forward speed; the paper
+                                    #   jumps at 2 m/s, a margin above it
+      min_timed_jump_speed: 0.3     # [m/s], no obstacle-timed jump below this speed (the
+                                    #   wheels would not cover an edge in the flight time)
+      max_takeoff_delay: 5.0        # [s], an obstacle-timed takeoff waits at most this
+                                    #   (velocity commands are held meanwhile)
+      obstacle_margin: 0.05         # [m], the obstacle's top is taken as H_pt - margin in
+                                    #   the timing check (JumpCommand: H_pt = obstacle +
+                                    #   margin); our choice
+      timing_grid_step: 0.001       # [s], time grid of the clearance check and delay search
+                                    #   (2 mm of travel at 2 m/s)
+    # --- Node (wheelleg_planner/planner_node.py) -----------------------------------
+    rate: 500.0                     # body_reference rate [Hz] without use_sim_time; with sim
+                                    #   time one reference per /clock tick (control period)
+    cmd_vel_stamped: false          # true: cmd_vel is geometry_msgs/TwistStamped
+    frame_id: "base_footprint"      # frame of the references: the natural frame (x heading,
+                                    #   z up, on the ground under the torso CoM)

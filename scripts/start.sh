@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Start the wheelleg node graph headless on the default scenario.
+set -euo pipefail
+
+usage() {
+  cat <<'USAGE'
+Usage: scripts/start.sh [options]
+
+Starts the wheelleg node graph (simulator + controller) headless on the default
+scenario and stops it when the scenario's sim time is over. Bootstraps the project
+venv on first use (see scripts/bootstrap.sh).
+
+Options:
+  --duration S      sim time to run [s] (default: duration in config/sim.yaml)
+  --free-running    step in real time instead of lockstep
+  --gui             open the PyBullet GUI (needs a display)
+  --namespace NS    run every node in namespace NS (topics become NS/joint_states, ...)
+  --domain-id N     ROS_DOMAIN_ID for this run (default: $ROS_DOMAIN_ID or 0)
+  -h, --help        this text
+
+Environment: ROS_AUTOMATIC_DISCOVERY_RANGE defaults to LOCALHOST (DDS stays on this
+machine). Logs of each node go to out/<date-time>/.
+USAGE
+}
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+duration="" ; free=false ; gui=false ; ns=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --duration) duration="${2:?--duration needs a value}"; shift 2 ;;
+    --free-running) free=true; shift ;;
+    --gui) gui=true; shift ;;
+    --namespace) ns="${2:?--namespace needs a value}"; shift 2 ;;
+    --domain-id) export ROS_DOMAIN_ID="${2:?--domain-id needs a value}"; shift 2 ;;
+    -h|--help) usage; exit 0 ;;
+    *) echo "start.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+# shellcheck source=bootstrap.sh
+source "$root/scripts/bootstrap.sh"
+
+run_dir="$root/out/$(date +%Y%m%d-%H%M%S)"
+mkdir -p "$run_dir"
+common=(--ros-args)
+[ -n "$ns" ] && common+=(-r "__ns:=$ns")
+sim_args=("${common[@]}" --params-file "$root/config/sim.yaml")
+[ -n "$duration" ] && sim_args+=(-p "duration:=$duration")
+$free && sim_args+=(-p lockstep:=false)
+$gui && sim_args+=(-p gui:=true)
+ctl_args=("${common[@]}" --params-file "$root/config/joint_hold.yaml" -p use_sim_time:=true)
+
+pids=()
+stop_all() {
+  for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
+  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+}
+trap 'stop_all; exit 130' INT TERM
+
+echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
+python -m wheelleg_control.joint_hold_node "${ctl_args[@]}" >"$run_dir/joint_hold.log" 2>&1 &
+pids+=($!)
+python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(tee "$run_dir/simulator.log") 2>&1 &
+sim_pid=$!
+pids+=($sim_pid)
+
+status=0
+wait "$sim_pid" || status=$?
+stop_all
+trap - INT TERM
+if [ "$status" -ne 0 ]; then
+  echo "[start] simulator exited with status $status; see $run_dir" >&2
+  exit "$status"
+fi
+echo "[start] done; logs in $run_dir"

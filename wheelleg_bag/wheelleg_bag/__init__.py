@@ -1,0 +1,1 @@
+"""Recording and replay of wheelleg runs as rosbag2-layout MCAP bags."""

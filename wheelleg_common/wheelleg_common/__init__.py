@@ -1,0 +1,1 @@
+"""Shared, rclpy-free pieces of wheelleg: parameter files, robot description, joints."""

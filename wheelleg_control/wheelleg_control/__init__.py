@@ -1,0 +1,1 @@
+"""Controllers of the wheelleg robot (cores without rclpy, thin nodes)."""

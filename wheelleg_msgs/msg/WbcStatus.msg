@@ -1,0 +1,44 @@
+# What the whole-body controller did this tick (controller -> user, topic `wbc/status`).
+# Forces [N], moments [N m]; frames: natural frame (x heading, z up), as in the paper.
+
+uint8 LEVEL_OK=0
+uint8 LEVEL_WARN=1
+uint8 LEVEL_ERROR=2   # e.g. stale inputs: the safe command is being sent
+
+# stamp: the state this tick answered (sim time).
+std_msgs/Header header
+
+uint8 level
+string message
+
+# Phase used by the controller (BodyReference.PHASE_*) and contact estimate.
+uint8 phase
+bool right_contact
+bool left_contact
+
+# Virtual torso wrench (F, N) of Eq. 12 asked of the legs.
+geometry_msgs/Wrench virtual_wrench
+
+# Leg wrenches on the torso W_i = [f_ix, f_iz, n_iy] (Eqs. 11, 14): i=1 right, i=2 left.
+float64[3] right_leg_wrench
+float64[3] left_leg_wrench
+
+# Force-distribution QP (ProxSuite).
+int32 qp_status              # proxsuite QPSolverOutput value; 0 = solved
+int32 qp_iterations
+float64 qp_solve_time        # [s]
+uint32 qp_failures           # failures since start (the last good solution was reused)
+
+# Estimated state (no ground truth).
+float64 torso_height          # [m]
+float64 torso_vertical_velocity  # [m/s]
+float64 forward_speed         # [m/s]
+float64 roll                  # [rad]
+float64 pitch                 # [rad]
+float64 yaw                   # [rad]
+float64 pitch_rate            # [rad/s]
+float64 yaw_rate              # [rad/s]
+
+# Joint torques commanded, in the order of `joint_names` [N m].
+string[] joint_names
+float64[] joint_torques

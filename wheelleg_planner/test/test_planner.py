@@ -1,0 +1,185 @@
+"""Tests of the planner state machine: commands, jumps, phases and the reference."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from wheelleg_planner.jump_plan import Phase
+from wheelleg_planner.planner import JumpPlanner, JumpRequest
+
+DT = 0.002  # 500 Hz control rate [s]
+
+
+def jump(H_pt: float, distance: float | None = None, depth: float = 0.0) -> JumpRequest:
+    return JumpRequest(H_pt, distance is not None, distance or 0.0, depth)
+
+
+def cruising(config, robot, speed: float = 2.0) -> JumpPlanner:
+    """A planner that has ramped to ``speed`` (settled by t = 4 s)."""
+    planner = JumpPlanner(config, robot, start_time=0.0)
+    assert planner.set_velocity_command(speed, 0.0, 0.0).accepted
+    return planner
+
+
+def run(planner: JumpPlanner, t0: float, t1: float) -> list:
+    return [planner.sample(t) for t in np.arange(t0, t1, DT)]
+
+
+def test_velocity_command_clamped_and_nan_rejected(config, robot):
+    """cmd_vel is clamped to max_forward_speed / max_yaw_rate; NaN is rejected with a reason."""
+    planner = JumpPlanner(config, robot)
+    decision = planner.set_velocity_command(5.0, -4.0, 0.0)
+    assert decision.accepted
+    assert "clamped to 3.0 m/s" in decision.reason and "clamped to -1.5 rad/s" in decision.reason
+    assert planner.sample(20.0).forward_speed == pytest.approx(3.0)
+    assert planner.sample(20.0).yaw_rate == -1.5
+    rejected = planner.set_velocity_command(math.nan, 0.0, 20.0)
+    assert not rejected.accepted and "not finite" in rejected.reason
+    assert planner.sample(30.0).forward_speed == pytest.approx(3.0)
+
+
+def test_paper_run_two_jumps(config, robot):
+    """Paper §4.1: 0 -> 2 m/s in 3 s, jumps at 3.35 s and 5.85 s; phases in order, then stance."""
+    planner = cruising(config, robot)
+    assert planner.sample(3.0).forward_speed == pytest.approx(2.0)
+    first = planner.request_jump(jump(0.45), 3.35)
+    assert first.accepted and first.jump_id == 1 and first.plan.t_start == 3.35
+    samples = run(planner, 3.35, 5.85)
+    phases = [s.phase for s in samples]
+    assert phases[0] is Phase.TAKEOFF and phases[-1] is Phase.STANCE
+    changes = [i for i in range(1, len(phases)) if phases[i] != phases[i - 1]]
+    assert [phases[i] for i in changes] == [Phase.FLIGHT, Phase.BUFFER, Phase.STANCE]
+    events = planner.poll_phase_changes()
+    plan = first.plan
+    assert [(e.jump_id, e.phase, e.time) for e in events] == [
+        (1, Phase.TAKEOFF, plan.t_start),
+        (1, Phase.FLIGHT, plan.liftoff_time),
+        (1, Phase.BUFFER, plan.touchdown_time),
+        (1, Phase.STANCE, plan.end_time),
+    ]
+    assert planner.poll_phase_changes() == []
+    assert planner.plan is None and planner.phase is Phase.STANCE
+    second = planner.request_jump(jump(0.45), 5.85)
+    assert second.accepted and second.jump_id == 2
+
+
+def test_reference_fields(config, robot):
+    """The sample carries the plan's torso/wheel values, the ramp's speed and the config pitch."""
+    planner = cruising(config, robot)
+    plan = planner.request_jump(jump(0.35), 4.0).plan
+    apex = planner.sample(plan.apex_time)
+    assert apex.phase is Phase.FLIGHT
+    assert apex.torso_height == pytest.approx(1.15)
+    assert apex.torso_vertical_acceleration == pytest.approx(-9.81)
+    assert apex.torso_height + apex.wheel_z == pytest.approx(0.35)
+    assert (apex.roll, apex.pitch, apex.wheel_x, apex.wheel_vx) == (0.0, config.pitch_reference,
+                                                                   config.wheel_x, 0.0)
+    assert (apex.forward_speed, apex.forward_acceleration) == pytest.approx((2.0, 0.0))
+    stance = planner.sample(plan.end_time + 0.5)
+    assert stance.phase is Phase.STANCE and stance.phase_elapsed == pytest.approx(0.5)
+    assert (stance.torso_height, stance.wheel_z) == (config.stand_height, -config.stand_height)
+
+
+def test_rejects_second_jump_while_planned_or_under_way(config, robot):
+    """A jump request while one is planned (timed, waiting) or flying is rejected."""
+    planner = cruising(config, robot)
+    timed = planner.request_jump(jump(0.45, distance=3.0), 4.0)
+    assert timed.accepted and timed.plan.t_start > 4.5
+    waiting = planner.request_jump(jump(0.30), 4.1)
+    assert not waiting.accepted and "already planned or under way (phase STANCE)" in waiting.reason
+    planner.sample(timed.plan.liftoff_time + 0.01)
+    flying = planner.request_jump(jump(0.30), timed.plan.liftoff_time + 0.01)
+    assert not flying.accepted and "(phase FLIGHT)" in flying.reason and flying.jump_id == 0
+
+
+@pytest.mark.parametrize(
+    "request_, message",
+    [
+        (JumpRequest(math.nan, False, 0.0, 0.0), "not a finite number"),
+        (JumpRequest(-0.1, False, 0.0, 0.0), "must be > 0"),
+        (JumpRequest(0.6, False, 0.0, 0.0), "outside the accepted range"),
+        (JumpRequest(0.45, True, 0.2, 0.0), "too close to take off in time"),
+        (JumpRequest(0.45, True, 1.5, 1.5), "obstacle too deep to clear at this speed"),
+    ],
+)
+def test_rejections_through_the_planner(config, robot, request_, message):
+    """Malformed, out-of-range and unflyable commands are rejected with their reason."""
+    planner = cruising(config, robot)
+    decision = planner.request_jump(request_, 4.0)
+    assert not decision.accepted and decision.plan is None and decision.jump_id == 0
+    assert message in decision.reason
+    assert planner.request_jump(jump(0.35), 4.0).jump_id == 1  # a rejection leaves no state
+
+
+def test_rejects_too_fast_and_too_slow(config, robot):
+    """Above max_jump_speed no jump; below min_timed_jump_speed no timed jump."""
+    fast = cruising(config, robot, speed=2.8)
+    assert "above max_jump_speed" in fast.request_jump(jump(0.35), 10.0).reason
+    slow = cruising(config, robot, speed=0.1)
+    assert "speed too low" in slow.request_jump(jump(0.35, distance=1.0), 10.0).reason
+    assert slow.request_jump(jump(0.35), 10.0).accepted  # untimed jumps do not need speed
+
+
+def test_rejects_above_torque_limits(config, robot):
+    """With a 300 N·m knee the 0.45 m jump is refused by the torque rule."""
+    planner = cruising(config, dataclasses.replace(robot, knee_torque_limit=300.0))
+    decision = planner.request_jump(jump(0.45), 4.0)
+    assert not decision.accepted and "above what the torque limits allow" in decision.reason
+
+
+def test_timed_jump_needs_a_settled_speed(config, robot):
+    """While the speed ramps a timed jump is refused; an untimed one is accepted."""
+    planner = cruising(config, robot)
+    assert "still ramping" in planner.request_jump(jump(0.35, distance=2.0), 1.0).reason
+    assert planner.request_jump(jump(0.35), 1.0).accepted
+
+
+def test_velocity_command_deferred_during_a_jump(config, robot):
+    """cmd_vel during a jump is held and applied, continuously, at the jump's end."""
+    planner = cruising(config, robot)
+    plan = planner.request_jump(jump(0.45), 4.0).plan
+    decision = planner.set_velocity_command(1.0, 0.5, 4.2)
+    assert decision.accepted and "deferred until jump 1 ends" in decision.reason
+    during = planner.sample(plan.end_time - 1e-6)
+    assert (during.forward_speed, during.yaw_rate) == (pytest.approx(2.0), 0.0)
+    after = planner.sample(plan.end_time + 0.1)
+    assert after.yaw_rate == 0.5
+    assert after.forward_speed == pytest.approx(2.0 - 0.5 * 1.6 * 0.1**2)  # jerk-limited start
+    assert planner.sample(plan.end_time + 5.0).forward_speed == pytest.approx(1.0)
+
+
+def test_timed_jump_clears_the_box(config, robot):
+    """At 2 m/s, a 0.30 m high 0.3 m deep box 1.5 m ahead: the sampled reference clears it.
+
+    H_pt 0.45 with obstacle_margin 0.15, so the timing uses a 0.30 m top. The wheel
+    disc (R 0.15 m, axle x = v·t, bottom = torso + wheel_z) is checked against the box
+    corners and top on the 500 Hz reference stream.
+    """
+    planner = cruising(dataclasses.replace(config, obstacle_margin=0.15), robot)
+    t0 = 4.0
+    decision = planner.request_jump(jump(0.45, distance=1.5, depth=0.3), t0)
+    assert decision.accepted, decision.reason
+    times = np.arange(t0, decision.plan.end_time + 0.5, DT)
+    samples = [planner.sample(t) for t in times]
+    axle_x = 2.0 * (times - t0)
+    axle_z = np.array([s.torso_height + s.wheel_z for s in samples]) + 0.15
+    top_x = np.linspace(1.5, 1.8, 151)
+    for x, z in zip(axle_x, axle_z):
+        nearest = np.clip(x, 1.5, 1.8)
+        if abs(nearest - x) < 0.15:
+            assert z - math.sqrt(0.15**2 - (nearest - x) ** 2) >= 0.30 - 1e-3
+        assert np.all(np.hypot(top_x - x, 0.30 - z) >= 0.15 - 1e-3)
+
+
+def test_deterministic(config, robot):
+    """The same calls give identical references."""
+    def script() -> list:
+        planner = cruising(config, robot)
+        planner.request_jump(jump(0.35, distance=2.5), 4.0)
+        return run(planner, 3.5, 6.0)
+
+    assert script() == script()

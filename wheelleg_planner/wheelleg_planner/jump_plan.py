@@ -1,0 +1,231 @@
+"""Key points (Eq. 8) and the piecewise reference of one jump (Xin et al. 2023, §2, Fig. 2).
+
+Heights are in metres, in the natural frame (z up, ground at 0); times in seconds
+(the clock the planner is driven with, sim time in the node graph). The "wheel" is the
+lowest point of the wheel (the paper's foot); its reference is given relative to the
+torso CoM, so it is negative.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import IntEnum
+
+from .cubic import CubicSegment
+
+
+class Phase(IntEnum):
+    """Jump phase; the numbers are wheelleg_msgs/BodyReference.PHASE_*."""
+
+    STANCE = 0
+    TAKEOFF = 1
+    FLIGHT = 2
+    BUFFER = 3
+
+
+@dataclass(frozen=True)
+class JumpKeyPoints:
+    """Heights [m], speeds [m/s] and durations [s] of a jump's key points p0..p4."""
+
+    stand_height: float  # H0, torso CoM at p0 and p3/p4
+    liftoff_height: float  # H1, torso CoM at p1
+    retracted_height: float  # H_s, torso CoM to wheel bottom with the legs retracted
+    obstacle_height: float  # H_pt, wheel bottom above the ground at the apex p2
+    gravity: float  # g [m/s²]
+    liftoff_speed: float  # v1, torso vertical speed at p1
+    touchdown_speed: float  # v3, torso vertical speed (downwards) at p3
+    takeoff_duration: float  # t01
+    rise_duration: float  # t12
+    fall_duration: float  # t23
+
+    @classmethod
+    def from_heights(
+        cls, H0: float, H1: float, H_s: float, H_pt: float, g: float
+    ) -> JumpKeyPoints:
+        """Eq. 8. Needs H0 < H1 < H_s + H_pt (ValueError otherwise)."""
+        if not (H0 < H1 < H_s + H_pt) or g <= 0.0:
+            raise ValueError(
+                f"Eq. 8 needs H0 < H1 < H_s + H_pt and g > 0: H0={H0}, H1={H1}, "
+                f"H_s + H_pt={H_s + H_pt}, g={g}"
+            )
+        v1 = math.sqrt(2.0 * g * (H_pt + H_s - H1))
+        v3 = math.sqrt(2.0 * g * (H_pt + H_s - H0))
+        return cls(
+            stand_height=H0,
+            liftoff_height=H1,
+            retracted_height=H_s,
+            obstacle_height=H_pt,
+            gravity=g,
+            liftoff_speed=v1,
+            touchdown_speed=v3,
+            takeoff_duration=2.0 * (H1 - H0) / v1,
+            rise_duration=v1 / g,
+            fall_duration=v3 / g,
+        )
+
+    @property
+    def apex_height(self) -> float:
+        """H2 = H_s + H_pt, torso CoM at the apex [m]."""
+        return self.retracted_height + self.obstacle_height
+
+    @property
+    def flight_duration(self) -> float:
+        """Wheels off the ground, t12 + t23 [s]."""
+        return self.rise_duration + self.fall_duration
+
+    @property
+    def takeoff_acceleration(self) -> float:
+        """Torso acceleration of the takeoff cubic, v1² / (2 (H1 − H0)) [m/s²].
+
+        With t01 of Eq. 8 the cubic's a vanishes, so this is constant over the takeoff.
+        """
+        return self.liftoff_speed**2 / (2.0 * (self.liftoff_height - self.stand_height))
+
+
+@dataclass(frozen=True)
+class JumpSample:
+    """The jump reference at one instant.
+
+    torso_*: torso CoM height above the ground [m], [m/s], [m/s²].
+    wheel_*: wheel bottom relative to the torso CoM, natural frame [m], [m/s].
+    """
+
+    phase: Phase
+    phase_elapsed: float  # [s]; 0 before the takeoff (the plan knows no earlier stance)
+    torso_height: float
+    torso_velocity: float
+    torso_acceleration: float
+    wheel_x: float
+    wheel_z: float
+    wheel_vx: float
+    wheel_vz: float
+
+    @property
+    def wheel_bottom_height(self) -> float:
+        """Absolute height of the wheel's lowest point above the ground [m]."""
+        return self.torso_height + self.wheel_z
+
+
+@dataclass(frozen=True)
+class JumpPlan:
+    """One jump from the takeoff start t_start [s]: takeoff, flight, buffer.
+
+    Segments (Eq. 9 cubics unless stated):
+      takeoff  torso (H0, 0) → (H1, v1) over t01; wheel = −torso (on the ground)
+      flight   torso ballistic H1 + v1 τ − g τ²/2; wheel (−H1, −v1) → (−H_s, 0) over t12
+               (retract), then (−H_s, 0) → (−H0, 0) over t23 (extend)
+      buffer   torso (H0, −v3) → (H0, 0) over buffer_duration; wheel = −torso
+    Before t_start and after the buffer the reference is the stance at H0.
+    """
+
+    keys: JumpKeyPoints
+    buffer_duration: float  # [s]
+    t_start: float  # takeoff start p0 [s]
+    wheel_x: float  # wheel bottom x relative to the torso CoM [m]
+
+    def __post_init__(self) -> None:
+        if not self.buffer_duration > 0.0:
+            raise ValueError(f"buffer_duration must be > 0, got {self.buffer_duration}")
+
+    @classmethod
+    def create(
+        cls,
+        H0: float,
+        H1: float,
+        H_s: float,
+        H_pt: float,
+        g: float,
+        buffer_duration: float,
+        t_start: float,
+        wheel_x: float,
+    ) -> JumpPlan:
+        """The plan for a wheel clearance H_pt [m] starting at t_start [s]."""
+        keys = JumpKeyPoints.from_heights(H0, H1, H_s, H_pt, g)
+        return cls(keys, buffer_duration, t_start, wheel_x)
+
+    @property
+    def takeoff(self) -> CubicSegment:
+        k = self.keys
+        return CubicSegment(
+            k.stand_height, 0.0, k.liftoff_height, k.liftoff_speed, k.takeoff_duration
+        )
+
+    @property
+    def retract(self) -> CubicSegment:
+        k = self.keys
+        return CubicSegment(
+            -k.liftoff_height, -k.liftoff_speed, -k.retracted_height, 0.0, k.rise_duration
+        )
+
+    @property
+    def extend(self) -> CubicSegment:
+        k = self.keys
+        return CubicSegment(-k.retracted_height, 0.0, -k.stand_height, 0.0, k.fall_duration)
+
+    @property
+    def buffer(self) -> CubicSegment:
+        k = self.keys
+        return CubicSegment(
+            k.stand_height, -k.touchdown_speed, k.stand_height, 0.0, self.buffer_duration
+        )
+
+    @property
+    def liftoff_time(self) -> float:
+        """p1 [s]."""
+        return self.t_start + self.keys.takeoff_duration
+
+    @property
+    def apex_time(self) -> float:
+        """p2 [s]: torso at H2, wheel bottom at H_pt."""
+        return self.liftoff_time + self.keys.rise_duration
+
+    @property
+    def touchdown_time(self) -> float:
+        """p3 [s]."""
+        return self.apex_time + self.keys.fall_duration
+
+    @property
+    def end_time(self) -> float:
+        """p4 [s]: back to stance."""
+        return self.touchdown_time + self.buffer_duration
+
+    def phase_at(self, t: float) -> Phase:
+        """The phase at t [s]; each phase includes its start and excludes its end."""
+        if t < self.t_start or t >= self.end_time:
+            return Phase.STANCE
+        if t < self.liftoff_time:
+            return Phase.TAKEOFF
+        if t < self.touchdown_time:
+            return Phase.FLIGHT
+        return Phase.BUFFER
+
+    def sample(self, t: float) -> JumpSample:
+        """The reference at t [s]."""
+        k = self.keys
+        phase = self.phase_at(t)
+        if phase is Phase.TAKEOFF:
+            elapsed = t - self.t_start
+            z, dz, ddz = self.takeoff.sample(elapsed)
+            return self._grounded(phase, elapsed, z, dz, ddz)
+        if phase is Phase.FLIGHT:
+            elapsed = t - self.liftoff_time
+            z = k.liftoff_height + k.liftoff_speed * elapsed - 0.5 * k.gravity * elapsed**2
+            dz = k.liftoff_speed - k.gravity * elapsed
+            if elapsed < k.rise_duration:
+                wz, wdz, _ = self.retract.sample(elapsed)
+            else:
+                wz, wdz, _ = self.extend.sample(elapsed - k.rise_duration)
+            return JumpSample(phase, elapsed, z, dz, -k.gravity, self.wheel_x, wz, 0.0, wdz)
+        if phase is Phase.BUFFER:
+            elapsed = t - self.touchdown_time
+            z, dz, ddz = self.buffer.sample(elapsed)
+            return self._grounded(phase, elapsed, z, dz, ddz)
+        elapsed = t - self.end_time if t >= self.end_time else 0.0
+        return self._grounded(phase, elapsed, k.stand_height, 0.0, 0.0)
+
+    def _grounded(
+        self, phase: Phase, elapsed: float, z: float, dz: float, ddz: float
+    ) -> JumpSample:
+        """A sample with the wheel on the ground: wheel = −torso height."""
+        return JumpSample(phase, elapsed, z, dz, ddz, self.wheel_x, -z, 0.0, -dz)

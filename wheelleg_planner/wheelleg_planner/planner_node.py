@@ -1,0 +1,255 @@
+"""Planner node: jump commands and velocity commands in, body references out.
+
+Subscribes ``jump_command`` (wheelleg_msgs/JumpCommand), ``cmd_vel``
+(geometry_msgs/Twist, or TwistStamped with ``cmd_vel_stamped``) and
+``robot_description`` (the URDF: torso mass, link lengths, wheel radius and knee torque
+limit for the planner's torque rule). Publishes ``body_reference``
+(wheelleg_msgs/BodyReference) at ``rate`` in sim time and ``jump_status``
+(wheelleg_msgs/JumpStatus) for every accepted or rejected command and phase change.
+
+With ``use_sim_time`` the references follow ``/clock``: one sample per clock tick (the
+simulator publishes one per control period), stamped with the tick's time, so a
+lockstep controller gets the reference of exactly the state it answers. Without sim
+time a wall-clock timer publishes at ``rate``. Parameters: ``config/planner.yaml``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+
+import rclpy
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
+from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
+
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_planner.jump_plan import Phase
+from wheelleg_planner.planner import BodyReferenceSample, JumpDecision, JumpPlanner, JumpRequest
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
+
+
+@dataclass(frozen=True)
+class PlannerNodeConfig:
+    """Parameters of the planner node (``config/planner.yaml``).
+
+    rate: body_reference rate without sim time [Hz]; with sim time, one per /clock tick.
+    cmd_vel_stamped: take geometry_msgs/TwistStamped on cmd_vel instead of Twist.
+    frame_id: frame_id of the references (the natural frame's name).
+    planner: the planner core's parameters, see PlannerConfig.
+    """
+
+    rate: float
+    cmd_vel_stamped: bool
+    frame_id: str
+    planner: PlannerConfig
+
+    def __post_init__(self) -> None:
+        if not self.rate > 0:
+            raise ValueError(f"rate must be > 0 Hz, got {self.rate}")
+
+
+def planner_robot(geometry: RobotGeometry) -> PlannerRobot:
+    """The robot data the planner's torque rule needs, from the URDF."""
+    return PlannerRobot(
+        torso_mass=geometry.torso_mass,
+        thigh_length=geometry.thigh_length,
+        shank_length=geometry.shank_length,
+        wheel_radius=geometry.wheel_radius,
+        torso_height=geometry.torso_size[2],
+        knee_torque_limit=min(
+            limit for name, limit in zip(JOINT_NAMES, geometry.effort_limits) if "knee" in name
+        ),
+    )
+
+
+def reference_message(sample: BodyReferenceSample, stamp_ns: int, frame_id: str) -> BodyReference:
+    """A BodyReference message of a planner sample."""
+    msg = BodyReference()
+    msg.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
+    msg.header.frame_id = frame_id
+    msg.phase = int(sample.phase)
+    msg.phase_elapsed = sample.phase_elapsed
+    msg.torso_height = sample.torso_height
+    msg.torso_vertical_velocity = sample.torso_vertical_velocity
+    msg.torso_vertical_acceleration = sample.torso_vertical_acceleration
+    msg.forward_speed = sample.forward_speed
+    msg.forward_acceleration = sample.forward_acceleration
+    msg.roll = sample.roll
+    msg.pitch = sample.pitch
+    msg.yaw_rate = sample.yaw_rate
+    msg.wheel_position.x = sample.wheel_x
+    msg.wheel_position.z = sample.wheel_z
+    msg.wheel_velocity.x = sample.wheel_vx
+    msg.wheel_velocity.z = sample.wheel_vz
+    return msg
+
+
+class PlannerNode(Node):
+    """Thin ROS glue around :class:`wheelleg_planner.planner.JumpPlanner`."""
+
+    def __init__(self) -> None:
+        super().__init__("planner", automatically_declare_parameters_from_overrides=True)
+        self.config = dataclass_from_params(
+            PlannerNodeConfig, node_parameters(self), source="planner parameters"
+        )
+        self.planner: JumpPlanner | None = None
+        self.last_sample_ns: int | None = None
+        self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
+        self.pub_status = self.create_publisher(JumpStatus, "jump_status", RELIABLE)
+        self.create_subscription(String, "robot_description", self._on_description, LATCHED)
+        self.create_subscription(JumpCommand, "jump_command", self._on_jump, RELIABLE)
+        twist_type = TwistStamped if self.config.cmd_vel_stamped else Twist
+        self.create_subscription(twist_type, "cmd_vel", self._on_cmd_vel, RELIABLE)
+        if self.get_parameter("use_sim_time").value:
+            self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
+        else:
+            self.create_timer(1.0 / self.config.rate, self._on_timer)
+        self.get_logger().info("waiting for robot_description")
+
+    def now_s(self) -> float:
+        """Current (sim) time [s]."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_description(self, msg: String) -> None:
+        try:
+            robot = planner_robot(RobotGeometry.from_urdf(msg.data))
+            planner = JumpPlanner(self.config.planner, robot, start_time=self.now_s())
+        except (ValueError, KeyError) as exc:
+            self.get_logger().error(f"cannot use robot_description: {exc}")
+            return
+        if self.planner is None:
+            self.get_logger().info(
+                f"planning with knee torque limit {robot.knee_torque_limit:g} N m, torso "
+                f"{robot.torso_mass:g} kg; jumps {self.config.planner.min_jump_height:g}-"
+                f"{self.config.planner.max_jump_height:g} m"
+            )
+            self.planner = planner
+
+    # -- references -----------------------------------------------------------------
+
+    def _on_clock(self, msg: Clock) -> None:
+        self._publish_at(Time.from_msg(msg.clock).nanoseconds)
+
+    def _on_timer(self) -> None:
+        self._publish_at(self.get_clock().now().nanoseconds)
+
+    def _publish_at(self, t_ns: int) -> None:
+        if self.planner is None or (self.last_sample_ns is not None and t_ns <= self.last_sample_ns):
+            return  # no planner yet, or a repeated clock tick
+        self.last_sample_ns = t_ns
+        sample = self.planner.sample(t_ns * 1e-9)
+        for change in self.planner.poll_phase_changes():
+            self._publish_phase_change(change.jump_id, int(change.phase), change.time)
+        self.pub_reference.publish(reference_message(sample, t_ns, self.config.frame_id))
+
+    # -- commands -------------------------------------------------------------------
+
+    def _on_jump(self, msg: JumpCommand) -> None:
+        now = self.now_s()
+        if self.planner is None:
+            self._publish_decision(msg, JumpDecision(False, "no robot_description yet", None, 0))
+            return
+        distance = msg.distance_to_obstacle
+        stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
+        if msg.has_distance and 0.0 < stamp < now and math.isfinite(distance):
+            # The distance was measured at the stamp: the robot has driven on since.
+            distance -= self.planner.sample(now).forward_speed * (now - stamp)
+        request = JumpRequest(
+            obstacle_height=msg.obstacle_height,
+            has_distance=msg.has_distance,
+            distance_to_obstacle=distance,
+            obstacle_depth=msg.obstacle_depth,
+        )
+        decision = self.planner.request_jump(request, now)
+        log = self.get_logger().info if decision.accepted else self.get_logger().warning
+        verb = "accepted" if decision.accepted else "rejected"
+        log(f"jump {msg.obstacle_height:g} m {verb}: {decision.reason}")
+        self._publish_decision(msg, decision)
+
+    def _publish_decision(self, cmd: JumpCommand, decision: JumpDecision) -> None:
+        status = JumpStatus()
+        status.header.stamp = self.get_clock().now().to_msg()
+        status.event = JumpStatus.EVENT_ACCEPTED if decision.accepted else JumpStatus.EVENT_REJECTED
+        status.accepted = decision.accepted
+        status.reason = decision.reason
+        status.jump_id = decision.jump_id
+        status.phase = int(self.planner.phase) if self.planner is not None else 0
+        status.obstacle_height = cmd.obstacle_height if math.isfinite(cmd.obstacle_height) else 0.0
+        plan = decision.plan
+        if plan is not None:
+            status.takeoff_time = Time(nanoseconds=round(plan.t_start * 1e9)).to_msg()
+            status.takeoff_duration = plan.keys.takeoff_duration
+            status.rise_duration = plan.rise_duration
+            status.fall_duration = plan.fall_duration
+            status.buffer_duration = plan.buffer_duration
+            status.liftoff_speed = plan.keys.liftoff_speed
+            status.touchdown_speed = plan.touchdown_speed
+            status.apex_height = plan.apex_height
+        self.pub_status.publish(status)
+
+    def _publish_phase_change(self, jump_id: int, phase: int, time_s: float) -> None:
+        status = JumpStatus()
+        status.header.stamp = Time(nanoseconds=round(time_s * 1e9)).to_msg()
+        status.event = JumpStatus.EVENT_PHASE_CHANGE
+        status.accepted = True
+        status.jump_id = jump_id
+        status.phase = phase
+        plan = self.planner.plan if self.planner is not None else None
+        if plan is not None:
+            status.obstacle_height = plan.keys.obstacle_height
+        status.reason = f"jump {jump_id}: phase {Phase(phase).name.lower()} at {time_s:.3f} s"
+        self.get_logger().info(status.reason)
+        self.pub_status.publish(status)
+
+    def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
+        twist = msg.twist if isinstance(msg, TwistStamped) else msg
+        if self.planner is None:
+            self.get_logger().warning("cmd_vel ignored: no robot_description yet")
+            return
+        decision = self.planner.set_velocity_command(twist.linear.x, twist.angular.z, self.now_s())
+        if not decision.accepted:
+            self.get_logger().warning(f"cmd_vel rejected: {decision.reason}")
+        elif decision.reason:
+            self.get_logger().info(f"cmd_vel: {decision.reason}")
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point: ``planner_node --ros-args --params-file config/planner.yaml``."""
+    rclpy.init(args=args)
+    try:
+        node = PlannerNode()
+    except (ParameterError, ValueError) as exc:
+        print(f"planner: configuration error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,142 @@
+"""Checks that decide whether a jump command can be flown; each returns a reason or None.
+
+The torque rule: in the takeoff and in the buffer each leg carries
+F = m_torso (g + |z̈|) / 2. With the wheel axle under the hip, a planar two-link leg
+(thigh L1, shank L2, knee angle q from straight) has hip-to-axle distance
+d = torso_z − h/2 − R and d² = L1² + L2² + 2 L1 L2 cos q; virtual work F δd = τ δq gives
+τ_knee = F L1 L2 sin q / d, which for L1 = L2 = L is F L sin α with cos α = d / (2L).
+It is evaluated at the worst point of each phase: takeoff at the torso height H0 with
+the constant takeoff acceleration, the buffer at its lowest torso height with its peak
+|z̈| (both worst cases at once, so the bound is conservative).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .config import PlannerConfig, PlannerRobot
+from .jump_plan import JumpPlan
+
+
+@dataclass(frozen=True)
+class LegLoads:
+    """Worst-case per-leg force [N] and knee torque [N·m] of a plan's ground phases."""
+
+    takeoff_force: float
+    takeoff_knee_torque: float
+    buffer_force: float
+    buffer_knee_torque: float
+    buffer_lowest_height: float  # lowest torso CoM height of the buffer cubic [m]
+
+
+def hip_to_axle(torso_z: float, robot: PlannerRobot) -> float:
+    """Hip-to-axle distance d [m] for a torso CoM at torso_z [m] with the wheel on the ground."""
+    return torso_z - robot.torso_height / 2.0 - robot.wheel_radius
+
+
+def reach_problem(torso_z: float, robot: PlannerRobot) -> str | None:
+    """Why the leg cannot hold the torso at torso_z [m] with the wheel on the ground, if so."""
+    L1, L2 = robot.thigh_length, robot.shank_length
+    d = hip_to_axle(torso_z, robot)
+    if abs(L1 - L2) < d <= L1 + L2:
+        return None
+    return (
+        f"torso height {torso_z:.3f} m puts the axle {d:.3f} m below the hip, outside "
+        f"the leg's reach ({abs(L1 - L2):.3f}, {L1 + L2:.3f}] m"
+    )
+
+
+def knee_torque(leg_force: float, torso_z: float, robot: PlannerRobot) -> float:
+    """Knee torque [N·m] holding a vertical leg force [N] at torso height torso_z [m].
+
+    ValueError when the leg cannot reach (see :func:`reach_problem`).
+    """
+    problem = reach_problem(torso_z, robot)
+    if problem is not None:
+        raise ValueError(problem)
+    L1, L2 = robot.thigh_length, robot.shank_length
+    d = hip_to_axle(torso_z, robot)
+    cos_q = (d * d - L1 * L1 - L2 * L2) / (2.0 * L1 * L2)
+    sin_q = math.sqrt(max(1.0 - cos_q * cos_q, 0.0))
+    return leg_force * L1 * L2 * sin_q / d
+
+
+def leg_loads(plan: JumpPlan, robot: PlannerRobot) -> LegLoads:
+    """Worst-case loads of the takeoff and the buffer of ``plan``."""
+    keys = plan.keys
+    weight = robot.torso_mass * keys.gravity
+    takeoff_force = (weight + robot.torso_mass * keys.takeoff_acceleration) / 2.0
+    buffer_force = (weight + robot.torso_mass * plan.buffer.peak_acceleration()) / 2.0
+    lowest, _ = plan.buffer.value_range()
+    return LegLoads(
+        takeoff_force=takeoff_force,
+        takeoff_knee_torque=knee_torque(takeoff_force, keys.stand_height, robot),
+        buffer_force=buffer_force,
+        buffer_knee_torque=knee_torque(buffer_force, lowest, robot),
+        buffer_lowest_height=lowest,
+    )
+
+
+def command_problem(
+    obstacle_height: float,
+    has_distance: bool,
+    distance: float,
+    depth: float,
+    config: PlannerConfig,
+) -> str | None:
+    """Malformed or out-of-range jump command fields."""
+    fields = {
+        "obstacle_height": obstacle_height,
+        "distance_to_obstacle": distance,
+        "obstacle_depth": depth,
+    }
+    for name, value in fields.items():
+        if not math.isfinite(value):
+            return f"{name} is not a finite number ({value})"
+    if obstacle_height <= 0.0:
+        return f"obstacle_height must be > 0, got {obstacle_height} m"
+    if not config.min_jump_height <= obstacle_height <= config.max_jump_height:
+        return (
+            f"obstacle_height {obstacle_height} m is outside the accepted range "
+            f"[{config.min_jump_height}, {config.max_jump_height}] m"
+        )
+    if has_distance and distance < 0.0:
+        return f"distance_to_obstacle must be >= 0, got {distance} m"
+    if depth < 0.0:
+        return f"obstacle_depth must be >= 0, got {depth} m"
+    return None
+
+
+def speed_problem(speed: float, target: float, config: PlannerConfig) -> str | None:
+    """Forward speed (now and the ramp's target) [m/s] above what jumps are planned for."""
+    fastest = max(abs(speed), abs(target))
+    if fastest > config.max_jump_speed:
+        return (
+            f"forward speed {fastest:.3f} m/s (current or ramp target) is above "
+            f"max_jump_speed {config.max_jump_speed} m/s"
+        )
+    return None
+
+
+def load_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> str | None:
+    """A buffer dipping below the leg's range, or knee torques above limit × safety factor."""
+    lowest, _ = plan.buffer.value_range()
+    if lowest < config.min_buffer_torso_height:
+        return (
+            f"buffer dips the torso to {lowest:.3f} m, below "
+            f"min_buffer_torso_height {config.min_buffer_torso_height} m"
+        )
+    loads = leg_loads(plan, robot)
+    allowed = robot.knee_torque_limit * config.torque_safety_factor
+    for phase, torque in (
+        ("takeoff", loads.takeoff_knee_torque),
+        ("buffer", loads.buffer_knee_torque),
+    ):
+        if torque > allowed:
+            return (
+                f"{phase} needs {torque:.1f} N·m at the knee, above what the torque limits "
+                f"allow ({robot.knee_torque_limit} N·m x {config.torque_safety_factor} = "
+                f"{allowed:.1f} N·m)"
+            )
+    return None
