@@ -16,15 +16,18 @@ Options:
   --gui             open the PyBullet GUI (needs a display)
   --namespace NS    run every node in namespace NS (topics become NS/joint_states, ...)
   --domain-id N     ROS_DOMAIN_ID for this run (default: $ROS_DOMAIN_ID or 0)
+  --no-record       do not record the run (default: a bag in bags/<date-time>/)
   -h, --help        this text
 
 Environment: ROS_AUTOMATIC_DISCOVERY_RANGE defaults to LOCALHOST (DDS stays on this
-machine). Logs of each node go to out/<date-time>/.
+machine). Logs of each node go to out/<date-time>/. Every topic is recorded to the bag
+bags/<date-time>/ (scripts/bag info|plot BAG, scripts/replay BAG).
 USAGE
 }
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 duration="" ; free=false ; gui=false ; ns=""
+record=true  # --no-record
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs a value}"; shift 2 ;;
@@ -32,6 +35,7 @@ while [ $# -gt 0 ]; do
     --gui) gui=true; shift ;;
     --namespace) ns="${2:?--namespace needs a value}"; shift 2 ;;
     --domain-id) export ROS_DOMAIN_ID="${2:?--domain-id needs a value}"; shift 2 ;;
+    --no-record) record=false; shift ;;
     -h|--help) usage; exit 0 ;;
     *) echo "start.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
@@ -50,12 +54,39 @@ $free && sim_args+=(-p lockstep:=false)
 $gui && sim_args+=(-p gui:=true)
 ctl_args=("${common[@]}" --params-file "$root/config/joint_hold.yaml" -p use_sim_time:=true)
 
+# --- recorder (wheelleg_bag): started first, stopped last so that the bag is complete ---
+bag_dir="$root/bags/$(basename "$run_dir")"
+rec_pid=""
+start_recorder() {
+  python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
+    -p "output:=$bag_dir" >"$run_dir/recorder.log" 2>&1 &
+  rec_pid=$!
+  for _ in $(seq 300); do  # until it says it is subscribed and writing (<= 30 s)
+    grep -q "ready: recording" "$run_dir/recorder.log" && return 0
+    kill -0 "$rec_pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  echo "[start] the recorder did not start; see $run_dir/recorder.log:" >&2
+  tail -n 5 "$run_dir/recorder.log" >&2
+  return 1
+}
+stop_recorder() {
+  [ -n "$rec_pid" ] || return 0
+  kill -INT "$rec_pid" 2>/dev/null || true
+  wait "$rec_pid" 2>/dev/null || true
+  grep "closed " "$run_dir/recorder.log" | sed 's/^.*\]: /[start] recorder: /' || true
+  echo "[start] bag: $bag_dir"
+  rec_pid=""
+}
+if $record; then start_recorder; fi
+# --- end recorder ---
+
 pids=()
 stop_all() {
   for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
 }
-trap 'stop_all; exit 130' INT TERM
+trap 'stop_all; stop_recorder; exit 130' INT TERM
 
 echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
 python -m wheelleg_control.joint_hold_node "${ctl_args[@]}" >"$run_dir/joint_hold.log" 2>&1 &
@@ -67,6 +98,7 @@ pids+=($sim_pid)
 status=0
 wait "$sim_pid" || status=$?
 stop_all
+stop_recorder  # recorder (wheelleg_bag): last, after every other node
 trap - INT TERM
 if [ "$status" -ne 0 ]; then
   echo "[start] simulator exited with status $status; see $run_dir" >&2

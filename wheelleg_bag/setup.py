@@ -17,6 +17,10 @@ setup(
     description="MCAP recording, replay, recovery, info and plots of wheelleg runs.",
     license="Apache-2.0",
     entry_points={
-        "console_scripts": [],
+        "console_scripts": [
+            "recorder_node = wheelleg_bag.recorder_node:main",
+            "player_node = wheelleg_bag.player_node:main",
+            "bag = wheelleg_bag.bag:main",
+        ],
     },
 )

@@ -10,18 +10,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from enum import IntEnum
+
+from wheelleg_common.reference import Phase
 
 from .cubic import CubicSegment
-
-
-class Phase(IntEnum):
-    """Jump phase; the numbers are wheelleg_msgs/BodyReference.PHASE_*."""
-
-    STANCE = 0
-    TAKEOFF = 1
-    FLIGHT = 2
-    BUFFER = 3
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.reference import BodyReferenceSample
+
 from .config import PlannerConfig, PlannerRobot
 from .jump_plan import JumpPlan, Phase
 from .obstacle_timing import WheelHeightProfile, time_takeoff
@@ -61,26 +63,6 @@ class PhaseChange:
     jump_id: int
     phase: Phase
     time: float
-
-
-@dataclass(frozen=True)
-class BodyReferenceSample:
-    """One body reference (wheelleg_msgs/BodyReference) at a time."""
-
-    phase: Phase
-    phase_elapsed: float  # [s]
-    torso_height: float  # torso CoM above the ground [m]
-    torso_vertical_velocity: float  # [m/s]
-    torso_vertical_acceleration: float  # [m/s²]
-    forward_speed: float  # along the heading [m/s]
-    forward_acceleration: float  # [m/s²]
-    roll: float  # [rad]
-    pitch: float  # [rad]
-    yaw_rate: float  # [rad/s]
-    wheel_x: float  # wheel bottom relative to the torso CoM [m]
-    wheel_z: float  # [m]
-    wheel_vx: float  # [m/s]
-    wheel_vz: float  # [m/s]
 
 
 class JumpPlanner:

@@ -9,8 +9,11 @@ limit for the planner's torque rule). Publishes ``body_reference``
 
 With ``use_sim_time`` the references follow ``/clock``: one sample per clock tick (the
 simulator publishes one per control period), stamped with the tick's time, so a
-lockstep controller gets the reference of exactly the state it answers. Without sim
-time a wall-clock timer publishes at ``rate``. Parameters: ``config/planner.yaml``.
+lockstep controller gets the reference of exactly the state it answers. Commands are
+planned at the latest tick this node has received (not at the node clock, which rclpy
+updates from a second, best-effort /clock subscription in no fixed order with ours), and
+commands that arrive before the first tick are rejected. Without sim time a wall-clock
+timer publishes at ``rate``. Parameters: ``config/planner.yaml``.
 """
 
 from __future__ import annotations
@@ -109,21 +112,38 @@ class PlannerNode(Node):
         )
         self.planner: JumpPlanner | None = None
         self.last_sample_ns: int | None = None
+        self.clock_ns: int | None = None  # latest /clock tick (use_sim_time)
+        self.jump_heights: dict[int, float] = {}  # H_pt of accepted jumps not yet over
         self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
         self.pub_status = self.create_publisher(JumpStatus, "jump_status", RELIABLE)
         self.create_subscription(String, "robot_description", self._on_description, LATCHED)
         self.create_subscription(JumpCommand, "jump_command", self._on_jump, RELIABLE)
         twist_type = TwistStamped if self.config.cmd_vel_stamped else Twist
         self.create_subscription(twist_type, "cmd_vel", self._on_cmd_vel, RELIABLE)
-        if self.get_parameter("use_sim_time").value:
+        self.sim_time = bool(self.get_parameter("use_sim_time").value)
+        if self.sim_time:
             self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
         else:
             self.create_timer(1.0 / self.config.rate, self._on_timer)
         self.get_logger().info("waiting for robot_description")
 
+    def now_ns(self) -> int:
+        """Current time [ns]: the latest /clock tick with sim time (0 before the first)."""
+        if self.sim_time:
+            return self.clock_ns if self.clock_ns is not None else 0
+        return self.get_clock().now().nanoseconds
+
     def now_s(self) -> float:
         """Current (sim) time [s]."""
-        return self.get_clock().now().nanoseconds * 1e-9
+        return self.now_ns() * 1e-9
+
+    def not_ready(self) -> str | None:
+        """Why commands cannot be planned yet, if so."""
+        if self.planner is None:
+            return "no robot_description yet"
+        if self.sim_time and self.clock_ns is None:
+            return "no /clock yet (use_sim_time is true)"
+        return None
 
     def _on_description(self, msg: String) -> None:
         try:
@@ -143,7 +163,9 @@ class PlannerNode(Node):
     # -- references -----------------------------------------------------------------
 
     def _on_clock(self, msg: Clock) -> None:
-        self._publish_at(Time.from_msg(msg.clock).nanoseconds)
+        t_ns = Time.from_msg(msg.clock).nanoseconds
+        self.clock_ns = t_ns if self.clock_ns is None else max(self.clock_ns, t_ns)
+        self._publish_at(t_ns)
 
     def _on_timer(self) -> None:
         self._publish_at(self.get_clock().now().nanoseconds)
@@ -161,8 +183,10 @@ class PlannerNode(Node):
 
     def _on_jump(self, msg: JumpCommand) -> None:
         now = self.now_s()
-        if self.planner is None:
-            self._publish_decision(msg, JumpDecision(False, "no robot_description yet", None, 0))
+        problem = self.not_ready()
+        if problem is not None:
+            self.get_logger().warning(f"jump {msg.obstacle_height:g} m rejected: {problem}")
+            self._publish_decision(msg, JumpDecision(False, problem, None, 0))
             return
         distance = msg.distance_to_obstacle
         stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
@@ -176,30 +200,36 @@ class PlannerNode(Node):
             obstacle_depth=msg.obstacle_depth,
         )
         decision = self.planner.request_jump(request, now)
-        log = self.get_logger().info if decision.accepted else self.get_logger().warning
-        verb = "accepted" if decision.accepted else "rejected"
-        log(f"jump {msg.obstacle_height:g} m {verb}: {decision.reason}")
+        # One call site per severity: rclpy refuses a call site whose severity changes.
+        if decision.accepted:
+            self.get_logger().info(f"jump {msg.obstacle_height:g} m accepted: {decision.reason}")
+            self.jump_heights[decision.jump_id] = msg.obstacle_height
+        else:
+            self.get_logger().warning(
+                f"jump {msg.obstacle_height:g} m rejected: {decision.reason}"
+            )
         self._publish_decision(msg, decision)
 
     def _publish_decision(self, cmd: JumpCommand, decision: JumpDecision) -> None:
         status = JumpStatus()
-        status.header.stamp = self.get_clock().now().to_msg()
+        status.header.stamp = Time(nanoseconds=self.now_ns()).to_msg()
         status.event = JumpStatus.EVENT_ACCEPTED if decision.accepted else JumpStatus.EVENT_REJECTED
         status.accepted = decision.accepted
         status.reason = decision.reason
         status.jump_id = decision.jump_id
         status.phase = int(self.planner.phase) if self.planner is not None else 0
-        status.obstacle_height = cmd.obstacle_height if math.isfinite(cmd.obstacle_height) else 0.0
+        status.obstacle_height = cmd.obstacle_height  # as sent, NaN too: users match on it
         plan = decision.plan
         if plan is not None:
+            keys = plan.keys
             status.takeoff_time = Time(nanoseconds=round(plan.t_start * 1e9)).to_msg()
-            status.takeoff_duration = plan.keys.takeoff_duration
-            status.rise_duration = plan.rise_duration
-            status.fall_duration = plan.fall_duration
+            status.takeoff_duration = keys.takeoff_duration
+            status.rise_duration = keys.rise_duration
+            status.fall_duration = keys.fall_duration
             status.buffer_duration = plan.buffer_duration
-            status.liftoff_speed = plan.keys.liftoff_speed
-            status.touchdown_speed = plan.touchdown_speed
-            status.apex_height = plan.apex_height
+            status.liftoff_speed = keys.liftoff_speed
+            status.touchdown_speed = keys.touchdown_speed
+            status.apex_height = keys.apex_height
         self.pub_status.publish(status)
 
     def _publish_phase_change(self, jump_id: int, phase: int, time_s: float) -> None:
@@ -209,17 +239,20 @@ class PlannerNode(Node):
         status.accepted = True
         status.jump_id = jump_id
         status.phase = phase
-        plan = self.planner.plan if self.planner is not None else None
-        if plan is not None:
-            status.obstacle_height = plan.keys.obstacle_height
+        # The planner drops its plan on the return to stance: the height is kept here.
+        height = self.jump_heights.get(jump_id, 0.0)
+        if phase == int(Phase.STANCE):
+            self.jump_heights.pop(jump_id, None)
+        status.obstacle_height = height
         status.reason = f"jump {jump_id}: phase {Phase(phase).name.lower()} at {time_s:.3f} s"
         self.get_logger().info(status.reason)
         self.pub_status.publish(status)
 
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
-        if self.planner is None:
-            self.get_logger().warning("cmd_vel ignored: no robot_description yet")
+        problem = self.not_ready()
+        if problem is not None:
+            self.get_logger().warning(f"cmd_vel ignored: {problem}")
             return
         decision = self.planner.set_velocity_command(twist.linear.x, twist.angular.z, self.now_s())
         if not decision.accepted:

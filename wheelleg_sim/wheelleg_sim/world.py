@@ -237,6 +237,7 @@ class SimWorld:
         self._tau_list = self._tau.tolist()
         self._tau_last_step = self._tau
         self._previous_velocity = np.zeros(3)
+        self._interval = self._dt
         self._rng = np.random.default_rng(self.config.noise_seed)
         self._state: SimState | None = None
 
@@ -258,18 +259,21 @@ class SimWorld:
     def step(self, n: int = 1) -> None:
         """Advance ``n`` physics steps with the current torques.
 
-        The IMU's acceleration is the base velocity's finite difference over the last one.
+        The IMU's acceleration is the mean over these n steps (the base velocity's change
+        divided by n dt), as an IMU integrates over its sample interval: the last step
+        alone aliases Bullet's step-to-step contact oscillation into a bias.
         """
         if n < 1:
             raise ValueError(f"step count must be >= 1, got {n}")
         client, robot, joints, tau = self._client, self.robot_id, self._joint_ids, self._tau_list
+        self._previous_velocity = pb.getBaseVelocity(robot, physicsClientId=client)[0]
+        self._interval = n * self._dt
         # Bullet keeps a torque for one step only: give it again before every step.
         for _ in range(n - 1):
             pb.setJointMotorControlArray(
                 robot, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client
             )
             pb.stepSimulation(physicsClientId=client)
-        self._previous_velocity = pb.getBaseVelocity(robot, physicsClientId=client)[0]
         pb.setJointMotorControlArray(
             robot, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client
         )
@@ -303,7 +307,7 @@ class SimWorld:
         position, orientation = pb.getBasePositionAndOrientation(robot, physicsClientId=client)
         linear, angular = pb.getBaseVelocity(robot, physicsClientId=client)
         world_from_base = np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-        linear_acceleration = (np.array(linear) - self._previous_velocity) / self._dt
+        linear_acceleration = (np.array(linear) - self._previous_velocity) / self._interval
         specific_force = world_from_base.T @ (linear_acceleration + (0.0, 0.0, cfg.gravity))
         gyro = world_from_base.T @ np.array(angular)
         imu_orientation = orientation

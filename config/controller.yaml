@@ -1,0 +1,46 @@
+# Whole-body torque controller (wheelleg_control/whole_body_controller.py), paper §3.
+# Robot data (masses, lengths, hip offsets, torque limits) come from the URDF.
+/**:
+  ros__parameters:
+    controller:
+      gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
+      estimator:
+        contact_on: 60.0           # wheel load that means contact [N] (static ~250 N/wheel)
+        contact_off: 20.0          # wheel load that means no contact [N] (hysteresis)
+        filter_time: 0.005         # low-pass time constant of differentiated rates [s]
+        accel_filter_time: 0.02    # low-pass of the forward acceleration fed to Eq. 12 [s]
+      wrench:                      # Eq. 12
+        speed_lambda: 15.0         # lambda of s = de + lambda e [1/s]
+        speed_gain: 10.0           # k_s of F_x = k_s s + c sat(s/phi) [kg]; k_s s feeds the
+                                   #   measured acceleration back: with the 40 kg torso and one
+                                   #   tick of delay, k_s >= 40 kg oscillates at 250 Hz
+        switching_gain: 20.0       # c at the start [N]
+        switching_gain_max: 60.0   # bound of the adapted c [N] (paper Fig. 8: F_x <= ~46 N)
+        switching_rate: 20.0       # gamma of dc/dt = gamma (|s| - phi) [N s/m]
+        boundary: 1.0              # phi, boundary layer of sat [m/s^2]: c/phi is a gain on
+                                   #   the measured acceleration, keep it below the torso mass
+        height_kp: 8000.0          # [N/m]: 14 rad/s with the 40 kg torso
+        height_kd: 800.0           # [N s/m]: damping ratio 0.7
+        roll_kp: 300.0             # [N m/rad]
+        roll_kd: 20.0              # [N m s/rad]
+        pitch_kp: 200.0            # [N m/rad]: ~27 rad/s on the 0.27 kg m^2 torso
+        pitch_kd: 15.0             # [N m s/rad]
+        yaw_rate_gain: 20.0        # [N m s/rad]
+      qp:                          # Eqs. 13-14
+        mu: 0.8                    # friction used in the cone [-], below the ground's 1.0
+        f_z_max: 1500.0            # per-leg f_z bound [N]
+        wrench_weight: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]     # Q on (F, N) errors
+        regularization: [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4]   # P
+        smoothness: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]       # J
+      flight:                      # Eqs. 16-19
+        foot_kp_x: 2000.0          # [N/m]
+        foot_kd_x: 60.0            # [N s/m]
+        foot_kp_z: 2000.0          # [N/m]
+        foot_kd_z: 60.0            # [N s/m]
+        flywheel: true             # Eq. 19 on (false: tau_w = 0 in flight, paper Fig. 12)
+        flywheel_gain: 1.0         # k of tau_w = -k N_y [-]
+        min_flight_time: 0.05      # contact believed only this long after liftoff [s]
+      lean:                        # lean balance, our addition (lean_balance.py)
+        enabled: true              # false: the paper's structure alone
+        kp: 20.0                   # [1/s^2] on the CoM-ahead-of-axle lean
+        kd: 10.0                   # [1/s] on its rate

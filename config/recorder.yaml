@@ -1,0 +1,40 @@
+# Recorder node (wheelleg_bag/recorder_node.py): records the graph to a rosbag2-layout
+# MCAP bag. Every key is required (wheelleg_bag.recording.RecorderConfig).
+/**:
+  ros__parameters:
+    # Bag folder to create [path]; time.strftime fields are expanded at start, relative
+    # paths are relative to the working directory. scripts/start.sh passes its own.
+    output: "bags/%Y%m%d-%H%M%S"
+    # Topics to record: full names matching include_regex ("" = all) and not matching
+    # exclude_regex ("" = none), Python re.fullmatch, like rosbag2's --regex/--exclude-regex.
+    include_regex: ""
+    exclude_regex: ""
+    # Topics subscribed at start, before any publisher exists, so that the first messages
+    # of a run are not lost while DDS discovery runs (DESIGN.md §5 topic table). Relative
+    # names resolve in the recorder's namespace. Other topics are found by polling.
+    declared_topics:
+      - "/clock rosgraph_msgs/msg/Clock"
+      - "joint_states sensor_msgs/msg/JointState"
+      - "imu/data sensor_msgs/msg/Imu"
+      - "joint_commands sensor_msgs/msg/JointState"
+      - "ground_truth/odom nav_msgs/msg/Odometry"
+      - "diagnostics diagnostic_msgs/msg/DiagnosticArray"
+      - "robot_description std_msgs/msg/String"
+      - "cmd_vel geometry_msgs/msg/Twist"
+      - "jump_command wheelleg_msgs/msg/JumpCommand"
+      - "body_reference wheelleg_msgs/msg/BodyReference"
+      - "jump_status wheelleg_msgs/msg/JumpStatus"
+      - "wbc/status wheelleg_msgs/msg/WbcStatus"
+    # MCAP chunk compression: none | zstd. zstd costs ~1 % CPU at the default rate and
+    # shrinks the sim's messages ~3x.
+    compression: "zstd"
+    # Chunk size [bytes]: 768 KiB, the MCAP C++ writer's (and so rosbag2's) default.
+    chunk_size: 786432
+    # A chunk is closed and the file flushed at least every flush_period [s]: a kill -9
+    # loses at most this much (plus the chunk being written). The sim at 500 Hz fills
+    # ~0.4 MiB/s, so chunks are closed by time, not size.
+    flush_period: 0.5
+    # Graph polling period for new topics [s].
+    discovery_period: 0.2
+    # Keep-last depth of each subscription [messages]: 2 s of a 500 Hz topic of slack.
+    subscription_depth: 1000

@@ -1,0 +1,232 @@
+"""Player node: republishes a bag's messages (raw CDR bytes) on their topics.
+
+Normal mode: original timing (receive-time spacing / --rate), all or --topics, --loop,
+optionally /clock from the bag's time (--clock HZ; the recorded /clock topic is then not
+replayed). Publishers offer the recorded QoS (reliable/best effort, transient local or
+volatile as the recorded publishers did, keep-last --qos-depth).
+
+Re-simulate mode (--resim): replays only the command topics (cmd_vel, jump_command, or
+--topics) into a live graph, each when the live /clock reaches the sim time at which it
+was recorded, so that a recorded session runs again and can be compared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import time
+
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+
+from wheelleg_bag import msgdefs
+from wheelleg_bag.playback import RESIM_TOPICS, SimTimeline, select_topics, wall_offset
+from wheelleg_bag.qos import QosChoice, offer_for_recorded
+from wheelleg_bag.reader import Bag, BagError, RawMessage
+
+CLOCK = "/clock"
+ACK_TIMEOUT = 10.0  # [s] waiting for reliable subscribers to acknowledge at the end
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    """Command line (ROS arguments after --ros-args are left to rclpy)."""
+    parser = argparse.ArgumentParser(
+        prog="scripts/replay",
+        description="Republish a wheelleg bag (rosbag2 layout, MCAP) with its original "
+        "timing, or re-simulate its commands into a live graph.",
+        epilog="ROS arguments (namespace, remaps) go after --ros-args.",
+    )
+    parser.add_argument("bag", help="bag folder (or its .mcap file)")
+    parser.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
+    parser.add_argument("--topics", nargs="+", metavar="TOPIC",
+                        help="replay only these topics (relative names match any namespace)")
+    parser.add_argument("--loop", action="store_true", help="play again and again until stopped")
+    parser.add_argument("--clock", type=float, default=0.0, metavar="HZ",
+                        help="publish /clock from the bag's time at HZ (the recorded /clock "
+                        "is then not replayed)")
+    parser.add_argument("--qos-depth", type=int, default=1000,
+                        help="keep-last depth of each publisher (default 1000)")
+    parser.add_argument("--wait-for-subscribers", type=int, default=0, metavar="N",
+                        help="before playing, wait until every publisher has N subscribers")
+    parser.add_argument("--resim", action="store_true",
+                        help="re-simulate: send only the command topics (default: "
+                        f"{', '.join(RESIM_TOPICS)}) when the live /clock reaches their "
+                        "recorded sim time")
+    args = parser.parse_args(argv)
+    if not args.rate > 0:
+        parser.error("--rate must be > 0")
+    if args.clock < 0:
+        parser.error("--clock must be >= 0 Hz")
+    if args.resim and (args.loop or args.clock):
+        parser.error("--resim follows the live /clock: --loop and --clock do not apply")
+    return args
+
+
+class PlayerNode(Node):
+    """Publishes recorded messages; the timing loops are below."""
+
+    def __init__(self, bag: Bag, topics: list[str], depth: int) -> None:
+        super().__init__("player")
+        self.bag = bag
+        self.publishers_by_topic: dict[str, Publisher] = {}
+        for name in topics:
+            info = bag.topics[name]
+            choice = offer_for_recorded(info.offered_qos_profiles)
+            self.publishers_by_topic[name] = self.create_publisher(
+                _message_class(info.type), name, _qos(choice, depth)
+            )
+            self.get_logger().info(f"{name} [{info.type}] {choice.describe()}")
+        self.clock_pub: Publisher | None = None
+
+    def wait_for_subscribers(self, count: int, timeout: float) -> None:
+        """Block until every publisher has ``count`` matched subscriptions."""
+        deadline = time.monotonic() + timeout
+        for name, pub in self.publishers_by_topic.items():
+            while pub.get_subscription_count() < count:
+                if time.monotonic() > deadline or not rclpy.ok():
+                    raise TimeoutError(f"{name}: fewer than {count} subscribers after {timeout:g} s")
+                time.sleep(0.01)
+
+    def play(self, rate: float, loop: bool, clock_hz: float) -> int:
+        """Replay with the recorded timing; returns the number of messages sent."""
+        sent = 0
+        while rclpy.ok():
+            sent += self._play_once(rate, clock_hz)
+            if not loop:
+                break
+        return sent
+
+    def _play_once(self, rate: float, clock_hz: float) -> int:
+        start = time.monotonic()
+        first: int | None = None
+        next_clock = start
+        sent = 0
+        for msg in self.bag.messages(self.publishers_by_topic):
+            if first is None:
+                first = msg.log_time_ns
+            due = start + wall_offset(msg.log_time_ns, first, rate)
+            while rclpy.ok():
+                now = time.monotonic()
+                if clock_hz and now >= next_clock:
+                    self._publish_clock(first + round((now - start) * rate * 1e9))
+                    next_clock += 1.0 / clock_hz
+                if now >= due:
+                    break
+                wake = min(due, next_clock) if clock_hz else due
+                time.sleep(min(max(wake - now, 0.0), 0.05))
+            if not rclpy.ok():
+                break
+            self.publishers_by_topic[msg.topic].publish(msg.data)
+            sent += 1
+        return sent
+
+    def _publish_clock(self, bag_time_ns: int) -> None:
+        if self.clock_pub is None:
+            self.clock_pub = self.create_publisher(Clock, CLOCK, 10)
+        self.clock_pub.publish(Clock(clock=Time(nanoseconds=bag_time_ns).to_msg()))
+
+    def resimulate(self, executor: EventsExecutor) -> int:
+        """Send each command when the live /clock reaches its recorded sim time."""
+        timeline = SimTimeline(
+            [(log_ns, c.clock.sec * 1_000_000_000 + c.clock.nanosec)
+             for _, log_ns, c in self.bag.decoded([CLOCK])]
+            if CLOCK in self.bag.topics else []
+        )
+        pending: list[tuple[int, RawMessage]] = [
+            (timeline.sim_time_at(m.log_time_ns), m) for m in self.bag.messages(self.publishers_by_topic)
+        ]
+        live = [-1]
+        self.create_subscription(
+            Clock, CLOCK, lambda c: live.__setitem__(0, Time.from_msg(c.clock).nanoseconds),
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE),
+        )
+        self.get_logger().info(f"re-simulating {len(pending)} commands on the live /clock")
+        sent = 0
+        while rclpy.ok() and sent < len(pending):
+            executor.spin_once(timeout_sec=0.05)
+            while sent < len(pending) and live[0] >= pending[sent][0]:
+                sim_ns, msg = pending[sent]
+                self.publishers_by_topic[msg.topic].publish(msg.data)
+                self.get_logger().info(
+                    f"t = {sim_ns * 1e-9:.3f} s (live {live[0] * 1e-9:.3f} s): {msg.topic}"
+                )
+                sent += 1
+        return sent
+
+    def wait_for_acks(self) -> None:
+        """Give reliable subscribers the time to take everything that was sent."""
+        for pub in self.publishers_by_topic.values():
+            pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
+
+
+def _message_class(type_name: str) -> type:
+    package, name = msgdefs.split_type(type_name)
+    return getattr(importlib.import_module(f"{package}.msg"), name)
+
+
+def _qos(choice: QosChoice, depth: int) -> QoSProfile:
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=ReliabilityPolicy.RELIABLE if choice.reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if choice.transient_local else DurabilityPolicy.VOLATILE,
+    )
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (see ``--help``)."""
+    argv = sys.argv[1:] if args is None else args
+    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
+    options = parse_args(argv[: len(argv) - len(ros_args)])
+    try:
+        bag = Bag(options.bag)
+    except (BagError, OSError) as exc:
+        print(f"player: {exc}", file=sys.stderr)
+        return 2
+    wanted = options.topics or (list(RESIM_TOPICS) if options.resim else None)
+    topics = select_topics(bag.topics, wanted)
+    if options.clock:
+        topics = [t for t in topics if t != CLOCK]
+    if not topics:
+        print(f"player: no topic of {options.bag} matches {wanted}", file=sys.stderr)
+        return 2
+    rclpy.init(args=["player", *ros_args])
+    node = PlayerNode(bag, topics, options.qos_depth)
+    executor = EventsExecutor()
+    executor.add_node(node)
+    start = time.monotonic()
+    status = 0
+    try:
+        if options.wait_for_subscribers:
+            node.wait_for_subscribers(options.wait_for_subscribers, timeout=30.0)
+        if options.resim:
+            sent = node.resimulate(executor)
+        else:
+            sent = node.play(options.rate, options.loop, options.clock)
+        node.wait_for_acks()
+        node.get_logger().info(
+            f"sent {sent} messages on {len(topics)} topics in {time.monotonic() - start:.2f} s"
+        )
+    except TimeoutError as exc:
+        node.get_logger().error(str(exc))
+        status = 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        bag.close()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())

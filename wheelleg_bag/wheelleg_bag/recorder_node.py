@@ -1,0 +1,281 @@
+"""Recorder node: writes every topic of the graph to a rosbag2-layout MCAP bag.
+
+Subscribes to the ``declared_topics`` at start, then polls the graph every
+``discovery_period`` and subscribes to each new topic that the include/exclude regexes
+select, with raw (serialized CDR) subscriptions whose QoS matches the publishers:
+reliable if all offer reliable, transient local if all offer it, else best effort /
+volatile (rosbag2's rule). Each message is stored with log_time = publish_time = its
+receive time (wall clock, ns since the Unix epoch): rclpy hands raw messages over
+without their source timestamp. The file is flushed (chunk closed) every
+``flush_period``. SIGINT or SIGTERM: take what DDS already delivered (at most 1 s),
+close the bag (MCAP summary + metadata.yaml) and print a summary line.
+
+Parameters: ``config/recorder.yaml`` (see :class:`RecorderConfig`); ``--help``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from wheelleg_bag import msgdefs
+from wheelleg_bag.qos import QosChoice, QosProfile, policy_name, request_for_offers
+from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared
+from wheelleg_bag.writer import BagWriter
+from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+
+HELP = """\
+Usage: python -m wheelleg_bag.recorder_node --ros-args --params-file config/recorder.yaml
+           [-p output:=DIR] [-p include_regex:=RE] [-p exclude_regex:=RE]
+           [-p compression:=none|zstd] [-p chunk_size:=BYTES] [-p flush_period:=S] ...
+       (scripts/record passes config/recorder.yaml for you)
+
+Records every topic of the ROS graph (selected by include_regex/exclude_regex) into a
+rosbag2-layout bag folder (metadata.yaml + <name>_0.mcap) that ros2 bag, rosbags,
+Foxglove and the mcap tools read. Stop with Ctrl-C or SIGTERM: the bag is closed and a
+summary printed. After kill -9 run 'scripts/bag recover DIR'.
+
+Parameters (all in config/recorder.yaml):
+  output              bag folder; strftime fields expanded (default bags/%Y%m%d-%H%M%S)
+  include_regex       record topics whose full name matches ("" = all)
+  exclude_regex       skip topics whose full name matches ("" = none)
+  declared_topics     "topic pkg/msg/Type" entries subscribed before they appear
+  compression         none | zstd (per MCAP chunk)
+  chunk_size          chunk size [bytes]
+  flush_period        close the chunk and flush the file at least this often [s]
+  discovery_period    graph polling period [s]
+  subscription_depth  keep-last depth of each subscription [messages]
+"""
+
+MAX_DRAIN = 1.0  # [s] taking already delivered messages after a stop signal
+
+
+@dataclass
+class _Topic:
+    """One recorded topic: its subscription and counters."""
+
+    name: str
+    type_name: str
+    qos: QosChoice
+    handle: Any = None
+    received: int = 0
+    matched: int = 0
+    in_bag: bool = False
+    offers: list[QosProfile] = field(default_factory=list)
+
+
+class RecorderNode(Node):
+    """Thin ROS glue around :class:`wheelleg_bag.writer.BagWriter`."""
+
+    def __init__(self) -> None:
+        super().__init__("recorder", automatically_declare_parameters_from_overrides=True)
+        self.config = dataclass_from_params(
+            RecorderConfig, node_parameters(self), source="recorder parameters"
+        )
+        self.selector = TopicSelector(self.config.include_regex, self.config.exclude_regex)
+        self.writer = BagWriter(
+            Path(time.strftime(self.config.output)),
+            self.config.compression,
+            self.config.chunk_size,
+        )
+        self.topics: dict[str, _Topic] = {}
+        self._warned: set[str] = set()
+        for name, type_name in declared(self.config.declared_topics):
+            topic = self.resolve_topic_name(name)
+            if self.selector.matches(topic):
+                self._subscribe(topic, type_name, QosChoice(reliable=True, transient_local=False), [])
+        self.get_logger().info(
+            f"ready: recording to {self.writer.folder} ({len(self.topics)} declared topics "
+            f"subscribed; compression {self.config.compression}, flush every "
+            f"{self.config.flush_period:g} s)"
+        )
+
+    # -- subscriptions --------------------------------------------------------------
+
+    def discover(self) -> None:
+        """Subscribe to new selected topics; match declared ones to their publishers;
+        log changes in the number of matched publishers."""
+        for topic in self.topics.values():
+            matched = topic.handle.get_publisher_count()
+            if matched != topic.matched:
+                topic.matched = matched
+                self.get_logger().info(f"{topic.name}: {matched} publisher(s) matched")
+        for name, types in self.get_topic_names_and_types():
+            topic = self.topics.get(name)
+            if topic is not None and topic.received and topic.offers:
+                continue
+            if not self.selector.matches(name):
+                continue
+            if len(types) != 1:
+                self._warn_once(name, f"{name} has several types {types}: not recorded")
+                continue
+            offers = self._offers(name)
+            if not offers:
+                continue  # no publisher (yet): its QoS is unknown
+            if topic is None:
+                self._subscribe(name, types[0], request_for_offers(offers), offers)
+                continue
+            if not topic.offers:
+                topic.offers = offers
+                if topic.in_bag:
+                    self.writer.set_offered_qos(name, offers)
+            wanted = request_for_offers(offers)
+            if topic.received == 0 and (wanted != topic.qos or types[0] != topic.type_name):
+                self.destroy_subscription(topic.handle)
+                del self.topics[name]
+                self._subscribe(name, types[0], wanted, offers)
+                self.get_logger().info(
+                    f"{name}: subscribed again as {types[0]} {wanted.describe()} to match "
+                    "its publishers"
+                )
+
+    def _subscribe(
+        self, name: str, type_name: str, qos: QosChoice, offers: list[QosProfile]
+    ) -> None:
+        try:
+            package, message = msgdefs.split_type(type_name)
+            msg_class = getattr(importlib.import_module(f"{package}.msg"), message)
+            msgdefs.full_definition(type_name)
+            msgdefs.type_hash(type_name)
+        except (ImportError, AttributeError, ValueError, LookupError, OSError) as exc:
+            self._warn_once(name, f"{name} ({type_name}) not recorded: {exc}")
+            return
+        topic = _Topic(name, type_name, qos, offers=list(offers))
+        profile = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=self.config.subscription_depth,
+            reliability=ReliabilityPolicy.RELIABLE if qos.reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL
+            if qos.transient_local
+            else DurabilityPolicy.VOLATILE,
+        )
+        topic.handle = self.create_subscription(
+            msg_class, name, lambda data: self._on_message(topic, data), profile, raw=True
+        )
+        self.topics[name] = topic
+        self.get_logger().info(f"subscribed to {name} [{type_name}] {qos.describe()}")
+
+    def _offers(self, name: str) -> list[QosProfile]:
+        return [_profile(info.qos_profile) for info in self.get_publishers_info_by_topic(name)]
+
+    # -- callbacks --------------------------------------------------------------------
+
+    def _on_message(self, topic: _Topic, data: bytes) -> None:
+        now = time.time_ns()
+        if not topic.in_bag:
+            if not topic.offers:
+                topic.offers = self._offers(topic.name)
+            self.writer.add_topic(
+                topic.name,
+                topic.type_name,
+                topic.offers,
+                msgdefs.type_hash(topic.type_name),
+                msgdefs.full_definition(topic.type_name),
+            )
+            topic.in_bag = True
+        self.writer.write(topic.name, now, data, now)
+        topic.received += 1
+
+    def _warn_once(self, key: str, text: str) -> None:
+        if key not in self._warned:
+            self._warned.add(key)
+            self.get_logger().warning(text)
+
+    # -- main loop --------------------------------------------------------------------
+
+    def received_total(self) -> int:
+        """Messages received so far, all topics."""
+        return sum(t.received for t in self.topics.values())
+
+    def run(self, executor: EventsExecutor, stop: list[bool]) -> None:
+        """Record until ``stop[0]`` is set, then take what DDS already delivered."""
+        next_discovery = 0.0
+        next_flush = time.monotonic() + self.config.flush_period
+        while not stop[0]:
+            executor.spin_once(timeout_sec=0.02)
+            now = time.monotonic()
+            if now >= next_discovery:
+                self.discover()
+                next_discovery = now + self.config.discovery_period
+            if now >= next_flush:
+                self.writer.flush()
+                next_flush = now + self.config.flush_period
+        deadline = time.monotonic() + MAX_DRAIN
+        while time.monotonic() < deadline:
+            before = self.received_total()
+            executor.spin_once(timeout_sec=0.05)
+            if self.received_total() == before:
+                break
+
+    def close(self) -> str:
+        """Close the bag; return the summary line."""
+        summary = self.writer.close()
+        return (
+            f"closed {self.writer.folder}: {summary.message_count} messages on "
+            f"{len(summary.topics)} topics over {summary.duration_ns * 1e-9:.2f} s; "
+            "metadata.yaml written"
+        )
+
+
+def _profile(qos: QoSProfile) -> QosProfile:
+    """An rclpy QoSProfile as offered by a publisher, in rosbag2's terms."""
+    return QosProfile(
+        history=policy_name(qos.history),
+        depth=qos.depth,
+        reliability=policy_name(qos.reliability),
+        durability=policy_name(qos.durability),
+        deadline_ns=qos.deadline.nanoseconds,
+        lifespan_ns=qos.lifespan.nanoseconds,
+        liveliness=policy_name(qos.liveliness),
+        liveliness_lease_duration_ns=qos.liveliness_lease_duration.nanoseconds,
+        avoid_ros_namespace_conventions=qos.avoid_ros_namespace_conventions,
+    )
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (see HELP)."""
+    argv = sys.argv[1:] if args is None else args
+    if "-h" in argv or "--help" in argv:
+        print(HELP, end="")
+        return 0
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = RecorderNode()
+    except (ParameterError, ValueError, OSError) as exc:
+        print(f"recorder: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    stop = [False]
+
+    def on_signal(signum: int, _frame: object) -> None:
+        node.get_logger().info(f"{signal.Signals(signum).name}: closing the bag")
+        stop[0] = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        node.run(executor, stop)
+    finally:
+        line = node.close()
+        node.get_logger().info(line)
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,85 @@
+"""What the recorder records and how: its parameters, the topic filter and the list of
+topics it subscribes to before they appear. No rclpy here."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class RecorderConfig:
+    """Parameters of the recorder node (``config/recorder.yaml``).
+
+    output: bag folder to create; ``time.strftime`` fields are expanded at start
+        (``bags/%Y%m%d-%H%M%S``); relative to the working directory; must not exist.
+    include_regex: record the topics whose full name matches (``re.fullmatch``, as
+        rosbag2's ``--regex``); ``""`` records every topic.
+    exclude_regex: never record the topics whose full name matches; ``""`` = none.
+    declared_topics: ``"<topic> <pkg/msg/Type>"`` entries subscribed at start, before
+        any publisher exists, so that the first messages of a run are not lost while
+        discovery runs; relative names resolve in the recorder's namespace. The QoS is
+        reliable/volatile until publishers show up (then as for discovered topics).
+    compression: ``none`` or ``zstd``, per MCAP chunk.
+    chunk_size: a chunk is closed once it holds this many bytes [B].
+    flush_period: a chunk is closed and the file flushed at least this often [s]:
+        what ``kill -9`` can lose.
+    discovery_period: how often the ROS graph is polled for new topics [s].
+    subscription_depth: keep-last depth of every subscription [messages]; the slack
+        the recorder has before a burst overflows it.
+    """
+
+    output: str
+    include_regex: str
+    exclude_regex: str
+    declared_topics: tuple[str, ...]
+    compression: str
+    chunk_size: int
+    flush_period: float
+    discovery_period: float
+    subscription_depth: int
+
+    def __post_init__(self) -> None:
+        if not self.output:
+            raise ValueError("output must name a bag folder")
+        if self.compression not in ("none", "zstd"):
+            raise ValueError(f"compression must be 'none' or 'zstd', got '{self.compression}'")
+        for name in ("chunk_size", "subscription_depth"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        for name in ("flush_period", "discovery_period"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0 s, got {getattr(self, name)}")
+        for pattern in (self.include_regex, self.exclude_regex):
+            try:
+                re.compile(pattern)
+            except re.error as exc:
+                raise ValueError(f"bad topic regex '{pattern}': {exc}") from None
+        declared(self.declared_topics)
+
+
+class TopicSelector:
+    """Which topics to record (include, then exclude, full-name regexes)."""
+
+    def __init__(self, include_regex: str, exclude_regex: str) -> None:
+        self._include = re.compile(include_regex) if include_regex else None
+        self._exclude = re.compile(exclude_regex) if exclude_regex else None
+
+    def matches(self, topic: str) -> bool:
+        """True if ``topic`` (full name) is to be recorded."""
+        if self._include is not None and not self._include.fullmatch(topic):
+            return False
+        return self._exclude is None or not self._exclude.fullmatch(topic)
+
+
+def declared(entries: tuple[str, ...]) -> list[tuple[str, str]]:
+    """(topic, type) pairs of ``declared_topics`` entries (ValueError names a bad one)."""
+    pairs = []
+    for entry in entries:
+        parts = entry.split()
+        if len(parts) != 2 or parts[1].count("/") != 2:
+            raise ValueError(
+                f"declared_topics entry '{entry}' is not '<topic> <pkg/msg/Type>'"
+            )
+        pairs.append((parts[0], parts[1]))
+    return pairs

@@ -1,0 +1,150 @@
+"""Time series of a wheelleg run, decoded from its bag (no rclpy, no matplotlib).
+
+Times are the messages' header stamps in sim time [s]. Topics are found by the end of
+their name (``ground_truth/odom`` matches ``/ground_truth/odom`` and
+``/robot1/ground_truth/odom``; the shortest match wins). Each loader returns None when
+its topic is not in the bag.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from wheelleg_bag.reader import Bag
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.joints import LEG_SIDES
+from wheelleg_common.rotations import quat_to_matrix, quat_to_rpy
+
+ODOM = "ground_truth/odom"
+JOINTS = "joint_states"
+REFERENCE = "body_reference"
+WBC = "wbc/status"
+DESCRIPTION = "robot_description"
+
+
+@dataclass(frozen=True)
+class Series:
+    """Samples of named quantities at times ``t`` [s]; ``columns[name]`` has len(t) rows."""
+
+    topic: str
+    t: np.ndarray
+    columns: dict[str, np.ndarray]
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.columns[name]
+
+
+def find_topic(bag: Bag, suffix: str) -> str | None:
+    """Full name of the bag topic that ends with ``suffix`` (shortest), else None."""
+    names = [n for n in bag.topics if n == "/" + suffix or n.endswith("/" + suffix)]
+    return min(names, key=len) if names else None
+
+
+def _stamp(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def _load(bag: Bag, suffix: str, row) -> Series | None:
+    topic = find_topic(bag, suffix)
+    if topic is None:
+        return None
+    times, rows = [], []
+    for _, _, msg in bag.decoded([topic]):
+        times.append(_stamp(msg))
+        rows.append(row(msg))
+    if not rows:
+        return None
+    columns = {name: np.array([r[name] for r in rows]) for name in rows[0]}
+    return Series(topic, np.array(times), columns)
+
+
+def odometry(bag: Bag) -> Series | None:
+    """Ground truth: position x/y/z [m], quaternion qx..qw, roll/pitch/yaw [rad],
+    forward speed along the heading [m/s], base-frame velocity vx/vy/vz [m/s]."""
+
+    def row(msg) -> dict[str, float]:
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        quat = np.array([q.x, q.y, q.z, q.w])
+        roll, pitch, yaw = quat_to_rpy(quat)
+        v = msg.twist.twist.linear
+        world = quat_to_matrix(quat) @ np.array([v.x, v.y, v.z])
+        return {
+            "x": p.x, "y": p.y, "z": p.z, "qx": q.x, "qy": q.y, "qz": q.z, "qw": q.w,
+            "roll": roll, "pitch": pitch, "yaw": yaw,
+            "forward_speed": float(world[0] * np.cos(yaw) + world[1] * np.sin(yaw)),
+        }
+
+    return _load(bag, ODOM, row)
+
+
+def joint_states(bag: Bag) -> Series | None:
+    """``<joint>.position`` [rad] and ``<joint>.effort`` [N m] of every joint."""
+
+    def row(msg) -> dict[str, float]:
+        out = {}
+        for i, name in enumerate(msg.name):
+            out[f"{name}.position"] = msg.position[i] if i < len(msg.position) else np.nan
+            out[f"{name}.effort"] = msg.effort[i] if i < len(msg.effort) else np.nan
+        return out
+
+    return _load(bag, JOINTS, row)
+
+
+def body_reference(bag: Bag) -> Series | None:
+    """Planner reference: phase, torso_height [m], forward_speed [m/s], pitch [rad]."""
+    return _load(bag, REFERENCE, lambda m: {
+        "phase": m.phase, "torso_height": m.torso_height,
+        "forward_speed": m.forward_speed, "pitch": m.pitch,
+    })
+
+
+def wbc_status(bag: Bag) -> Series | None:
+    """Controller: virtual wrench Fx..Nz [N, N m], leg wrenches right_/left_ fx, fz,
+    ny [N, N m], QP status, iterations, solve time [s], phase, estimated pitch [rad]."""
+
+    def row(m) -> dict[str, float]:
+        f, n = m.virtual_wrench.force, m.virtual_wrench.torque
+        out = {"Fx": f.x, "Fy": f.y, "Fz": f.z, "Nx": n.x, "Ny": n.y, "Nz": n.z,
+               "qp_status": m.qp_status, "qp_iterations": m.qp_iterations,
+               "qp_solve_time": m.qp_solve_time, "phase": m.phase, "pitch": m.pitch}
+        for side, w in (("right", m.right_leg_wrench), ("left", m.left_leg_wrench)):
+            for key, value in zip(("fx", "fz", "ny"), w):
+                out[f"{side}_{key}"] = value
+        return out
+
+    return _load(bag, WBC, row)
+
+
+def robot_description(bag: Bag) -> str | None:
+    """The URDF text the simulator published, if recorded."""
+    topic = find_topic(bag, DESCRIPTION)
+    if topic is None:
+        return None
+    return next((msg.data for _, _, msg in bag.decoded([topic])), None)
+
+
+def wheel_heights(odom: Series, joints: Series, geometry: RobotGeometry) -> Series:
+    """Height of the lowest point of each wheel above z = 0 [m] (``left``, ``right``) at
+    the odometry stamps that also have a joint state: torso pose + planar leg chain
+    (every joint a pitch joint about the link's y axis, links along -z at zero angle)."""
+    index = {round(t * 1e9): i for i, t in enumerate(joints.t)}
+    rows = [(i, index[round(t * 1e9)]) for i, t in enumerate(odom.t) if round(t * 1e9) in index]
+    t = np.array([odom.t[i] for i, _ in rows])
+    columns = {}
+    for side, hip in zip(LEG_SIDES, geometry.hip_offsets):
+        heights = []
+        for i, j in rows:
+            q_hip = joints[f"{side}_hip.position"][j]
+            q_knee = joints[f"{side}_knee.position"][j]
+            axle = np.array(hip) + np.array([
+                -geometry.thigh_length * np.sin(q_hip) - geometry.shank_length * np.sin(q_hip + q_knee),
+                0.0,
+                -geometry.thigh_length * np.cos(q_hip) - geometry.shank_length * np.cos(q_hip + q_knee),
+            ])
+            rotation = quat_to_matrix([odom["qx"][i], odom["qy"][i], odom["qz"][i], odom["qw"][i]])
+            heights.append(odom["z"][i] + (rotation @ axle)[2] - geometry.wheel_radius)
+        columns[side] = np.array(heights)
+    return Series(joints.topic, t, columns)
+

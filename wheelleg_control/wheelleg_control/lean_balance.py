@@ -1,0 +1,43 @@
+"""Lean balance: the one term the paper's structure lacks (our addition, measured).
+
+In stance the robot is a wheeled inverted pendulum. Eq. 15 gives each wheel the torque
+that holds its leg's moment about the axle, which acts like a proportional feedback on
+how far the whole-robot CoM is ahead of the axles (the lean) but has no damping: in the
+in-process loop the lean then rings in a +-7 cm, ~3 Hz limit cycle while driving at
+2 m/s, and the sliding-mode gain winds up (see the closing note of the controller
+issue). This term adds, on both wheels, the torque that gives the axles the acceleration
+
+    a = kp (lean - lean_ref) + kd (lean_rate - lean_rate_ref),
+    tau_extra = M R a / 2 per wheel   (M the robot's mass, R the wheel radius),
+
+with lean_ref = a_ref h / g, where the CoM must be for the commanded forward
+acceleration a_ref (h: CoM height above the axles; the ZMP condition), lean_rate_ref = 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class LeanGains:
+    """enabled: add the term; kp [1/s^2], kd [1/s] on the lean [m] and its rate [m/s]."""
+
+    enabled: bool
+    kp: float
+    kd: float
+
+    def __post_init__(self) -> None:
+        if not (self.kp >= 0.0 and self.kd >= 0.0):
+            raise ValueError(f"lean gains must be >= 0, got kp={self.kp}, kd={self.kd}")
+
+
+def lean_balance_torque(gains: LeanGains, lean: float, lean_rate: float, com_height: float,
+                        accel_ref: float, total_mass: float, wheel_radius: float,
+                        gravity: float) -> float:
+    """Extra torque on each wheel [N m] (positive rolls forward)."""
+    if not gains.enabled:
+        return 0.0
+    lean_ref = accel_ref * com_height / gravity
+    accel = gains.kp * (lean - lean_ref) + gains.kd * lean_rate
+    return 0.5 * total_mass * wheel_radius * accel

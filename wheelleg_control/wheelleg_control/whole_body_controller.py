@@ -1,0 +1,208 @@
+"""The whole-body torque controller of Xin et al. 2023 (paper §3, Fig. 3).
+
+Stance (both wheels on the ground; planner phases stance, takeoff, buffer):
+  virtual torso wrench (Eq. 12) -> force distribution QP (Eqs. 11, 13, 14)
+  -> leg torques by the axle-rooted leg dynamics (Eq. 15).
+Flight (wheels off the ground):
+  swing legs: hip/knee torques C + G + J_s^T F_s, F_s a PD on the foot position
+  relative to the torso (Eqs. 16, 17); wheels as flywheels: tau_w = -k N_y (Eq. 19).
+The mode follows the planner's phase and the estimated wheel contact, so that an early
+or a late touchdown is handled. Torques are clamped to the URDF's effort limits.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.reference import BodyReferenceSample, Phase
+from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurements, StateEstimator
+from wheelleg_control.lean_balance import LeanGains, lean_balance_torque
+from wheelleg_control.force_distribution import ForceDistributionQP, QPConfig, QPResult, wrench_map
+from wheelleg_control.stance_leg_model import StanceLegModel
+from wheelleg_control.torso_frame_model import TorsoFrameModel
+from wheelleg_control.virtual_wrench import VirtualWrenchLaw, WrenchGains, WrenchTargets, torso_frame_b
+
+LEFT, RIGHT = 0, 1  # LEG_SIDES indices
+_JOINTS = {LEFT: (0, 1, 2), RIGHT: (3, 4, 5)}  # hip, knee, wheel in JOINT_NAMES
+
+
+@dataclass(frozen=True)
+class FlightGains:
+    """Eq. 17 foot PD [N/m, N s/m] (natural frame x and z) and the Eq. 19 flywheel gain k [-]
+    (flywheel=False sets tau_w = 0 in flight, to reproduce the paper's Fig. 12 comparison);
+    min_flight_time: a contact is believed only this long after liftoff [s]."""
+
+    foot_kp_x: float
+    foot_kd_x: float
+    foot_kp_z: float
+    foot_kd_z: float
+    flywheel: bool
+    flywheel_gain: float
+    min_flight_time: float
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """All parameters of the controller (``controller.*`` of config/controller.yaml)."""
+
+    gravity: float  # [m/s^2], as the simulator's
+    estimator: EstimatorConfig
+    wrench: WrenchGains
+    qp: QPConfig
+    flight: FlightGains
+    lean: LeanGains
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """What one tick computed."""
+
+    torques: np.ndarray  # JOINT_NAMES order [N m], within the effort limits
+    mode: Phase  # STANCE-like (the planner phase) or FLIGHT
+    estimate: EstimatedState
+    virtual_wrench: np.ndarray  # (F, N) of Eq. 12, natural frame, without gravity
+    leg_wrenches: np.ndarray  # x of Eq. 14: [W1 (right), W2 (left)], torso frame
+    qp: QPResult | None  # None in flight
+    saturated: bool  # a torque hit its limit
+    qp_failures: int = 0
+    flight_pitch_moment: float = 0.0  # N_y used by the flywheel law [N m]
+    notes: tuple[str, ...] = field(default=())
+
+
+class WholeBodyController:
+    """Estimator + Eq. 12-19; call :meth:`update` once per control period."""
+
+    def __init__(self, config: ControllerConfig, urdf_xml: str) -> None:
+        self.config = config
+        self.geometry = RobotGeometry.from_urdf(urdf_xml)
+        g = self.geometry
+        self.body_model = TorsoFrameModel(urdf_xml, g.wheel_radius)
+        self.leg_model = StanceLegModel(urdf_xml)
+        self.estimator = StateEstimator(config.estimator, self.body_model, config.gravity,
+                                        g.torso_mass)
+        self.wrench_law = VirtualWrenchLaw(config.wrench, g.torso_mass)
+        left_hip, right_hip = g.hip_offsets  # LEG_SIDES order: left, right
+        self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip))
+        self.effort_limits = np.asarray(g.effort_limits)
+        self._last_time: float | None = None
+        self._liftoff_time: float | None = None
+        self._mode = Phase.STANCE
+
+    def reset(self) -> None:
+        """Back to the state at construction."""
+        self.estimator.reset()
+        self.qp.reset()
+        self.wrench_law.switching_gain = self.config.wrench.switching_gain
+        self._last_time = None
+        self._liftoff_time = None
+        self._mode = Phase.STANCE
+
+    def update(self, m: Measurements, ref: BodyReferenceSample) -> ControlOutput:
+        """Torques for sensor sample ``m`` tracking reference ``ref``."""
+        dt = 0.0 if self._last_time is None else m.time - self._last_time
+        self._last_time = m.time
+        est = self.estimator.update(m)
+        mode = self._select_mode(ref, est, m.time)
+        targets = WrenchTargets(
+            speed_ref=ref.forward_speed, accel_ref=ref.forward_acceleration,
+            speed=est.forward_speed, accel=est.forward_acceleration,
+            height_ref=ref.torso_height, height_rate_ref=ref.torso_vertical_velocity,
+            height_accel_ref=ref.torso_vertical_acceleration,
+            height=est.height, height_rate=est.vertical_velocity,
+            roll_ref=ref.roll, roll=est.roll, roll_rate=est.roll_rate,
+            pitch_ref=ref.pitch, pitch=est.pitch, pitch_rate=est.pitch_rate,
+            yaw_rate_ref=ref.yaw_rate, yaw_rate=est.yaw_rate,
+        )
+        stance = mode != Phase.FLIGHT
+        wrench = self.wrench_law.wrench(targets, dt, adapt=stance)
+        if stance:
+            tau, x, result = self._stance(m, est, wrench, ref.forward_acceleration)
+            n_y = 0.0
+        else:
+            tau, n_y = self._flight(m, est, ref, wrench)
+            x, result = np.zeros(6), None
+        clamped = np.clip(tau, -self.effort_limits, self.effort_limits)
+        return ControlOutput(
+            torques=clamped, mode=mode, estimate=est, virtual_wrench=wrench, leg_wrenches=x,
+            qp=result, saturated=bool(np.any(clamped != tau)), qp_failures=self.qp.failures,
+            flight_pitch_moment=n_y,
+        )
+
+    # -- phases -----------------------------------------------------------------------
+
+    def _select_mode(self, ref: BodyReferenceSample, est: EstimatedState, t: float) -> Phase:
+        """The planner's phase, but flight lasts from liftoff until a wheel touches down."""
+        any_contact = est.contact[0] or est.contact[1]
+        if self._mode == Phase.FLIGHT:
+            airborne_for = t - (self._liftoff_time if self._liftoff_time is not None else t)
+            touched = any_contact and airborne_for >= self.config.flight.min_flight_time
+            if touched or ref.phase == Phase.STANCE:
+                self.qp.reset()
+                self._mode = Phase.BUFFER if ref.phase != Phase.STANCE else Phase.STANCE
+                return self._mode
+            return Phase.FLIGHT
+        if ref.phase == Phase.FLIGHT:
+            self._mode = Phase.FLIGHT
+            self._liftoff_time = t
+            return Phase.FLIGHT
+        self._mode = ref.phase
+        return self._mode
+
+    def _stance(self, m: Measurements, est: EstimatedState, wrench: np.ndarray,
+                axle_acceleration: float):
+        """Eq. 13-15: QP over the leg wrenches, then the axle-rooted leg dynamics.
+
+        The base acceleration of Eq. 15 is the reference forward acceleration, not the
+        measured one: fed back through the wheel torque, the measured axle acceleration
+        closes an algebraic loop that is unstable (a +-33 m/s^2 limit cycle with the
+        wheel torque saturating, measured in the in-process loop)."""
+        b = torso_frame_b(wrench, est.pitch, self.geometry.torso_mass, self.config.gravity)
+        result = self.qp.solve(b)
+        x = result.x
+        c, s = np.cos(est.pitch), np.sin(est.pitch)
+        g = self.geometry
+        balance = lean_balance_torque(
+            self.config.lean, est.lean, est.lean_rate, est.com_height, axle_acceleration,
+            g.total_mass, g.wheel_radius, self.config.gravity)
+        tau = np.zeros(6)
+        for side, w in ((RIGHT, x[0:3]), (LEFT, x[3:6])):
+            # torso frame -> world-aligned sagittal axes: v_nat = Ry(pitch) v_torso
+            fx = c * w[0] + s * w[1]
+            fz = -s * w[0] + c * w[1]
+            hip, knee, wheel = _JOINTS[side]
+            legs = self.leg_model.torques(
+                pitch=est.pitch, q_hip=m.q[hip], q_knee=m.q[knee], pitch_rate=est.pitch_rate,
+                dq_hip=m.dq[hip], dq_knee=m.dq[knee],
+                axle_acceleration=axle_acceleration,
+                wrench=np.array([fx, fz, w[2]]),
+            )
+            tau[hip], tau[knee], tau[wheel] = legs.hip, legs.knee, legs.wheel + balance
+        return tau, x, result
+
+    def _flight(self, m: Measurements, est: EstimatedState, ref: BodyReferenceSample,
+                wrench: np.ndarray):
+        """Eq. 16-17 on hips and knees, Eq. 19 on the wheels."""
+        f = self.config.flight
+        model = self.body_model
+        c, s = np.cos(est.pitch), np.sin(est.pitch)
+        tilt = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # natural <- torso
+        bias = model.bias_torques()
+        tau = np.zeros(6)
+        omega = np.array([0.0, est.pitch_rate, 0.0])
+        for side in (LEFT, RIGHT):
+            hip, knee, wheel = _JOINTS[side]
+            axle = model.axle_position(side)
+            foot = tilt @ axle + np.array([0.0, 0.0, -model.wheel_radius])
+            foot_v = tilt @ (np.cross(tilt.T @ omega, axle) + model.axle_velocity(side))
+            force = np.array([
+                f.foot_kp_x * (ref.wheel_x - foot[0]) + f.foot_kd_x * (ref.wheel_vx - foot_v[0]),
+                f.foot_kp_z * (ref.wheel_z - foot[2]) + f.foot_kd_z * (ref.wheel_vz - foot_v[2]),
+            ])
+            jac = (tilt @ model.axle_jacobian(side))[[0, 2]][:, [hip, knee]]
+            tau[[hip, knee]] = bias[[hip, knee]] + jac.T @ force
+        n_y = float(wrench[4])
+        tau[[2, 5]] = -f.flywheel_gain * n_y if f.flywheel else 0.0
+        return tau, n_y

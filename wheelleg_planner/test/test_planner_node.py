@@ -1,0 +1,389 @@
+"""The planner node over DDS; this test process is its simulator: it publishes /clock
+(2 ms ticks, 500 Hz control) and robot_description (transient local, the URDF), sends
+jump_command / cmd_vel and reads body_reference / jump_status. The `jump` and `drive`
+tools are run as subprocesses against it."""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import time
+
+import pytest
+
+from wheelleg_common.params import config_dir
+from wheelleg_common.testing import REPO
+from wheelleg_planner.config import load_planner_config
+from wheelleg_planner.jump_plan import Phase
+from wheelleg_planner.planner import JumpPlanner, JumpRequest
+
+pytestmark = pytest.mark.dds
+
+PERIOD_NS = 2_000_000  # /clock step: one control period at 500 Hz
+CONFIG = load_planner_config(config_dir() / "planner.yaml")
+JUMP_TICKS = 600  # > 1.05 s (the longest jump, 0.45 m) in ticks
+
+
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def eq8(H_pt: float) -> dict[str, float]:
+    """Eq. 8 of Xin et al. 2023 with the H0, H1, H_s, g of config/planner.yaml."""
+    g, H0, H1, H_s = (CONFIG.gravity, CONFIG.stand_height, CONFIG.liftoff_height,
+                      CONFIG.retracted_height)
+    v1 = math.sqrt(2 * g * (H_pt + H_s - H1))
+    v3 = math.sqrt(2 * g * (H_pt + H_s - H0))
+    return dict(takeoff_duration=2 * (H1 - H0) / v1, rise_duration=v1 / g,
+                fall_duration=v3 / g, liftoff_speed=v1, touchdown_speed=v3,
+                apex_height=H_s + H_pt, buffer_duration=CONFIG.buffer_duration)
+
+
+class PlannerHarness:
+    """The planner's environment: clock and description source, command sender."""
+
+    def __init__(self, ros_client, namespace: str = "") -> None:
+        from geometry_msgs.msg import Twist
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import String
+        from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
+
+        from wheelleg_sim.description_files import urdf_path
+
+        self.ros = ros_client
+        self.Clock, self.JumpCommand, self.JumpStatus, self.Twist = (
+            Clock, JumpCommand, JumpStatus, Twist)
+        node = ros_client.node
+        prefix = namespace.rstrip("/") + "/" if namespace else ""
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.urdf = urdf_path().read_text()
+        self.pub_description = node.create_publisher(String, prefix + "robot_description",
+                                                     latched)
+        self.pub_description.publish(String(data=self.urdf))
+        self.pub_clock = node.create_publisher(Clock, "/clock", reliable)
+        self.pub_jump = node.create_publisher(JumpCommand, prefix + "jump_command", reliable)
+        self.pub_cmd_vel = node.create_publisher(Twist, prefix + "cmd_vel", reliable)
+        self.references: list = []
+        self.statuses: list = []
+        self.commands: list = []  # jump commands seen on the topic (from the CLI)
+        self.sub_reference = node.create_subscription(
+            BodyReference, prefix + "body_reference", self.references.append,
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
+        self.sub_status = node.create_subscription(
+            JumpStatus, prefix + "jump_status", self.statuses.append, reliable)
+        node.create_subscription(JumpCommand, prefix + "jump_command", self.commands.append,
+                                 reliable)
+        self.t_ns = 0
+        self.ticks: list[int] = []  # ticks sent once the planner answers them
+
+    def connect(self) -> None:
+        """Wait until the planner matches, then tick until it answers a tick."""
+        self.wait_matched()
+        self.start_clock()
+
+    def wait_matched(self) -> None:
+        """Wait until every topic between this harness and the planner has matched."""
+        self.ros.spin_until(
+            lambda: (self.pub_clock.get_subscription_count() > 0
+                     and self.pub_jump.get_subscription_count() > 0
+                     and self.pub_cmd_vel.get_subscription_count() > 0
+                     and self.sub_reference.get_publisher_count() > 0
+                     and self.sub_status.get_publisher_count() > 0),
+            30.0, "the planner to match /clock, jump_command, cmd_vel and its outputs")
+
+    def start_clock(self) -> None:
+        """Publish ticks until the planner answers one; clear the references."""
+        # Ticks sent before the planner's /clock reader matched or before it read the
+        # description are dropped: publish ticks until one is answered.
+        for _ in range(200):
+            self._publish_tick()
+            try:
+                self.ros.spin_until(lambda: bool(self.references), 0.1, "a first reference")
+                break
+            except TimeoutError:
+                continue
+        else:
+            raise TimeoutError("the planner answers no /clock tick with a body_reference")
+        # Answers come in order: once the latest tick's is in, no older one can follow.
+        self.ros.spin_until(lambda: stamp_ns(self.references[-1].header.stamp) == self.t_ns,
+                            5.0, "the reference of the latest tick")
+        self.references.clear()
+
+    def _publish_tick(self) -> None:
+        self.t_ns += PERIOD_NS
+        self.pub_clock.publish(self.Clock(clock=self._time(self.t_ns)))
+
+    @staticmethod
+    def _time(t_ns: int):
+        from builtin_interfaces.msg import Time
+
+        return Time(sec=t_ns // 1_000_000_000, nanosec=t_ns % 1_000_000_000)
+
+    def tick(self) -> None:
+        """Advance /clock one period and wait for the reference of that tick."""
+        self._publish_tick()
+        self.ticks.append(self.t_ns)
+        self.ros.spin_until(
+            lambda: self.references and stamp_ns(self.references[-1].header.stamp) >= self.t_ns,
+            5.0, f"the body_reference of tick {self.t_ns} ns")
+
+    def tick_until(self, condition, max_ticks: int, what: str) -> None:
+        for _ in range(max_ticks):
+            if condition():
+                return
+            self.tick()
+        assert condition(), f"{what} not within {max_ticks} ticks"
+
+    def jump(self, height: float, **fields):
+        """Send a jump command; return the planner's ACCEPTED/REJECTED answer to it."""
+        first = len(self.statuses)
+        self.pub_jump.publish(self.JumpCommand(obstacle_height=height, **fields))
+        answers = (self.JumpStatus.EVENT_ACCEPTED, self.JumpStatus.EVENT_REJECTED)
+
+        def answer():
+            return next((s for s in self.statuses[first:] if s.event in answers), None)
+
+        self.ros.spin_until(lambda: answer() is not None, 5.0,
+                            f"the jump_status answer to a {height} m jump")
+        status = answer()
+        assert status.obstacle_height == height or (math.isnan(height)
+                                                    and math.isnan(status.obstacle_height))
+        return status
+
+    def phase_changes(self, jump_id: int) -> list:
+        return [s for s in self.statuses
+                if s.event == self.JumpStatus.EVENT_PHASE_CHANGE and s.jump_id == jump_id]
+
+
+def start_planner(launch, *extra: str):
+    return launch("wheelleg_planner.planner_node",
+                  "--params-file", str(config_dir() / "planner.yaml"),
+                  "-p", "use_sim_time:=true", *extra)
+
+
+def stop_cleanly(node) -> None:
+    """SIGINT ends the node with exit code 0 and no traceback (no callback failed)."""
+    assert node.stop() == 0
+    assert "Traceback" not in node.output()
+
+
+@pytest.fixture
+def planner(launch, ros_client):
+    """A planner node with sim time, matched with a harness that has had one tick answered."""
+    node = start_planner(launch)
+    harness = PlannerHarness(ros_client)
+    harness.connect()
+    harness.node = node
+    return harness
+
+
+def robot_from_urdf(urdf: str):
+    from wheelleg_common.description import RobotGeometry
+    from wheelleg_planner.planner_node import planner_robot
+
+    return planner_robot(RobotGeometry.from_urdf(urdf))
+
+
+def test_jump_accepted_with_eq8_times_and_phase_sequence(planner):
+    """A 0.45 m jump is ACCEPTED with the plan times of Eq. 8 (t01 = 0.1355 s, ...) and a
+    takeoff at the current /clock tick; advancing /clock in 2 ms steps gives one
+    body_reference per tick stamped with it, phases stance -> takeoff -> flight -> buffer
+    -> stance both in body_reference.phase and in jump_status PHASE_CHANGE events (at
+    the plan's boundary times), and references equal to the in-process planner core's."""
+    for _ in range(5):
+        planner.tick()  # some stance first
+    before = planner.t_ns
+    status = planner.jump(0.45)
+    assert status.event == status.EVENT_ACCEPTED and status.accepted, status.reason
+    assert status.jump_id == 1 and "H_pt 0.450 m" in status.reason
+    expected = eq8(0.45)
+    for name, value in expected.items():
+        assert getattr(status, name) == pytest.approx(value, abs=1e-9), name
+    assert status.takeoff_duration == pytest.approx(0.1355, abs=5e-5)
+    assert status.rise_duration == pytest.approx(0.2258, abs=5e-5)
+    assert status.fall_duration == pytest.approx(0.2856, abs=5e-5)
+    assert status.liftoff_speed == pytest.approx(2.2147, abs=5e-5)
+    assert status.touchdown_speed == pytest.approx(2.8014, abs=5e-5)
+    assert stamp_ns(status.takeoff_time) == before, "planned at the latest /clock tick"
+
+    planner.tick_until(lambda: planner.phase_changes(1)
+                       and planner.phase_changes(1)[-1].phase == Phase.STANCE,
+                       JUMP_TICKS, "the return to stance")
+    for _ in range(5):
+        planner.tick()
+
+    refs = planner.references
+    assert [stamp_ns(r.header.stamp) for r in refs] == planner.ticks, \
+        "one body_reference per /clock tick, stamped with it"
+    phases = [r.phase for r in refs]
+    sequence = [p for i, p in enumerate(phases) if i == 0 or p != phases[i - 1]]
+    assert sequence == [Phase.STANCE, Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER, Phase.STANCE]
+    first_takeoff = next(r for r in refs if r.phase == Phase.TAKEOFF)
+    assert stamp_ns(first_takeoff.header.stamp) == before + PERIOD_NS, \
+        "the takeoff starts at the tick the command arrived in"
+
+    t0 = before * 1e-9
+    boundaries = [t0, t0 + status.takeoff_duration,
+                  t0 + status.takeoff_duration + status.rise_duration + status.fall_duration]
+    boundaries.append(boundaries[-1] + status.buffer_duration)
+    changes = planner.phase_changes(1)
+    assert [c.phase for c in changes] == [Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER,
+                                          Phase.STANCE]
+    for change, t in zip(changes, boundaries):
+        assert stamp_ns(change.header.stamp) == pytest.approx(t * 1e9, abs=2), change.reason
+        assert change.obstacle_height == 0.45 and change.accepted
+
+    core = JumpPlanner(CONFIG, robot_from_urdf(planner.urdf), start_time=0.0)
+    assert core.request_jump(JumpRequest(0.45, False, 0.0, 0.0), t0).accepted
+    for ref in (r for r in refs if stamp_ns(r.header.stamp) > before):
+        sample = core.sample(stamp_ns(ref.header.stamp) * 1e-9)
+        assert ref.phase == sample.phase
+        for field, value in (("torso_height", sample.torso_height),
+                             ("torso_vertical_velocity", sample.torso_vertical_velocity),
+                             ("torso_vertical_acceleration", sample.torso_vertical_acceleration)):
+            assert getattr(ref, field) == pytest.approx(value, abs=1e-12), field
+        assert ref.wheel_position.z == pytest.approx(sample.wheel_z, abs=1e-12)
+        assert ref.wheel_velocity.z == pytest.approx(sample.wheel_vz, abs=1e-12)
+    apex = max(refs, key=lambda r: r.torso_height)
+    assert apex.torso_height == pytest.approx(1.25, abs=1e-4)
+    assert apex.torso_height + apex.wheel_position.z == pytest.approx(0.45, abs=1e-3)
+    stop_cleanly(planner.node)
+
+
+def test_bad_jumps_and_a_jump_during_a_jump_are_rejected(launch, ros_client):
+    """A jump before the first /clock tick, NaN, negative, zero, below-range and
+    above-range heights, a height the knee torque rule forbids (0.55 m with
+    max_jump_height raised to 0.6 m: the buffer needs more than 400 N·m x 0.9) and a jump
+    while one is under way are REJECTED with a reason, no jump_id and no plan; the jump
+    under way is not disturbed."""
+    node = start_planner(launch, "-p", "planner.max_jump_height:=0.6")
+    planner = PlannerHarness(ros_client)
+    planner.wait_matched()
+    early = planner.jump(0.35)
+    assert early.event == early.EVENT_REJECTED
+    assert early.reason in ("no robot_description yet", "no /clock yet (use_sim_time is true)")
+    planner.start_clock()
+    cases = [
+        (math.nan, "not a finite number"),
+        (-0.2, "must be > 0"),
+        (0.0, "must be > 0"),
+        (0.1, "outside the accepted range [0.25, 0.6]"),
+        (0.7, "outside the accepted range [0.25, 0.6]"),
+        (0.55, "above what the torque limits allow (400.0 N·m x 0.9"),
+    ]
+    for height, reason in cases:
+        status = planner.jump(height)
+        assert status.event == status.EVENT_REJECTED and not status.accepted, height
+        assert reason in status.reason, (height, status.reason)
+        assert status.jump_id == 0 and status.takeoff_duration == 0.0
+
+    accepted = planner.jump(0.35)
+    assert accepted.accepted and accepted.jump_id == 1, accepted.reason
+    planner.tick_until(lambda: planner.references[-1].phase == Phase.FLIGHT if planner.references
+                       else False, JUMP_TICKS, "flight")
+    during = planner.jump(0.35)
+    assert during.event == during.EVENT_REJECTED
+    assert "jump 1 is already planned or under way (phase FLIGHT)" in during.reason
+    planner.tick_until(lambda: planner.references[-1].phase == Phase.STANCE, JUMP_TICKS,
+                       "stance")
+    assert [c.phase for c in planner.phase_changes(1)] == [Phase.TAKEOFF, Phase.FLIGHT,
+                                                           Phase.BUFFER, Phase.STANCE]
+    assert planner.jump(0.25).jump_id == 2, "after the jump, the next one is accepted"
+    stop_cleanly(node)
+
+
+def test_cmd_vel_ramps_forward_speed(planner):
+    """A Twist on cmd_vel ramps body_reference.forward_speed from 0 to the command with
+    |acceleration| <= max_forward_acceleration (0 -> 1 m/s in 1/0.8 + 0.8/1.6 = 1.75 s)
+    and sets the yaw rate; the torso reference stays in stance at H0."""
+    planner.tick()
+    assert planner.references[-1].forward_speed == 0.0
+    from geometry_msgs.msg import Vector3
+
+    planner.pub_cmd_vel.publish(planner.Twist(linear=Vector3(x=1.0), angular=Vector3(z=0.5)))
+    planner.tick_until(lambda: planner.references[-1].forward_speed >= 1.0 - 1e-12, 1500,
+                       "forward_speed 1.0 m/s")
+    refs = planner.references
+    speeds = [r.forward_speed for r in refs]
+    assert all(b >= a - 1e-12 for a, b in zip(speeds, speeds[1:])), "monotonic ramp"
+    assert max(abs(r.forward_acceleration) for r in refs) <= CONFIG.max_forward_acceleration
+    started = next(i for i, r in enumerate(refs) if r.forward_speed > 0.0)
+    duration = (stamp_ns(refs[-1].header.stamp) - stamp_ns(refs[started - 1].header.stamp)) * 1e-9
+    assert duration == pytest.approx(1.0 / 0.8 + 0.8 / 1.6, abs=2 * PERIOD_NS * 1e-9)
+    assert refs[-1].yaw_rate == 0.5
+    assert all(r.phase == Phase.STANCE and r.torso_height == CONFIG.stand_height for r in refs)
+    stop_cleanly(planner.node)
+
+
+def run_tool(harness: PlannerHarness | None, module: str, *args: str, timeout: float = 60.0):
+    """Run ``python -m module args`` in the test's environment; while it runs, keep
+    ticking /clock (when there is a harness). Returns the CompletedProcess-like result."""
+    proc = subprocess.Popen([sys.executable, "-m", module, *args], cwd=REPO, env=dict(os.environ),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        if harness is not None:
+            deadline = time.monotonic() + timeout
+            while proc.poll() is None and time.monotonic() < deadline:
+                harness.tick()
+                harness.ros.executor.spin_once(timeout_sec=0.002)  # let the tool start
+        out, err = proc.communicate(timeout=timeout)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
+    """With the planner in namespace /robot1: `jump 0.6` prints `rejected: <reason>` and
+    exits 1; `jump 0.45 --follow` prints `accepted: ...` with the Eq. 8 times, then each
+    phase until stance, exits 0 and stamps its command with the /clock time; `drive 0.5`
+    exits 0 and the planner's forward speed ramps up. The tools' publishers match the
+    planner even though this test also subscribes to jump_command."""
+    node = start_planner(launch, "-r", "__ns:=/robot1")
+    planner = PlannerHarness(ros_client, namespace="/robot1")
+    planner.connect()
+    ns = ("--ros-args", "-r", "__ns:=/robot1")
+
+    rejected = run_tool(planner, "wheelleg_planner.jump_cli", "0.6", *ns)
+    assert rejected.returncode == 1, rejected
+    assert rejected.stdout.startswith("rejected: obstacle_height 0.6 m is outside"), rejected
+
+    accepted = run_tool(planner, "wheelleg_planner.jump_cli", "0.45", "--follow", *ns)
+    assert accepted.returncode == 0, accepted
+    lines = accepted.stdout.splitlines()
+    assert lines[0].startswith("accepted: jump 1: H_pt 0.450 m"), accepted
+    assert "t01 0.1355 s" in lines[0] and "t12 0.2258 s" in lines[0], lines[0]
+    assert [line.split(" at ")[0] for line in lines[1:]] == [
+        "phase takeoff", "phase flight", "phase buffer", "phase stance"], accepted
+    assert planner.commands, "this test's jump_command reader got the tool's commands"
+    assert stamp_ns(planner.commands[-1].header.stamp) > 0, "stamped with /clock"
+    assert stamp_ns(planner.commands[-1].header.stamp) in planner.ticks
+
+    drive = run_tool(planner, "wheelleg_planner.drive_cli", "0.5", *ns)
+    assert drive.returncode == 0, drive
+    assert drive.stdout.startswith("sent: forward speed 0.5 m/s, yaw rate 0 rad/s on "
+                                   "/robot1/cmd_vel"), drive
+    planner.tick_until(lambda: planner.references[-1].forward_speed > 0.0, 100,
+                       "the speed ramp after `drive 0.5`")
+    stop_cleanly(node)
+
+
+def test_tools_exit_2_without_a_planner(ros_domain):
+    """In a domain without a planner, `jump` and `drive` give up after --timeout with a
+    message naming the topic and exit 2."""
+    procs = [
+        subprocess.Popen([sys.executable, "-m", module, *args, "--timeout", "1"], cwd=REPO,
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for module, args in (("wheelleg_planner.jump_cli", ["0.45"]),
+                             ("wheelleg_planner.drive_cli", ["1.0"]))
+    ]
+    results = [(p.wait(60), *p.communicate()) for p in procs]
+    (jump_rc, _, jump_err), (drive_rc, _, drive_err) = results
+    assert jump_rc == 2 and "no planner: nothing subscribes to /jump_command" in jump_err
+    assert drive_rc == 2 and "no planner: nothing subscribes to /cmd_vel" in drive_err
