@@ -16,6 +16,7 @@ Parameters: ``config/recorder.yaml`` (see :class:`RecorderConfig`); ``--help``.
 from __future__ import annotations
 
 import importlib
+import os
 import signal
 import sys
 import time
@@ -59,6 +60,7 @@ Parameters (all in config/recorder.yaml):
 """
 
 MAX_DRAIN = 1.0  # [s] taking already delivered messages after a stop signal
+FASTDDS_PROFILE = Path(__file__).with_name("fastdds_recorder.xml")  # fast announcements
 
 
 @dataclass
@@ -249,6 +251,8 @@ def main(args: list[str] | None = None) -> int:
     if "-h" in argv or "--help" in argv:
         print(HELP, end="")
         return 0
+    # Announce this participant every 0.2 s (see the XML) unless the user chose a profile.
+    os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(FASTDDS_PROFILE))
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = RecorderNode()

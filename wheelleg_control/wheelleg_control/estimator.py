@@ -27,6 +27,9 @@ _LEG_IDX = ((0, 1, 2), (3, 4, 5))
 @dataclass(frozen=True)
 class EstimatorConfig:
     """contact_on / contact_off: wheel-load thresholds of the hysteresis [N];
+    contact_height: a wheel off the ground regains contact only when its estimated
+    lowest point is below this height [m] and moving down (in flight the load estimate,
+    which leaves out the torso's angular acceleration, is too noisy to decide alone);
     filter_time: time constant of the differentiated rates (joint and axle) [s];
     accel_filter_time: time constant of the forward acceleration's low-pass [s] (it is
     fed back by Eq. 12's sliding surface; unfiltered, Bullet's step-to-step contact
@@ -34,6 +37,7 @@ class EstimatorConfig:
 
     contact_on: float
     contact_off: float
+    contact_height: float
     filter_time: float
     accel_filter_time: float
 
@@ -79,6 +83,7 @@ class EstimatedState:
     lean_rate: float  # [m/s]
     com_height: float  # whole-robot CoM above the mean axle [m]
     wheel_load: np.ndarray  # per side, vertical ground force on the wheel [N]
+    wheel_height: np.ndarray  # per side, lowest wheel point above the ground [m]
     contact: tuple[bool, bool]  # per side
 
 
@@ -124,6 +129,7 @@ class StateEstimator:
             self._ddq += alpha * ((m.dq - self._last.dq) / dt - self._ddq)
 
         heights, vz_kin, vx_kin, loads = [], [], [], np.zeros(2)
+        wheel_heights = np.zeros(2)
         com, com_v = model.com_position_velocity(self.torso_mass)
         axles, axle_vs = [], []
         mass, bias = model.mass_matrix(), model.bias_torques()
@@ -148,9 +154,13 @@ class StateEstimator:
             jac = (tilt @ model.contact_jacobian(side))[[0, 2]][:, idx]  # x, z rows
             force, *_ = np.linalg.lstsq(jac.T, residual[idx], rcond=None)
             loads[side] = force[1]
+            # lowest wheel point: from the last height estimate (in flight: IMU-integrated)
+            wheel_heights[side] = self._height + self._vz * dt + p[2] - model.wheel_radius
+            descending = self._vz + v_rel[2] < 0.0
             if self._contact[side] and loads[side] < self.config.contact_off:
                 self._contact[side] = False
-            elif not self._contact[side] and loads[side] > self.config.contact_on:
+            elif (not self._contact[side] and loads[side] > self.config.contact_on
+                  and wheel_heights[side] < self.config.contact_height and descending):
                 self._contact[side] = True
 
         rel = com - np.mean(axles, axis=0)
@@ -174,6 +184,7 @@ class StateEstimator:
             forward_speed=self._vx, forward_acceleration=self._ax,
             axle_acceleration=self._axle_accel.copy(), lean=float(lean[0]),
             lean_rate=float(lean_v[0]), com_height=float(lean[2]), wheel_load=loads,
+            wheel_height=np.where(self._contact, 0.0, wheel_heights),
             contact=(self._contact[0], self._contact[1]),
         )
 

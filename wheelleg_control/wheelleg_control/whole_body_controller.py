@@ -5,7 +5,8 @@ Stance (both wheels on the ground; planner phases stance, takeoff, buffer):
   -> leg torques by the axle-rooted leg dynamics (Eq. 15).
 Flight (wheels off the ground):
   swing legs: hip/knee torques C + G + J_s^T F_s, F_s a PD on the foot position
-  relative to the torso (Eqs. 16, 17); wheels as flywheels: tau_w = -k N_y (Eq. 19).
+  relative to the torso, torso frame (Eqs. 16, 17); wheels as flywheels:
+  tau_w = -k N_y (Eq. 19).
 The mode follows the planner's phase and the estimated wheel contact, so that an early
 or a late touchdown is handled. Torques are clamped to the URDF's effort limits.
 """
@@ -33,7 +34,8 @@ _JOINTS = {LEFT: (0, 1, 2), RIGHT: (3, 4, 5)}  # hip, knee, wheel in JOINT_NAMES
 class FlightGains:
     """Eq. 17 foot PD [N/m, N s/m] (natural frame x and z) and the Eq. 19 flywheel gain k [-]
     (flywheel=False sets tau_w = 0 in flight, to reproduce the paper's Fig. 12 comparison);
-    min_flight_time: a contact is believed only this long after liftoff [s]."""
+    min_flight_time: a touchdown is believed only this long after liftoff [s], and only
+    once the planned torso is past its apex."""
 
     foot_kp_x: float
     foot_kd_x: float
@@ -88,8 +90,10 @@ class WholeBodyController:
         self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip))
         self.effort_limits = np.asarray(g.effort_limits)
         self._last_time: float | None = None
-        self._liftoff_time: float | None = None
+        self._liftoff_time = 0.0
+        self._last_ref_phase = Phase.STANCE
         self._mode = Phase.STANCE
+        self._foot_x_offset: list[float] | None = None
 
     def reset(self) -> None:
         """Back to the state at construction."""
@@ -97,7 +101,8 @@ class WholeBodyController:
         self.qp.reset()
         self.wrench_law.switching_gain = self.config.wrench.switching_gain
         self._last_time = None
-        self._liftoff_time = None
+        self._liftoff_time = 0.0
+        self._last_ref_phase = Phase.STANCE
         self._mode = Phase.STANCE
 
     def update(self, m: Measurements, ref: BodyReferenceSample) -> ControlOutput:
@@ -134,21 +139,25 @@ class WholeBodyController:
     # -- phases -----------------------------------------------------------------------
 
     def _select_mode(self, ref: BodyReferenceSample, est: EstimatedState, t: float) -> Phase:
-        """The planner's phase, but flight lasts from liftoff until a wheel touches down."""
-        any_contact = est.contact[0] or est.contact[1]
-        if self._mode == Phase.FLIGHT:
-            airborne_for = t - (self._liftoff_time if self._liftoff_time is not None else t)
-            touched = any_contact and airborne_for >= self.config.flight.min_flight_time
-            if touched or ref.phase == Phase.STANCE:
+        """The planner's phase, except that flight lasts from the planner's liftoff until
+        a wheel touches down (early: stance control with the buffer at once; late: flight
+        control until the wheels are down, whatever the planner says)."""
+        entering_flight = ref.phase == Phase.FLIGHT and self._last_ref_phase != Phase.FLIGHT
+        self._last_ref_phase = ref.phase
+        if entering_flight:
+            self._mode, self._liftoff_time = Phase.FLIGHT, t
+            self._foot_x_offset = None  # latched by the first flight tick
+        elif self._mode == Phase.FLIGHT:
+            airborne_for = t - self._liftoff_time
+            descending = ref.phase != Phase.FLIGHT or ref.torso_vertical_velocity < 0.0
+            if ((est.contact[0] or est.contact[1]) and descending
+                    and airborne_for >= self.config.flight.min_flight_time):
                 self.qp.reset()
-                self._mode = Phase.BUFFER if ref.phase != Phase.STANCE else Phase.STANCE
-                return self._mode
-            return Phase.FLIGHT
-        if ref.phase == Phase.FLIGHT:
-            self._mode = Phase.FLIGHT
-            self._liftoff_time = t
-            return Phase.FLIGHT
-        self._mode = ref.phase
+                self._mode = Phase.STANCE if ref.phase == Phase.STANCE else Phase.BUFFER
+        elif ref.phase == Phase.FLIGHT:
+            self._mode = Phase.BUFFER  # touched down before the planner's p3
+        else:
+            self._mode = ref.phase
         return self._mode
 
     def _stance(self, m: Measurements, est: EstimatedState, wrench: np.ndarray,
@@ -187,21 +196,29 @@ class WholeBodyController:
         """Eq. 16-17 on hips and knees, Eq. 19 on the wheels."""
         f = self.config.flight
         model = self.body_model
-        c, s = np.cos(est.pitch), np.sin(est.pitch)
-        tilt = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])  # natural <- torso
         bias = model.bias_torques()
         tau = np.zeros(6)
-        omega = np.array([0.0, est.pitch_rate, 0.0])
+        # The foot PD works in the torso frame (the paper's natural frame "always
+        # coincides with the body frame"). In a gravity-aligned frame the legs would be
+        # held still in the world while the torso pitches, and the hip torques doing so
+        # push the torso further: measured, it doubles the flight pitch excursion.
+        feet = [model.axle_position(side) - [0.0, 0.0, model.wheel_radius]
+                for side in (LEFT, RIGHT)]
+        if self._foot_x_offset is None:
+            # In stance the wheels stand ahead of the torso CoM by whatever puts the whole
+            # CoM over them; a step to the planner's wheel_x at liftoff would kick the
+            # torso in pitch through the hips. Track the planner's x relative to liftoff.
+            self._foot_x_offset = [foot[0] - ref.wheel_x for foot in feet]
         for side in (LEFT, RIGHT):
             hip, knee, wheel = _JOINTS[side]
-            axle = model.axle_position(side)
-            foot = tilt @ axle + np.array([0.0, 0.0, -model.wheel_radius])
-            foot_v = tilt @ (np.cross(tilt.T @ omega, axle) + model.axle_velocity(side))
+            foot = feet[side]
+            foot_v = model.axle_velocity(side)
+            x_ref = ref.wheel_x + self._foot_x_offset[side]
             force = np.array([
-                f.foot_kp_x * (ref.wheel_x - foot[0]) + f.foot_kd_x * (ref.wheel_vx - foot_v[0]),
+                f.foot_kp_x * (x_ref - foot[0]) + f.foot_kd_x * (ref.wheel_vx - foot_v[0]),
                 f.foot_kp_z * (ref.wheel_z - foot[2]) + f.foot_kd_z * (ref.wheel_vz - foot_v[2]),
             ])
-            jac = (tilt @ model.axle_jacobian(side))[[0, 2]][:, [hip, knee]]
+            jac = model.axle_jacobian(side)[[0, 2]][:, [hip, knee]]
             tau[[hip, knee]] = bias[[hip, knee]] + jac.T @ force
         n_y = float(wrench[4])
         tau[[2, 5]] = -f.flywheel_gain * n_y if f.flywheel else 0.0

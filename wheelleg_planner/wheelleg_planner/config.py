@@ -13,6 +13,8 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
 
 #: Parameter prefix of the planner's keys in its params file.
@@ -113,6 +115,19 @@ class PlannerRobot:
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
             _require(value > 0.0, f"{field.name} > 0 violated: {value}")
+
+    @classmethod
+    def from_geometry(cls, geometry: RobotGeometry) -> PlannerRobot:
+        """The robot data of a URDF (the weakest knee's torque limit)."""
+        knees = [lim for name, lim in zip(JOINT_NAMES, geometry.effort_limits) if "knee" in name]
+        return cls(
+            torso_mass=geometry.torso_mass,
+            thigh_length=geometry.thigh_length,
+            shank_length=geometry.shank_length,
+            wheel_radius=geometry.wheel_radius,
+            torso_height=geometry.torso_size[2],
+            knee_torque_limit=min(knees),
+        )
 
 
 def load_planner_config(

@@ -158,26 +158,29 @@ def _jump(cli: CliNode, args: argparse.Namespace) -> int:
     first = len(statuses)
     pub.publish(command)  # the answer on jump_status tells that it arrived
 
-    def answer() -> JumpStatus | None:
-        for status in statuses[first:]:
+    def answer() -> int | None:
+        """Index in ``statuses`` of the answer to our command, if it has come."""
+        for index in range(first, len(statuses)):
+            status = statuses[index]
             if status.event in (
                 JumpStatus.EVENT_ACCEPTED, JumpStatus.EVENT_REJECTED
             ) and same_height(status.obstacle_height, args.height):
-                return status
+                return index
         return None
 
     if not cli.spin_until(lambda: answer() is not None, args.timeout):
         return fail(f"no answer on {status_sub.topic_name} within {args.timeout:g} s",
                     EXIT_TIMEOUT)
-    status = answer()
-    assert status is not None
+    index = answer()
+    assert index is not None
+    status = statuses[index]
     if status.event == JumpStatus.EVENT_REJECTED:
         print(f"rejected: {status.reason}", flush=True)
         return EXIT_REJECTED
     print(f"accepted: {status.reason}; {describe_plan(status)}", flush=True)
     if not args.follow:
         return EXIT_OK
-    return _follow(cli, statuses, statuses.index(status) + 1, status.jump_id, args.timeout)
+    return _follow(cli, statuses, index + 1, status.jump_id, args.timeout)
 
 
 def _follow(cli: CliNode, statuses: list[JumpStatus], start: int, jump_id: int,

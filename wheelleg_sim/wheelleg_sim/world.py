@@ -101,6 +101,7 @@ class SimState:
     imu_angular_velocity: np.ndarray  # in the base frame [rad/s], noisy
     imu_linear_acceleration: np.ndarray  # specific force in the base frame [m/s^2], noisy
     wheel_contact_force: np.ndarray  # total normal contact force on each wheel [N]
+    wheel_centers: np.ndarray  # axle (wheel centre) of each wheel in the world, 2 x 3 [m]
 
 
 class SimWorld:
@@ -185,6 +186,11 @@ class SimWorld:
                 self.robot_id, link, lateralFriction=1.0, linearDamping=0.0,
                 angularDamping=0.0, jointDamping=0.0, physicsClientId=client,
             )
+        # Bullet clamps every joint speed at 100 rad/s unless told otherwise: enforce the
+        # URDF's velocity limits instead (the actuators' no-load speeds).
+        for joint, limit in zip(self._joint_ids, self.geometry.velocity_limits):
+            pb.changeDynamics(self.robot_id, joint, maxJointVelocity=limit,
+                              physicsClientId=client)
         pb.setJointMotorControlArray(
             self.robot_id, list(index.values()), pb.VELOCITY_CONTROL,
             forces=[0.0] * len(index), physicsClientId=client,
@@ -332,6 +338,8 @@ class SimWorld:
             if self._steps else 0.0
             for wheel in self._wheel_ids
         ]
+        centers = [state[0] for state in pb.getLinkStates(
+            robot, list(self._wheel_ids), physicsClientId=client)]
         return SimState(
             time=self.time,
             q=_frozen([j[0] for j in joints]),
@@ -345,6 +353,7 @@ class SimWorld:
             imu_angular_velocity=_frozen(gyro),
             imu_linear_acceleration=_frozen(specific_force),
             wheel_contact_force=_frozen(contact),
+            wheel_centers=_frozen(centers),
         )
 
 

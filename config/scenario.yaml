@@ -1,0 +1,11 @@
+# The default scenario: the paper's §4.1 (Xin et al. 2023). Played by the scenario
+# node into a live graph (cmd_vel, jump_command at sim times) and by the in-process loop.
+/**:
+  ros__parameters:
+    scenario:
+      duration: 9.0                      # sim time of the run [s] (paper: to 9 s)
+      speed_command_times: [0.0]         # when each forward-speed command is given [s]
+      speed_commands: [2.0]              # forward speed [m/s]; the planner ramps 0 -> 2 m/s
+                                         #   in 3 s (paper §4.1)
+      jump_times: [3.35, 5.85]           # when each jump command is given [s] (paper §4.1)
+      jump_heights: [0.45, 0.45]         # H_pt, wheel clearance [m] (paper §4.1)

@@ -1,0 +1,19 @@
+"""Helpers of the wheelleg_bag tests that run nodes over DDS."""
+
+from __future__ import annotations
+
+from wheelleg_common.params import config_dir
+from wheelleg_common.testing import NodeProcess, RosClient
+
+RECORDER = "wheelleg_bag.recorder_node"
+PLAYER = "wheelleg_bag.player_node"
+
+
+def recorder_args(output, *extra: str) -> list[str]:
+    """ROS arguments of a recorder with config/recorder.yaml writing to ``output``."""
+    return ["--params-file", str(config_dir() / "recorder.yaml"), "-p", f"output:={output}", *extra]
+
+
+def wait_for_output(ros: RosClient, node: NodeProcess, text: str, timeout: float) -> None:
+    """Spin the test client until ``node`` has printed ``text``."""
+    ros.spin_until(lambda: text in node.output(), timeout, f"'{text}' from {node.module}")

@@ -1,0 +1,34 @@
+"""A scripted run: speed and jump commands at sim times (config/scenario.yaml)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Commands of a run, at sim times [s]; speeds [m/s]; jump heights H_pt [m]."""
+
+    duration: float
+    speed_command_times: tuple[float, ...]
+    speed_commands: tuple[float, ...]
+    jump_times: tuple[float, ...]
+    jump_heights: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        if not self.duration > 0.0:
+            raise ValueError(f"duration must be > 0 s, got {self.duration}")
+        if len(self.speed_command_times) != len(self.speed_commands):
+            raise ValueError("speed_command_times and speed_commands differ in length")
+        if len(self.jump_times) != len(self.jump_heights):
+            raise ValueError("jump_times and jump_heights differ in length")
+        for name in ("speed_command_times", "jump_times"):
+            times = getattr(self, name)
+            if list(times) != sorted(times) or any(t < 0.0 for t in times):
+                raise ValueError(f"{name} must be >= 0 and increasing, got {times}")
+
+    def events(self) -> list[tuple[float, str, float]]:
+        """(time, 'speed' | 'jump', value), ordered by time (speed first at equal times)."""
+        events = [(t, "speed", v) for t, v in zip(self.speed_command_times, self.speed_commands)]
+        events += [(t, "jump", h) for t, h in zip(self.jump_times, self.jump_heights)]
+        return sorted(events, key=lambda e: (e[0], e[1] != "speed"))
