@@ -2,6 +2,11 @@
 # Robot data (masses, lengths, hip offsets, torque limits) come from the URDF.
 /**:
   ros__parameters:
+    # --- Node (wheelleg_control/controller_node.py) ---------------------------------
+    reference_wait: 0.05           # wall time to wait for the reference of a state [s]
+    stale_timeout: 0.5             # wall time without joint_states: safe command [s]
+    safe_damping: 20.0             # hip/knee damping of the safe command [N m s/rad]
+    publish_effort_array: false    # also std_msgs/Float64MultiArray on effort_commands
     controller:
       gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
       estimator:

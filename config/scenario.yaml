@@ -2,6 +2,8 @@
 # node into a live graph (cmd_vel, jump_command at sim times) and by the in-process loop.
 /**:
   ros__parameters:
+    lead_time: 0.2                       # scenario node: jump commands go out this early,
+                                         #   stamped with their due time [s]
     scenario:
       duration: 9.0                      # sim time of the run [s] (paper: to 9 s)
       speed_command_times: [0.0]         # when each forward-speed command is given [s]

@@ -14,8 +14,9 @@
     lockstep_timeout: 0.5
     # Free-running mode only: sim seconds per wall second [-].
     real_time_factor: 1.0
-    # Sim time after which the node exits [s]; 0 = until stopped.
-    duration: 5.0
+    # Sim time after which the node exits [s]; 0 = until stopped (start.sh passes
+    # the scenario's duration).
+    duration: 0.0
     # PyBullet GUI (needs a display).
     gui: false
     # Frame ids (REP-105): odometry frame, torso frame, IMU frame.

@@ -6,12 +6,16 @@ usage() {
   cat <<'USAGE'
 Usage: scripts/start.sh [options]
 
-Starts the wheelleg node graph (simulator + controller) headless on the default
-scenario and stops it when the scenario's sim time is over. Bootstraps the project
-venv on first use (see scripts/bootstrap.sh).
+Starts the wheelleg node graph headless on the default scenario (config/scenario.yaml:
+the paper's §4.1 run, 0 -> 2 m/s in 3 s, 0.45 m jumps at 3.35 s and 5.85 s, 9 s):
+simulator, planner, whole-body controller and the scenario player, in lockstep over
+DDS, recorded to a bag; stops when the scenario's sim time is over and prints the
+metrics table (from the bag). Bootstraps the project venv on first use.
 
 Options:
-  --duration S      sim time to run [s] (default: duration in config/sim.yaml)
+  --duration S      sim time to run [s] (default: the scenario's duration)
+  --controller C    wbc (default) or hold (joint-space hold, no balance)
+  --no-flywheel     flywheel pitch control off in flight (paper Fig. 12 comparison)
   --free-running    step in real time instead of lockstep
   --gui             open the PyBullet GUI (needs a display)
   --namespace NS    run every node in namespace NS (topics become NS/joint_states, ...)
@@ -26,12 +30,14 @@ USAGE
 }
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-duration="" ; free=false ; gui=false ; ns=""
+duration="" ; free=false ; gui=false ; ns="" ; controller=wbc ; flywheel=true
 record=true  # --no-record
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs a value}"; shift 2 ;;
     --free-running) free=true; shift ;;
+    --controller) controller="${2:?--controller needs wbc or hold}"; shift 2 ;;
+    --no-flywheel) flywheel=false; shift ;;
     --gui) gui=true; shift ;;
     --namespace) ns="${2:?--namespace needs a value}"; shift 2 ;;
     --domain-id) export ROS_DOMAIN_ID="${2:?--domain-id needs a value}"; shift 2 ;;
@@ -48,11 +54,23 @@ run_dir="$root/out/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$run_dir"
 common=(--ros-args)
 [ -n "$ns" ] && common+=(-r "__ns:=$ns")
-sim_args=("${common[@]}" --params-file "$root/config/sim.yaml")
-[ -n "$duration" ] && sim_args+=(-p "duration:=$duration")
+if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
+  duration="$(python -c 'from wheelleg_control.in_process_loop import load_scenario; print(load_scenario().duration)')"
+fi
+sim_args=("${common[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration")
 $free && sim_args+=(-p lockstep:=false)
 $gui && sim_args+=(-p gui:=true)
-ctl_args=("${common[@]}" --params-file "$root/config/joint_hold.yaml" -p use_sim_time:=true)
+sim_time=(-p use_sim_time:=true)
+case "$controller" in
+  wbc) ctl_module=wheelleg_control.controller_node
+       ctl_args=("${common[@]}" --params-file "$root/config/controller.yaml" "${sim_time[@]}")
+       $flywheel || ctl_args+=(-p controller.flight.flywheel:=false) ;;
+  hold) ctl_module=wheelleg_control.joint_hold_node
+        ctl_args=("${common[@]}" --params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
+  *) echo "start.sh: --controller must be wbc or hold, not '$controller'" >&2; exit 2 ;;
+esac
+planner_args=("${common[@]}" --params-file "$root/config/planner.yaml" "${sim_time[@]}")
+scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml" "${sim_time[@]}")
 
 # --- recorder (wheelleg_bag): started first, stopped last so that the bag is complete ---
 bag_dir="$root/bags/$(basename "$run_dir")"
@@ -89,7 +107,11 @@ stop_all() {
 trap 'stop_all; stop_recorder; exit 130' INT TERM
 
 echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
-python -m wheelleg_control.joint_hold_node "${ctl_args[@]}" >"$run_dir/joint_hold.log" 2>&1 &
+python -m wheelleg_planner.planner_node "${planner_args[@]}" >"$run_dir/planner.log" 2>&1 &
+pids+=($!)
+python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &
+pids+=($!)
+python -m wheelleg_planner.scenario_node "${scenario_args[@]}" >"$run_dir/scenario.log" 2>&1 &
 pids+=($!)
 python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(tee "$run_dir/simulator.log") 2>&1 &
 sim_pid=$!
@@ -105,3 +127,7 @@ if [ "$status" -ne 0 ]; then
   exit "$status"
 fi
 echo "[start] done; logs in $run_dir"
+if $record && [ "$controller" = wbc ]; then
+  python -m wheelleg_bag.metrics_report "$bag_dir" --json "$run_dir/metrics.json" || status=$?
+  exit "$status"
+fi

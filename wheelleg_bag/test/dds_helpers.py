@@ -14,6 +14,11 @@ def recorder_args(output, *extra: str) -> list[str]:
     return ["--params-file", str(config_dir() / "recorder.yaml"), "-p", f"output:={output}", *extra]
 
 
+def player_args(bag, *extra: str) -> list[str]:
+    """ROS arguments of a player with config/player.yaml playing ``bag``."""
+    return ["--params-file", str(config_dir() / "player.yaml"), "-p", f"bag:={bag}", *extra]
+
+
 def wait_for_output(ros: RosClient, node: NodeProcess, text: str, timeout: float) -> None:
     """Spin the test client until ``node`` has printed ``text``."""
     ros.spin_until(lambda: text in node.output(), timeout, f"'{text}' from {node.module}")

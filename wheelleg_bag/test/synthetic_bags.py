@@ -1,5 +1,6 @@
 """Bags made in the test process, without DDS: messages given as dicts are serialized to
-CDR with the definitions installed in the venv (mcap_ros2's encoder)."""
+CDR with the definitions installed in the venv (mcap_ros2's encoder) and padded to a
+multiple of 4 bytes, as DDS delivers (and the recorder records) them."""
 
 from __future__ import annotations
 
@@ -19,8 +20,14 @@ LATCHED = QosProfile("unknown", 0, "reliable", "transient_local", INFINITE_NS, I
 
 
 def encoder(type_name: str):
-    """dict -> CDR bytes for ``type_name``."""
-    return serialize_dynamic(type_name, msgdefs.full_definition(type_name))[type_name]
+    """dict -> CDR bytes for ``type_name``, padded to a multiple of 4 bytes."""
+    encode = serialize_dynamic(type_name, msgdefs.full_definition(type_name))[type_name]
+
+    def padded(fields: dict[str, Any]) -> bytes:
+        data = encode(fields)
+        return data + bytes(-len(data) % 4)
+
+    return padded
 
 
 def stamp(ns: int) -> dict[str, int]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from dds_helpers import PLAYER, wait_for_output
+from dds_helpers import PLAYER, player_args, wait_for_output
 from synthetic_bags import LATCHED, stamp, write_bag
 
 pytestmark = pytest.mark.dds
@@ -46,8 +46,8 @@ def test_replay_is_byte_identical_and_in_order(launch, ros_client, tmp_path: Pat
         ros_client.node.create_subscription(
             cls, topic, lambda data, t=topic: received[t].append((time.monotonic(), data)),
             _qos(latched), raw=True)
-    player = launch(PLAYER, str(tmp_path / "bag"), "--rate", str(RATE),
-                    "--wait-for-subscribers", "1")
+    player = launch(PLAYER, *player_args(tmp_path / "bag", "-p", f"rate:={RATE}",
+                                         "-p", "wait_for_subscribers:=1"))
     ros_client.spin_until(lambda: len(received[JOINTS]) == COUNT, 30.0, "the replayed messages")
 
     assert [d for _, d in received[LATCHED_TOPIC]] == payloads[:1]
@@ -63,6 +63,7 @@ def test_replay_is_byte_identical_and_in_order(launch, ros_client, tmp_path: Pat
 def test_resim_follows_the_live_clock(launch, ros_client, tmp_path: Path):
     """--resim sends only cmd_vel and jump_command, each once the live /clock has reached
     the sim time it was recorded at (the /clock value last received before it)."""
+    from builtin_interfaces.msg import Time
     from geometry_msgs.msg import Twist
     from rosgraph_msgs.msg import Clock
     from wheelleg_msgs.msg import JumpCommand
@@ -82,19 +83,18 @@ def test_resim_follows_the_live_clock(launch, ros_client, tmp_path: Path):
 
     live = [0]
     arrivals: list[tuple[str, int]] = []
-    for topic, cls in (("/cmd_vel", Twist), ("/jump_command", JumpCommand), ("/joint_states", None)):
-        if cls is not None:
-            ros_client.node.create_subscription(
-                cls, topic, lambda _m, t=topic: arrivals.append((t, live[0])), _qos())
+    for topic, cls in (("/cmd_vel", Twist), ("/jump_command", JumpCommand)):
+        ros_client.node.create_subscription(
+            cls, topic, lambda _m, t=topic: arrivals.append((t, live[0])), _qos())
     clock = ros_client.node.create_publisher(Clock, "/clock", _qos())
-    launch(PLAYER, str(tmp_path / "session"), "--resim", "--wait-for-subscribers", "1")
+    launch(PLAYER, *player_args(tmp_path / "session", "-p", "resim:=true",
+                                "-p", "wait_for_subscribers:=1"))
     ros_client.spin_until(lambda: clock.get_subscription_count() > 0, 30.0, "the player on /clock")
     for ms in range(0, 1201, 5):  # the live sim: 5 ms of sim time per 5 ms of wall time
         live[0] = ms
-        clock.publish(Clock(clock=__import__("builtin_interfaces.msg").msg.Time(
-            sec=0, nanosec=ms * 10**6)))
-        end = time.monotonic() + 0.005
-        ros_client.spin_until(lambda: time.monotonic() >= end, 1.0, "the next clock tick")
+        clock.publish(Clock(clock=Time(sec=0, nanosec=ms * 10**6)))
+        time.sleep(0.004)  # pacing the fake simulator's clock, not synchronizing
+        ros_client.executor.spin_once(timeout_sec=0.001)
     ros_client.spin_until(lambda: len(arrivals) == 4, 10.0, "the re-simulated commands")
 
     assert [t for t, _ in arrivals] == [commands[ms] for ms in sorted(commands)]

@@ -9,9 +9,57 @@ geometry_msgs/Twist carry no stamp of their own).
 from __future__ import annotations
 
 import bisect
+from dataclasses import dataclass
 from typing import Iterable, Sequence
 
 RESIM_TOPICS = ("cmd_vel", "jump_command")  # what a user sends to the graph
+
+
+@dataclass(frozen=True)
+class PlayerConfig:
+    """Parameters of the player node (``config/player.yaml``).
+
+    bag: bag folder (or .mcap file) to play.
+    rate: playback speed factor [-] (2 = twice as fast).
+    topics: space-separated topics to play, "" = all (re-simulation: cmd_vel and
+        jump_command); relative names match in any namespace.
+    loop: play again and again until stopped.
+    clock: publish /clock from the bag's time at this rate [Hz], 0 = off; the recorded
+        /clock topic is then not played.
+    qos_depth: keep-last depth of each publisher [messages].
+    wait_for_subscribers: before playing, wait until every publisher has this many
+        matched subscriptions (0 = start at once).
+    resim: re-simulate: send the command topics when the live /clock reaches the sim
+        time at which they were recorded (rate, loop and clock do not apply).
+    """
+
+    bag: str
+    rate: float
+    topics: str
+    loop: bool
+    clock: float
+    qos_depth: int
+    wait_for_subscribers: int
+    resim: bool
+
+    def __post_init__(self) -> None:
+        if not self.bag:
+            raise ValueError("bag must name a bag folder (-p bag:=DIR)")
+        if not self.rate > 0:
+            raise ValueError(f"rate must be > 0, got {self.rate}")
+        if self.clock < 0:
+            raise ValueError(f"clock must be >= 0 Hz, got {self.clock}")
+        if self.qos_depth <= 0 or self.wait_for_subscribers < 0:
+            raise ValueError("qos_depth must be > 0 and wait_for_subscribers >= 0")
+        if self.resim and (self.loop or self.clock):
+            raise ValueError("resim follows the live /clock: loop and clock do not apply")
+
+    def wanted_topics(self) -> list[str] | None:
+        """The topic names asked for (None = all)."""
+        names = self.topics.split()
+        if not names and self.resim:
+            return list(RESIM_TOPICS)
+        return names or None
 
 
 def topic_matches(topic: str, wanted: str) -> bool:

@@ -1,18 +1,19 @@
 """Player node: republishes a bag's messages (raw CDR bytes) on their topics.
 
-Normal mode: original timing (receive-time spacing / --rate), all or --topics, --loop,
-optionally /clock from the bag's time (--clock HZ; the recorded /clock topic is then not
-replayed). Publishers offer the recorded QoS (reliable/best effort, transient local or
-volatile as the recorded publishers did, keep-last --qos-depth).
+Normal mode: original timing (receive-time spacing / rate), all or some topics, loop,
+optionally /clock from the bag's time (clock > 0 Hz; the recorded /clock topic is then
+not replayed). Publishers offer the recorded QoS (reliable/best effort, transient local
+or volatile as the recorded publishers did, keep-last qos_depth).
 
-Re-simulate mode (--resim): replays only the command topics (cmd_vel, jump_command, or
---topics) into a live graph, each when the live /clock reaches the sim time at which it
-was recorded, so that a recorded session runs again and can be compared.
+Re-simulate mode (resim): replays only the command topics (cmd_vel, jump_command, or
+``topics``) into a live graph, each when the live /clock reaches the sim time at which
+it was recorded, so that a recorded session runs again and can be compared.
+
+Parameters: ``config/player.yaml`` (see :class:`PlayerConfig`); ``--help``.
 """
 
 from __future__ import annotations
 
-import argparse
 import importlib
 import sys
 import time
@@ -28,60 +29,56 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
 from wheelleg_bag import msgdefs
-from wheelleg_bag.playback import RESIM_TOPICS, SimTimeline, select_topics, wall_offset
+from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, wall_offset
 from wheelleg_bag.qos import QosChoice, offer_for_recorded
 from wheelleg_bag.reader import Bag, BagError, RawMessage
+from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
 
 CLOCK = "/clock"
 ACK_TIMEOUT = 10.0  # [s] waiting for reliable subscribers to acknowledge at the end
 
 
-def parse_args(argv: list[str]) -> argparse.Namespace:
-    """Command line (ROS arguments after --ros-args are left to rclpy)."""
-    parser = argparse.ArgumentParser(
-        prog="scripts/replay",
-        description="Republish a wheelleg bag (rosbag2 layout, MCAP) with its original "
-        "timing, or re-simulate its commands into a live graph.",
-        epilog="ROS arguments (namespace, remaps) go after --ros-args.",
-    )
-    parser.add_argument("bag", help="bag folder (or its .mcap file)")
-    parser.add_argument("--rate", type=float, default=1.0, help="playback speed factor (default 1)")
-    parser.add_argument("--topics", nargs="+", metavar="TOPIC",
-                        help="replay only these topics (relative names match any namespace)")
-    parser.add_argument("--loop", action="store_true", help="play again and again until stopped")
-    parser.add_argument("--clock", type=float, default=0.0, metavar="HZ",
-                        help="publish /clock from the bag's time at HZ (the recorded /clock "
-                        "is then not replayed)")
-    parser.add_argument("--qos-depth", type=int, default=1000,
-                        help="keep-last depth of each publisher (default 1000)")
-    parser.add_argument("--wait-for-subscribers", type=int, default=0, metavar="N",
-                        help="before playing, wait until every publisher has N subscribers")
-    parser.add_argument("--resim", action="store_true",
-                        help="re-simulate: send only the command topics (default: "
-                        f"{', '.join(RESIM_TOPICS)}) when the live /clock reaches their "
-                        "recorded sim time")
-    args = parser.parse_args(argv)
-    if not args.rate > 0:
-        parser.error("--rate must be > 0")
-    if args.clock < 0:
-        parser.error("--clock must be >= 0 Hz")
-    if args.resim and (args.loop or args.clock):
-        parser.error("--resim follows the live /clock: --loop and --clock do not apply")
-    return args
+HELP = """\
+Usage: python -m wheelleg_bag.player_node --ros-args --params-file config/player.yaml
+           -p bag:=DIR [-p rate:=R] [-p topics:="T1 T2"] [-p loop:=true]
+           [-p clock:=HZ] [-p resim:=true] [-p wait_for_subscribers:=N] [-r from:=to ...]
+       (scripts/replay DIR [ROS args] passes config/player.yaml and the bag for you)
+
+Republishes a wheelleg bag (rosbag2 layout, MCAP) with its recorded timing, or, with
+resim, sends its cmd_vel/jump_command messages into a live graph at their recorded sim
+time. Parameters (config/player.yaml):
+  bag                   bag folder or .mcap file
+  rate                  speed factor (default 1)
+  topics                space-separated topics to play ("" = all; resim: the commands)
+  loop                  play again and again until stopped
+  clock                 publish /clock from the bag's time at HZ (0 = off)
+  qos_depth             keep-last depth of each publisher
+  wait_for_subscribers  wait until each publisher has N subscribers before playing
+  resim                 re-simulate the commands on the live /clock
+"""
 
 
 class PlayerNode(Node):
     """Publishes recorded messages; the timing loops are below."""
 
-    def __init__(self, bag: Bag, topics: list[str], depth: int) -> None:
-        super().__init__("player")
-        self.bag = bag
+    def __init__(self) -> None:
+        super().__init__("player", automatically_declare_parameters_from_overrides=True)
+        self.config = dataclass_from_params(
+            PlayerConfig, node_parameters(self), source="player parameters"
+        )
+        self.bag = Bag(self.config.bag)
+        topics = select_topics(self.bag.topics, self.config.wanted_topics())
+        if self.config.clock:
+            topics = [t for t in topics if t != CLOCK]
+        if not topics:
+            self.bag.close()
+            raise ValueError(f"no topic of {self.config.bag} matches {self.config.wanted_topics()}")
         self.publishers_by_topic: dict[str, Publisher] = {}
         for name in topics:
-            info = bag.topics[name]
+            info = self.bag.topics[name]
             choice = offer_for_recorded(info.offered_qos_profiles)
             self.publishers_by_topic[name] = self.create_publisher(
-                _message_class(info.type), name, _qos(choice, depth)
+                _message_class(info.type), name, _qos(choice, self.config.qos_depth)
             )
             self.get_logger().info(f"{name} [{info.type}] {choice.describe()}")
         self.clock_pub: Publisher | None = None
@@ -182,38 +179,34 @@ def _qos(choice: QosChoice, depth: int) -> QoSProfile:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point (see ``--help``)."""
+    """Entry point (see HELP)."""
     argv = sys.argv[1:] if args is None else args
-    ros_args = argv[argv.index("--ros-args"):] if "--ros-args" in argv else []
-    options = parse_args(argv[: len(argv) - len(ros_args)])
+    if "-h" in argv or "--help" in argv:
+        print(HELP, end="")
+        return 0
+    rclpy.init(args=args)
     try:
-        bag = Bag(options.bag)
-    except (BagError, OSError) as exc:
+        node = PlayerNode()
+    except (ParameterError, ValueError, BagError, OSError) as exc:
         print(f"player: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
         return 2
-    wanted = options.topics or (list(RESIM_TOPICS) if options.resim else None)
-    topics = select_topics(bag.topics, wanted)
-    if options.clock:
-        topics = [t for t in topics if t != CLOCK]
-    if not topics:
-        print(f"player: no topic of {options.bag} matches {wanted}", file=sys.stderr)
-        return 2
-    rclpy.init(args=["player", *ros_args])
-    node = PlayerNode(bag, topics, options.qos_depth)
+    config = node.config
     executor = EventsExecutor()
     executor.add_node(node)
     start = time.monotonic()
     status = 0
     try:
-        if options.wait_for_subscribers:
-            node.wait_for_subscribers(options.wait_for_subscribers, timeout=30.0)
-        if options.resim:
+        if config.wait_for_subscribers:
+            node.wait_for_subscribers(config.wait_for_subscribers, timeout=30.0)
+        if config.resim:
             sent = node.resimulate(executor)
         else:
-            sent = node.play(options.rate, options.loop, options.clock)
+            sent = node.play(config.rate, config.loop, config.clock)
         node.wait_for_acks()
         node.get_logger().info(
-            f"sent {sent} messages on {len(topics)} topics in {time.monotonic() - start:.2f} s"
+            f"sent {sent} messages on {len(node.publishers_by_topic)} topics in "
+            f"{time.monotonic() - start:.2f} s"
         )
     except TimeoutError as exc:
         node.get_logger().error(str(exc))
@@ -221,7 +214,7 @@ def main(args: list[str] | None = None) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        bag.close()
+        node.bag.close()
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

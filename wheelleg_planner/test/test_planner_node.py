@@ -184,9 +184,9 @@ def planner(launch, ros_client):
 
 def robot_from_urdf(urdf: str):
     from wheelleg_common.description import RobotGeometry
-    from wheelleg_planner.planner_node import planner_robot
+    from wheelleg_planner.config import PlannerRobot
 
-    return planner_robot(RobotGeometry.from_urdf(urdf))
+    return PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf))
 
 
 def test_jump_accepted_with_eq8_times_and_phase_sequence(planner):

@@ -34,7 +34,6 @@ from std_msgs.msg import String
 from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
 from wheelleg_common.description import RobotGeometry
-from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
 from wheelleg_planner.config import PlannerConfig, PlannerRobot
 from wheelleg_planner.jump_plan import Phase
@@ -64,20 +63,6 @@ class PlannerNodeConfig:
     def __post_init__(self) -> None:
         if not self.rate > 0:
             raise ValueError(f"rate must be > 0 Hz, got {self.rate}")
-
-
-def planner_robot(geometry: RobotGeometry) -> PlannerRobot:
-    """The robot data the planner's torque rule needs, from the URDF."""
-    return PlannerRobot(
-        torso_mass=geometry.torso_mass,
-        thigh_length=geometry.thigh_length,
-        shank_length=geometry.shank_length,
-        wheel_radius=geometry.wheel_radius,
-        torso_height=geometry.torso_size[2],
-        knee_torque_limit=min(
-            limit for name, limit in zip(JOINT_NAMES, geometry.effort_limits) if "knee" in name
-        ),
-    )
 
 
 def reference_message(sample: BodyReferenceSample, stamp_ns: int, frame_id: str) -> BodyReference:
@@ -112,6 +97,7 @@ class PlannerNode(Node):
         )
         self.planner: JumpPlanner | None = None
         self.last_sample_ns: int | None = None
+        self.scheduled: list[tuple[int, JumpCommand]] = []  # future-stamped jumps, by stamp
         self.clock_ns: int | None = None  # latest /clock tick (use_sim_time)
         self.jump_heights: dict[int, float] = {}  # H_pt of accepted jumps not yet over
         self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
@@ -147,7 +133,7 @@ class PlannerNode(Node):
 
     def _on_description(self, msg: String) -> None:
         try:
-            robot = planner_robot(RobotGeometry.from_urdf(msg.data))
+            robot = PlannerRobot.from_geometry(RobotGeometry.from_urdf(msg.data))
             planner = JumpPlanner(self.config.planner, robot, start_time=self.now_s())
         except (ValueError, KeyError) as exc:
             self.get_logger().error(f"cannot use robot_description: {exc}")
@@ -174,6 +160,8 @@ class PlannerNode(Node):
         if self.planner is None or (self.last_sample_ns is not None and t_ns <= self.last_sample_ns):
             return  # no planner yet, or a repeated clock tick
         self.last_sample_ns = t_ns
+        while self.scheduled and self.scheduled[0][0] <= t_ns:
+            self._handle_jump(self.scheduled.pop(0)[1], t_ns * 1e-9)
         sample = self.planner.sample(t_ns * 1e-9)
         for change in self.planner.poll_phase_changes():
             self._publish_phase_change(change.jump_id, int(change.phase), change.time)
@@ -182,7 +170,15 @@ class PlannerNode(Node):
     # -- commands -------------------------------------------------------------------
 
     def _on_jump(self, msg: JumpCommand) -> None:
-        now = self.now_s()
+        stamp_ns = Time.from_msg(msg.header.stamp).nanoseconds
+        if self.planner is not None and stamp_ns > self.now_ns():
+            # Stamped in the future: a scheduled jump, planned on the tick it is due.
+            self.scheduled.append((stamp_ns, msg))
+            self.scheduled.sort(key=lambda item: item[0])
+            return
+        self._handle_jump(msg, self.now_s())
+
+    def _handle_jump(self, msg: JumpCommand, now: float) -> None:
         problem = self.not_ready()
         if problem is not None:
             self.get_logger().warning(f"jump {msg.obstacle_height:g} m rejected: {problem}")

@@ -14,6 +14,7 @@ from typing import Sequence
 import numpy as np
 
 from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.safety import safe_torques
 
 
 class CommandSource(enum.Enum):
@@ -63,15 +64,6 @@ def parse_command(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
         tau[JOINT_NAMES.index(name)] = effort
     if not np.all(np.isfinite(tau)):
         raise ValueError(f"non-finite effort in {tau.tolist()}")
-    return tau
-
-
-def safe_torques(joint_velocities: np.ndarray, damping: float) -> np.ndarray:
-    """Zero wheel torque, damping ``-damping * dq`` on hips and knees [N m]."""
-    tau = -damping * np.asarray(joint_velocities, dtype=float)
-    for i, name in enumerate(JOINT_NAMES):
-        if name.endswith("_wheel"):
-            tau[i] = 0.0
     return tau
 
 

@@ -1,0 +1,77 @@
+"""The rclpy-free option handling of recorder and player: topic selection, declared
+topics, parameter checks, replay timing and the bag-time -> sim-time map; ``info``."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from synthetic_bags import stamp, write_bag
+from wheelleg_bag.bag import main as bag_main
+from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, topic_matches, wall_offset
+from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared
+from wheelleg_common.params import config_dir, dataclass_from_params, load_config, read_params_file
+
+
+def test_config_files_load():
+    """config/recorder.yaml and config/player.yaml hold exactly the two configs' keys
+    (the player's bag is left empty there: scripts/replay sets it)."""
+    recorder = load_config(RecorderConfig, "recorder")
+    assert recorder.flush_period <= 0.5, "kill -9 must lose at most ~1 s"
+    assert ("/clock", "rosgraph_msgs/msg/Clock") in declared(recorder.declared_topics)
+    params = read_params_file(config_dir() / "player.yaml")
+    assert params["bag"] == ""
+    player = dataclass_from_params(PlayerConfig, {**params, "bag": "bags/x"})
+    assert player.rate == 1.0 and not player.resim
+
+
+def test_recorder_config_is_checked():
+    """Bad compression, periods, regexes or declared entries are refused with a reason."""
+    good = load_config(RecorderConfig, "recorder")
+    for change, reason in (
+        ({"compression": "lz4"}, "compression"),
+        ({"flush_period": 0.0}, "flush_period"),
+        ({"include_regex": "("}, "regex"),
+        ({"declared_topics": ("joint_states",)}, "declared_topics"),
+    ):
+        with pytest.raises(ValueError, match=reason):
+            dataclasses.replace(good, **change)
+
+
+def test_topic_selection():
+    """Recorder: include then exclude, full-name match. Player: relative names match in
+    any namespace, absolute ones exactly."""
+    selector = TopicSelector(r"/robot/.*", r".*/diagnostics")
+    assert selector.matches("/robot/joint_states")
+    assert not selector.matches("/robot/diagnostics") and not selector.matches("/clock")
+    assert TopicSelector("", "").matches("/anything")
+    assert topic_matches("/r1/cmd_vel", "cmd_vel") and topic_matches("/cmd_vel", "cmd_vel")
+    assert not topic_matches("/r1/cmd_vel", "/cmd_vel") and not topic_matches("/xcmd_vel", "cmd_vel")
+    assert select_topics(["/b", "/a"], None) == ["/a", "/b"]
+    assert PlayerConfig("x", 1.0, "", False, 0.0, 10, 0, True).wanted_topics() == ["cmd_vel", "jump_command"]
+
+
+def test_replay_timing_and_sim_time_map():
+    """A message is due (log time - first) / rate after the start; a command's sim time is
+    the /clock value last received before it."""
+    assert wall_offset(3_000_000_000, 1_000_000_000, 2.0) == pytest.approx(1.0)
+    timeline = SimTimeline([(100, 0), (200, 2_000_000), (300, 4_000_000)])
+    assert timeline.sim_time_at(50) == 0
+    assert timeline.sim_time_at(250) == 2_000_000
+    assert timeline.sim_time_at(300) == 4_000_000
+    with pytest.raises(ValueError, match="/clock"):
+        SimTimeline([])
+
+
+def test_info_lists_topics_counts_and_duration(tmp_path: Path, capsys):
+    """``bag info`` prints ros2-bag-info-like lines: storage, duration, each topic."""
+    rows = [("/clock", "rosgraph_msgs/msg/Clock", 10**9 + k * 10**7, {"clock": stamp(k)})
+            for k in range(11)]
+    write_bag(tmp_path / "b", rows)
+    assert bag_main(["info", str(tmp_path / "b")]) == 0
+    out = capsys.readouterr().out
+    assert "Storage id:        mcap" in out and "Duration:          0.100s" in out
+    assert "Topic: /clock | Type: rosgraph_msgs/msg/Clock | Count: 11 | Serialization Format: cdr" in out
+    assert bag_main(["info", str(tmp_path / "missing")]) == 2

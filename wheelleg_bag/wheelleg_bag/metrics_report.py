@@ -1,0 +1,92 @@
+"""Metrics of a recorded run (paper §4.1 numbers beside ours), from its bag.
+
+    python -m wheelleg_bag.metrics_report BAG [--json OUT.json]
+
+Uses ground_truth/odom (torso height, pitch, forward speed), joint_states (applied
+efforts, wheel heights), body_reference, wbc/status and jump_status; prints the table of
+:func:`wheelleg_control.metrics.format_table` and optionally writes the JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from wheelleg_bag import series
+from wheelleg_bag.reader import Bag, BagError
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_control.metrics import Metrics, RunSeries, compute_metrics, format_table
+
+
+def _on(t_target: np.ndarray, s: series.Series, name: str, fill: float = np.nan) -> np.ndarray:
+    """Column ``name`` of ``s`` at the stamps ``t_target`` (exact stamp match, else fill)."""
+    index = {round(t * 1e9): i for i, t in enumerate(s.t)}
+    values = s[name]
+    return np.array([values[index[k]] if (k := round(t * 1e9)) in index else fill
+                     for t in t_target], dtype=float)
+
+
+def accepted_jump_heights(bag: Bag) -> list[float]:
+    """H_pt of every accepted jump (jump_status EVENT_ACCEPTED), in order."""
+    topic = series.find_topic(bag, "jump_status")
+    if topic is None:
+        return []
+    return [m.obstacle_height for _, _, m in bag.decoded([topic]) if m.event == 0 and m.accepted]
+
+
+def bag_metrics(path: Path) -> Metrics:
+    """Metrics of the bag at ``path``; BagError if a needed topic is missing."""
+    with Bag(path) as bag:
+        odom, joints = series.odometry(bag), series.joint_states(bag)
+        ref, wbc = series.body_reference(bag), series.wbc_status(bag)
+        urdf = series.robot_description(bag)
+        missing = [name for name, s in (("ground_truth/odom", odom), ("joint_states", joints),
+                                        ("body_reference", ref), ("wbc/status", wbc),
+                                        ("robot_description", urdf)) if s is None]
+        if missing:
+            raise BagError(f"{path}: no {', '.join(missing)} in the bag: cannot score the run")
+        heights = accepted_jump_heights(bag)
+    geometry = RobotGeometry.from_urdf(urdf)
+    wheels = series.wheel_heights(odom, joints, geometry)
+    t = wheels.t  # stamps that have both odometry and a joint state: one per tick
+    qp_time = _on(t, wbc, "qp_solve_time")
+    mode = _on(t, wbc, "phase", fill=-1)
+    run = RunSeries(
+        t=t, z=_on(t, odom, "z"), speed=_on(t, odom, "forward_speed"),
+        pitch=_on(t, odom, "pitch"), ref_phase=_on(t, ref, "phase", fill=-1),
+        ref_height=_on(t, ref, "torso_height"), ref_speed=_on(t, ref, "forward_speed"),
+        mode=mode, wheel_bottom=np.minimum(wheels["left"], wheels["right"]),
+        efforts=np.column_stack([_on(t, joints, f"{n}.effort") for n in JOINT_NAMES]),
+        fz=_on(t, wbc, "Fz") + geometry.torso_mass * 9.81,
+        qp_time=np.where(qp_time > 0, qp_time, np.nan),
+        qp_ok=_on(t, wbc, "qp_status", fill=0) == 0,
+    )
+    keep = (run.mode >= 0) & (run.ref_phase >= 0)  # ticks the controller and planner saw
+    run = RunSeries(**{k: v[keep] for k, v in run.__dict__.items()})
+    return compute_metrics(run, heights, np.asarray(geometry.effort_limits))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; exit 1 if the robot fell, 2 on a bag problem."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("bag", type=Path, help="bag folder (or its .mcap file)")
+    parser.add_argument("--json", type=Path, help="also write the metrics as JSON here")
+    args = parser.parse_args(argv)
+    try:
+        metrics = bag_metrics(args.bag)
+    except (BagError, OSError) as exc:
+        print(f"metrics: {exc}", file=sys.stderr)
+        return 2
+    print(format_table(metrics))
+    if args.json is not None:
+        args.json.write_text(metrics.to_json())
+        print(f"metrics written to {args.json}")
+    return 1 if metrics.fell else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

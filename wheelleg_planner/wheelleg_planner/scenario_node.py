@@ -1,0 +1,101 @@
+"""Scenario node: plays a scripted run (config/scenario.yaml) into a live graph.
+
+Publishes each ``cmd_vel`` (geometry_msgs/Twist) and ``jump_command``
+(wheelleg_msgs/JumpCommand) of the scenario at its sim time, following ``/clock``. Jump
+commands go out ``lead_time`` s early, stamped with their due time: the planner holds a
+command stamped in the future until its clock gets there, so the jump starts on the
+same control tick as in the in-process loop, whatever the DDS latency.
+Exits once the scenario's duration has passed.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import rclpy
+from geometry_msgs.msg import Twist
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+from wheelleg_msgs.msg import JumpCommand
+
+from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.scenario import Scenario
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+@dataclass(frozen=True)
+class ScenarioNodeConfig:
+    """lead_time: how early jump commands are sent, stamped with their due time [s]."""
+
+    lead_time: float
+    scenario: Scenario
+
+
+class ScenarioNode(Node):
+    """Publishes the scenario's commands as sim time passes."""
+
+    def __init__(self) -> None:
+        super().__init__("scenario", automatically_declare_parameters_from_overrides=True)
+        self.config = dataclass_from_params(
+            ScenarioNodeConfig, node_parameters(self), source="scenario parameters")
+        self.events = self.config.scenario.events()
+        self.next = 0
+        self.finished = False
+        self.pub_twist = self.create_publisher(Twist, "cmd_vel", RELIABLE)
+        self.pub_jump = self.create_publisher(JumpCommand, "jump_command", RELIABLE)
+        self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
+
+    def _on_clock(self, msg: Clock) -> None:
+        now = Time.from_msg(msg.clock).nanoseconds * 1e-9
+        while self.next < len(self.events):
+            due, kind, value = self.events[self.next]
+            lead = self.config.lead_time if kind == "jump" else 0.0
+            if now + lead + 1e-9 < due:
+                break
+            self.next += 1
+            if kind == "speed":
+                twist = Twist()
+                twist.linear.x = float(value)
+                self.pub_twist.publish(twist)
+                self.get_logger().info(f"t={now:.3f} s: cmd_vel {value:g} m/s")
+            else:
+                cmd = JumpCommand()
+                cmd.header.stamp = Time(nanoseconds=round(due * 1e9)).to_msg()
+                cmd.obstacle_height = float(value)
+                self.pub_jump.publish(cmd)
+                self.get_logger().info(f"t={now:.3f} s: jump {value:g} m due at {due:g} s")
+        if now >= self.config.scenario.duration:
+            self.finished = True
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point: ``scenario_node --ros-args --params-file config/scenario.yaml``."""
+    rclpy.init(args=args)
+    try:
+        node = ScenarioNode()
+    except (ParameterError, ValueError) as exc:
+        print(f"scenario: configuration error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok() and not node.finished:
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
