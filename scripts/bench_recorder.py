@@ -1,16 +1,19 @@
 #!/usr/bin/env python3
-"""How many messages per second the recorder holds on this machine.
+"""How many messages per second the recorder holds on this machine, without loss.
 
-Each run starts the recorder (config/recorder.yaml, its own ROS_DOMAIN_ID, LOCALHOST
-discovery) and, in another process, a publisher that sends ``--count`` sensor_msgs/
-JointState messages (6 joints, 284 bytes of CDR, the simulator's joint_states) on one
-reliable topic (publisher keep-last depth ``--depth``), paced at ``--rate`` msgs/s
-(0 = as fast as it can). Then it stops the recorder and counts what the bag holds.
-A run's throughput is the recorded messages over the span of their receive times; the
-script prints each run and the median of ``--runs`` runs, with the messages lost.
+For each rate of ``--rates`` (total msgs/s) and each of ``--runs`` runs, a fresh
+recorder (config/recorder.yaml, its own ROS_DOMAIN_ID, LOCALHOST discovery) records
+while a publisher in another process sends ``--seconds`` worth of sensor_msgs/
+JointState messages (6 joints, as the simulator's joint_states) round-robin on
+``--topics`` reliable topics with keep-last depth ``--depth`` (the simulator's: 4 state
+topics at depth 10, so the recorder may fall 10 messages per topic behind). A run's
+loss is published minus recorded; its throughput is the recorded messages over the
+span of their receive times. Printed: per rate the median throughput and the losses;
+then the highest rate recorded without loss in every run.
 
-Usage: scripts/bench_recorder.py [--runs 5] [--count 20000] [--rate 0] [--depth 10]
-   or: python scripts/bench_recorder.py --publisher ...   (internal: the publisher side)
+Usage: scripts/bench_recorder.py [--rates 2000,5000,10000,20000] [--runs 3]
+                                 [--seconds 2] [--topics 4] [--depth 10]
+                                 [-p compression:=none ...] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -26,98 +29,127 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-TOPIC = "/bench/joint_states"
+PREFIX = "/bench/joint_states_"
 
 
-def publish(count: int, rate: float, depth: int) -> None:
-    """Publisher process: wait for the recorder to match, send ``count`` messages."""
+def publish(rate: float, seconds: float, topics: int, depth: int) -> None:
+    """Publisher process: once matched, wait for "go" on stdin (the recorder has matched
+    every topic on its side too), then send."""
     import rclpy
     from rclpy.duration import Duration
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rclpy.serialization import serialize_message
     from sensor_msgs.msg import JointState
 
     rclpy.init()
     node = rclpy.create_node("bench_publisher")
-    pub = node.create_publisher(
-        JointState, TOPIC, QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
-    )
+    qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = [node.create_publisher(JointState, f"{PREFIX}{i}", qos) for i in range(topics)]
     deadline = time.monotonic() + 30.0
-    while pub.get_subscription_count() == 0:
+    while any(p.get_subscription_count() == 0 for p in pubs):
         if time.monotonic() > deadline:
             sys.exit("bench publisher: the recorder did not subscribe within 30 s")
         time.sleep(0.01)
+    print("matched", flush=True)
+    sys.stdin.readline()
     msg = JointState(name=[f"j{i}" for i in range(6)], position=[0.1] * 6,
                      velocity=[0.2] * 6, effort=[0.3] * 6)
+    count = int(rate * seconds)
     start = time.monotonic()
     for i in range(count):
+        ahead = start + i / rate - time.monotonic()
+        if ahead > 0.001:
+            time.sleep(ahead)
         msg.header.stamp.nanosec = i
-        if rate > 0:
-            delay = start + i / rate - time.monotonic()
-            if delay > 0:
-                time.sleep(delay)
-        pub.publish(msg)
-    elapsed = time.monotonic() - start
-    print(f"published {count} in {elapsed:.3f} s ({count / elapsed:.0f} msgs/s); "
-          f"payload {len(serialize_message(msg))} B", flush=True)
-    pub.wait_for_all_acked(Duration(seconds=10))  # before the writer goes away
+        pubs[i % topics].publish(msg)
+    for p in pubs:
+        p.wait_for_all_acked(Duration(seconds=10))
+    print(count, flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
 
 
-def run_once(count: int, rate: float, depth: int, workdir: Path, index: int) -> tuple[float, int]:
+def run_once(rate: float, args: argparse.Namespace, workdir: Path, index: int) -> tuple[float, int]:
     """One recorder + publisher run: (recorded msgs/s, messages lost)."""
     from wheelleg_bag.reader import Bag
 
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 200)),
                ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     bag = workdir / f"run{index}"
-    log = open(workdir / f"recorder{index}.log", "w")
-    recorder = subprocess.Popen(
-        [sys.executable, "-m", "wheelleg_bag.recorder_node", "--ros-args",
-         "--params-file", str(ROOT / "config/recorder.yaml"), "-p", f"output:={bag}",
-         "-p", f"include_regex:={TOPIC}", "-p", f"declared_topics:=['{TOPIC} sensor_msgs/msg/JointState']"],
-        stdout=log, stderr=subprocess.STDOUT, env=env, cwd=ROOT,
-    )
-    try:
-        subprocess.run(
-            [sys.executable, __file__, "--publisher", "--count", str(count), "--rate", str(rate),
-             "--depth", str(depth)],
-            check=True, env=env, cwd=ROOT, timeout=300,
+    declared = ",".join(f"'{PREFIX}{i} sensor_msgs/msg/JointState'" for i in range(args.topics))
+    with open(workdir / f"recorder{index}.log", "w") as log:
+        recorder = subprocess.Popen(
+            [sys.executable, "-m", "wheelleg_bag.recorder_node", "--ros-args",
+             "--params-file", str(ROOT / "config/recorder.yaml"), "-p", f"output:={bag}",
+             "-p", f"include_regex:={PREFIX}.*", "-p", f"declared_topics:=[{declared}]",
+             *(arg for p in args.param for arg in ("-p", p))],
+            stdout=log, stderr=subprocess.STDOUT, env=env, cwd=ROOT,
         )
-    finally:
-        recorder.send_signal(2)
-        recorder.wait(30)
-        log.close()
+        try:
+            publisher = subprocess.Popen(
+                [sys.executable, __file__, "--publisher", "--rate", str(rate),
+                 "--seconds", str(args.seconds), "--topics", str(args.topics),
+                 "--depth", str(args.depth)],
+                env=env, cwd=ROOT, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE, text=True,
+            )
+            _wait_for_matches(workdir / f"recorder{index}.log", args.topics)
+            out, err = publisher.communicate("go\n", timeout=300)
+            if publisher.returncode != 0:
+                log_tail = (workdir / f"recorder{index}.log").read_text()[-2000:]
+                sys.exit(f"bench: publisher failed: {err.strip()[-500:]}\n"
+                         f"recorder log (end):\n{log_tail}")
+            published = int(out.split()[-1])
+        finally:
+            recorder.send_signal(2)
+            recorder.wait(30)
     with Bag(bag) as b:
-        times = [m.log_time_ns for m in b.messages([TOPIC])]
+        times = sorted(m.log_time_ns for m in b.messages())
     span = (times[-1] - times[0]) * 1e-9 if len(times) > 1 else float("nan")
-    return len(times) / span, count - len(times)
+    return len(times) / span, published - len(times)
+
+
+def _wait_for_matches(log: Path, topics: int, timeout: float = 30.0) -> None:
+    """Until the recorder reports a matched publisher on every bench topic."""
+    deadline = time.monotonic() + timeout
+    wanted = [f"{PREFIX}{i}: 1 publisher(s) matched" for i in range(topics)]
+    while not all(w in log.read_text() for w in wanted):
+        if time.monotonic() > deadline:
+            sys.exit(f"bench: the recorder did not match the publisher in {timeout:g} s ({log})")
+        time.sleep(0.05)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--runs", type=int, default=5, help="runs (default 5)")
-    parser.add_argument("--count", type=int, default=20000, help="messages per run (default 20000)")
-    parser.add_argument("--rate", type=float, default=0.0, help="publish rate [msgs/s], 0 = max")
-    parser.add_argument("--depth", type=int, default=10,
-                        help="publisher keep-last depth (default 10, as the simulator's)")
+    parser.add_argument("--rates", default="2000,5000,10000,20000",
+                        help="total publish rates to try [msgs/s], comma-separated")
+    parser.add_argument("--runs", type=int, default=3, help="runs per rate (default 3)")
+    parser.add_argument("--seconds", type=float, default=2.0, help="publishing time per run [s]")
+    parser.add_argument("--topics", type=int, default=4, help="topics, round-robin (default 4)")
+    parser.add_argument("--depth", type=int, default=10, help="publisher keep-last depth (10)")
+    parser.add_argument("--keep", metavar="DIR", help="keep the bags and logs in DIR")
+    parser.add_argument("-p", "--param", action="append", default=[], metavar="NAME:=VALUE",
+                        help="extra recorder parameter, e.g. -p compression:=none")
     parser.add_argument("--publisher", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--rate", type=float, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.publisher:
-        publish(args.count, args.rate, args.depth)
+        publish(args.rate, args.seconds, args.topics, args.depth)
         return 0
-    rates, losses = [], []
+    held = 0.0
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp:
-        for i in range(args.runs):
-            rate, lost = run_once(args.count, args.rate, args.depth, Path(tmp), i)
-            rates.append(rate)
-            losses.append(lost)
-            print(f"run {i + 1}: recorder held {rate:.0f} msgs/s, lost {lost} of {args.count}",
-                  flush=True)
-    print(f"median: recorder holds {statistics.median(rates):.0f} msgs/s "
-          f"(publish rate {'max' if args.rate <= 0 else f'{args.rate:g}/s'}, "
-          f"publisher depth {args.depth}); lost per run {losses}")
+        if args.keep:
+            tmp = args.keep
+            Path(tmp).mkdir(parents=True, exist_ok=False)
+        for n, rate in enumerate(float(r) for r in args.rates.split(",")):
+            results = [run_once(rate, args, Path(tmp), n * args.runs + i) for i in range(args.runs)]
+            throughput = statistics.median(r for r, _ in results)
+            losses = [lost for _, lost in results]
+            print(f"publish {rate:.0f} msgs/s: recorded median {throughput:.0f} msgs/s, "
+                  f"lost per run {losses}", flush=True)
+            if not any(losses):
+                held = max(held, throughput)
+    print(f"recorder holds {held:.0f} msgs/s without loss (median of {args.runs} runs at the "
+          f"highest loss-free rate; {args.topics} topics, publisher depth {args.depth})")
     return 0
 
 

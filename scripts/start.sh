@@ -109,13 +109,20 @@ trap 'stop_all; stop_recorder; exit 130' INT TERM
 echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
 python -m wheelleg_planner.planner_node "${planner_args[@]}" >"$run_dir/planner.log" 2>&1 &
 pids+=($!)
-python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &
-pids+=($!)
-python -m wheelleg_planner.scenario_node "${scenario_args[@]}" >"$run_dir/scenario.log" 2>&1 &
-pids+=($!)
 python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(tee "$run_dir/simulator.log") 2>&1 &
 sim_pid=$!
 pids+=($sim_pid)
+python -m wheelleg_planner.scenario_node "${scenario_args[@]}" >"$run_dir/scenario.log" 2>&1 &
+pids+=($!)
+# Sim time starts with the controller's first command. Before that the scenario player
+# must reach the planner and see /clock, or its first commands would be lost.
+for _ in $(seq 300); do
+  grep -q "ready: planner matched" "$run_dir/scenario.log" && break
+  kill -0 "$sim_pid" 2>/dev/null || break
+  sleep 0.1
+done
+python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &
+pids+=($!)
 
 status=0
 wait "$sim_pid" || status=$?

@@ -35,7 +35,7 @@ def test_kill9_then_recover_loses_at_most_a_second(launch, ros_client, tmp_path:
     wait_for_output(ros_client, recorder, "ready: recording", 30.0)
     pub = ros_client.node.create_publisher(
         JointState, TOPIC, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
-    ros_client.spin_until(lambda: pub.get_subscription_count() > 0, 30.0, "the recorder to match")
+    wait_for_output(ros_client, recorder, f"{TOPIC}: 1 publisher(s) matched", 30.0)
 
     msg = JointState(name=["a"], position=[0.0])
     start = time.monotonic()

@@ -100,3 +100,29 @@ def test_resim_follows_the_live_clock(launch, ros_client, tmp_path: Path):
     assert [t for t, _ in arrivals] == [commands[ms] for ms in sorted(commands)]
     for (_, at), due in zip(arrivals, sorted(commands)):
         assert due <= at <= due + 100, f"command due at {due} ms arrived at live {at} ms"
+
+
+def test_loop_and_clock_from_bag_time(launch, ros_client, tmp_path: Path):
+    """loop replays the bag again and again until SIGINT (then the player exits 0);
+    clock publishes /clock from the bag's log times instead of the recorded /clock."""
+    from rosgraph_msgs.msg import Clock
+    from std_msgs.msg import String
+
+    start_ns = 5 * 10**9
+    rows = [("/clock", "rosgraph_msgs/msg/Clock", start_ns + k * 10**7, {"clock": stamp(777)})
+            for k in range(20)]
+    rows += [("/replay/text", "std_msgs/msg/String", start_ns + k * 5 * 10**7, {"data": str(k)})
+             for k in range(4)]
+    write_bag(tmp_path / "loop", rows)
+    texts: list[str] = []
+    clocks: list[int] = []
+    ros_client.node.create_subscription(String, "/replay/text", lambda m: texts.append(m.data), _qos())
+    ros_client.node.create_subscription(
+        Clock, "/clock", lambda m: clocks.append(m.clock.sec * 10**9 + m.clock.nanosec), _qos())
+    player = launch(PLAYER, *player_args(tmp_path / "loop", "-p", "loop:=true",
+                                         "-p", "clock:=100.0", "-p", "wait_for_subscribers:=1"))
+    ros_client.spin_until(lambda: len(texts) >= 10, 30.0, "two loops of the bag")
+    assert texts[:8] == ["0", "1", "2", "3"] * 2
+    assert clocks and 777 not in clocks, "the recorded /clock is not replayed"
+    assert all(start_ns <= c <= start_ns + 2 * 10**8 for c in clocks), "bag time [ns]"
+    assert player.stop() == 0

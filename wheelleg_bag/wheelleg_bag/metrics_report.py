@@ -52,7 +52,7 @@ def bag_metrics(path: Path) -> Metrics:
         heights = accepted_jump_heights(bag)
     geometry = RobotGeometry.from_urdf(urdf)
     wheels = series.wheel_heights(odom, joints, geometry)
-    t = wheels.t  # stamps that have both odometry and a joint state: one per tick
+    t = np.unique(wheels.t)  # stamps with odometry and a joint state: one per tick
     qp_time = _on(t, wbc, "qp_solve_time")
     mode = _on(t, wbc, "phase", fill=-1)
     run = RunSeries(

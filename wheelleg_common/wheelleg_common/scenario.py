@@ -12,8 +12,9 @@ class Scenario:
     duration: float
     speed_command_times: tuple[float, ...]
     speed_commands: tuple[float, ...]
-    jump_times: tuple[float, ...]
-    jump_heights: tuple[float, ...]
+    # May be left out for a run without jumps (ROS 2 cannot type an empty list).
+    jump_times: tuple[float, ...] = ()
+    jump_heights: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         if not self.duration > 0.0:

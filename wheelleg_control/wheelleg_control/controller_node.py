@@ -25,6 +25,7 @@ import numpy as np
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.clock import Clock as SteadyClock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -144,7 +145,10 @@ class ControllerNode(Node):
         self.create_subscription(JointState, "joint_states", self._on_state, RELIABLE)
         self.create_subscription(Imu, "imu/data", self._on_imu, RELIABLE)
         self.create_subscription(BodyReference, "body_reference", self._on_reference, RELIABLE)
-        self.create_timer(0.01, self._on_timer)  # wall-clock watchdog (reference wait, stale)
+        # wall-clock watchdog (reference wait, stale inputs): not on the sim clock, which
+        # stops when the simulator does
+        self.create_timer(0.01, self._on_timer,
+                          clock=SteadyClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info("waiting for robot_description")
 
     # -- inputs ---------------------------------------------------------------------

@@ -98,6 +98,8 @@ class PlannerNode(Node):
         self.planner: JumpPlanner | None = None
         self.last_sample_ns: int | None = None
         self.scheduled: list[tuple[int, JumpCommand]] = []  # future-stamped jumps, by stamp
+        self.pending_twist: Twist | None = None  # cmd_vel that came before the first tick
+        self.last_reference: BodyReference | None = None
         self.clock_ns: int | None = None  # latest /clock tick (use_sim_time)
         self.jump_heights: dict[int, float] = {}  # H_pt of accepted jumps not yet over
         self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
@@ -157,15 +159,25 @@ class PlannerNode(Node):
         self._publish_at(self.get_clock().now().nanoseconds)
 
     def _publish_at(self, t_ns: int) -> None:
-        if self.planner is None or (self.last_sample_ns is not None and t_ns <= self.last_sample_ns):
-            return  # no planner yet, or a repeated clock tick
+        if self.planner is None:
+            return
+        if self.last_sample_ns is not None and t_ns <= self.last_sample_ns:
+            # A repeated tick (the simulator republishes its start state until a
+            # controller answers): repeat the reference, for late subscribers.
+            if t_ns == self.last_sample_ns and self.last_reference is not None:
+                self.pub_reference.publish(self.last_reference)
+            return
         self.last_sample_ns = t_ns
+        if self.pending_twist is not None:
+            self._apply_twist(self.pending_twist, t_ns * 1e-9)
+            self.pending_twist = None
         while self.scheduled and self.scheduled[0][0] <= t_ns:
             self._handle_jump(self.scheduled.pop(0)[1], t_ns * 1e-9)
         sample = self.planner.sample(t_ns * 1e-9)
         for change in self.planner.poll_phase_changes():
             self._publish_phase_change(change.jump_id, int(change.phase), change.time)
-        self.pub_reference.publish(reference_message(sample, t_ns, self.config.frame_id))
+        self.last_reference = reference_message(sample, t_ns, self.config.frame_id)
+        self.pub_reference.publish(self.last_reference)
 
     # -- commands -------------------------------------------------------------------
 
@@ -248,9 +260,13 @@ class PlannerNode(Node):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
         problem = self.not_ready()
         if problem is not None:
-            self.get_logger().warning(f"cmd_vel ignored: {problem}")
+            self.get_logger().info(f"cmd_vel held until the first tick: {problem}")
+            self.pending_twist = twist
             return
-        decision = self.planner.set_velocity_command(twist.linear.x, twist.angular.z, self.now_s())
+        self._apply_twist(twist, self.now_s())
+
+    def _apply_twist(self, twist: Twist, now: float) -> None:
+        decision = self.planner.set_velocity_command(twist.linear.x, twist.angular.z, now)
         if not decision.accepted:
             self.get_logger().warning(f"cmd_vel rejected: {decision.reason}")
         elif decision.reason:

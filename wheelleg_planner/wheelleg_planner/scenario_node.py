@@ -4,8 +4,10 @@ Publishes each ``cmd_vel`` (geometry_msgs/Twist) and ``jump_command``
 (wheelleg_msgs/JumpCommand) of the scenario at its sim time, following ``/clock``. Jump
 commands go out ``lead_time`` s early, stamped with their due time: the planner holds a
 command stamped in the future until its clock gets there, so the jump starts on the
-same control tick as in the in-process loop, whatever the DDS latency.
-Exits once the scenario's duration has passed.
+same control tick as in the in-process loop, whatever the DDS latency. Commands wait
+until the planner's subscriptions are matched (a command sent before that would be
+lost) and /clock flows; the node logs "ready: planner matched, clock at T s" then, so
+that a launcher can start the controller (and with it sim time) after it. Exits once the scenario's duration has passed.
 """
 
 from __future__ import annotations
@@ -50,9 +52,19 @@ class ScenarioNode(Node):
         self.pub_twist = self.create_publisher(Twist, "cmd_vel", RELIABLE)
         self.pub_jump = self.create_publisher(JumpCommand, "jump_command", RELIABLE)
         self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
+        self.matched = False
+
+    def _planner_matched(self) -> bool:
+        return (self.pub_twist.get_subscription_count() > 0
+                and self.pub_jump.get_subscription_count() > 0)
 
     def _on_clock(self, msg: Clock) -> None:
         now = Time.from_msg(msg.clock).nanoseconds * 1e-9
+        if not self.matched:
+            if not self._planner_matched():
+                return
+            self.matched = True
+            self.get_logger().info(f"ready: planner matched, clock at {now:.3f} s")
         while self.next < len(self.events):
             due, kind, value = self.events[self.next]
             lead = self.config.lead_time if kind == "jump" else 0.0
