@@ -59,7 +59,7 @@ def bag_metrics(path: Path) -> Metrics:
         t=t, z=_on(t, odom, "z"), speed=_on(t, odom, "forward_speed"),
         pitch=_on(t, odom, "pitch"), ref_phase=_on(t, ref, "phase", fill=-1),
         ref_height=_on(t, ref, "torso_height"), ref_speed=_on(t, ref, "forward_speed"),
-        mode=mode, wheel_bottom=np.minimum(wheels["left"], wheels["right"]),
+        mode=mode, wheel_bottom=np.minimum(_on(t, wheels, "left"), _on(t, wheels, "right")),
         efforts=np.column_stack([_on(t, joints, f"{n}.effort") for n in JOINT_NAMES]),
         fz=_on(t, wbc, "Fz") + geometry.torso_mass * 9.81,
         qp_time=np.where(qp_time > 0, qp_time, np.nan),

@@ -145,9 +145,9 @@ def test_wide_random_b_stays_within_constraints(qp_config):
 @pytest.mark.xfail(strict=True, reason=(
     "BUG force_distribution.ForceDistributionQP.solve: warm-started (WARM_START_WITH_PREVIOUS_"
     "RESULT) proxqp reports PROXQP_PRIMAL_INFEASIBLE (status 2, after 3-7 iterations) for QPs "
-    "that are always feasible (x = 0 satisfies every constraint); 8 of these 300 solves "
-    "(first: index 24, b = (-166.8, 0, -275.1, 26.2, 42.5, 0.5)) return ok=False and the stale "
-    "x_prev; a cold re-solve (NO_INITIAL_GUESS) of the same QP succeeds"))
+    "that are always feasible (x = 0 satisfies every constraint); 6 of these 300 solves "
+    "(24, 54, 79, 179, 285, 299; first b = (-166.8, 0, -275.1, 26.2, 42.5, 0.5)) return ok=False "
+    "and the stale x_prev; a cold re-solve (NO_INITIAL_GUESS) of the same QP succeeds"))
 def test_wide_random_b_always_solved(qp_config):
     """The QP is feasible for every b (x = 0 always is), so every solve of the wide random
     sequence must succeed (ok=True, status 0)."""
