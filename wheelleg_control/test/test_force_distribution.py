@@ -142,12 +142,6 @@ def test_wide_random_b_stays_within_constraints(qp_config):
         _check_constraints(qp.solve(b).x, qp_config.mu, qp_config.f_z_max)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG force_distribution.ForceDistributionQP.solve: warm-started (WARM_START_WITH_PREVIOUS_"
-    "RESULT) proxqp reports PROXQP_PRIMAL_INFEASIBLE (status 2, after 3-7 iterations) for QPs "
-    "that are always feasible (x = 0 satisfies every constraint); 6 of these 300 solves "
-    "(24, 54, 79, 179, 285, 299; first b = (-166.8, 0, -275.1, 26.2, 42.5, 0.5)) return ok=False "
-    "and the stale x_prev; a cold re-solve (NO_INITIAL_GUESS) of the same QP succeeds"))
 def test_wide_random_b_always_solved(qp_config):
     """The QP is feasible for every b (x = 0 always is), so every solve of the wide random
     sequence must succeed (ok=True, status 0)."""
@@ -186,11 +180,6 @@ def test_nan_b_gives_last_good_solution_and_counts_failure(qp_config):
     assert qp.failures == 1
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG force_distribution.ForceDistributionQP.solve: after one non-finite b the warm start "
-    "(WARM_START_WITH_PREVIOUS_RESULT) restarts from proxsuite's NaN result, so every later "
-    "solve fails (status 1 = max iterations, x NaN) and the controller keeps the last good x "
-    "forever; reset() only clears x_prev, not proxsuite's result"))
 def test_qp_recovers_after_a_nan_b(qp_config):
     """After a NaN b (and reset()), the next finite b is solved again (ok=True, A x ~ b).
     max_iter 50 as above; the control solve shows 50 is plenty for a finite b."""
@@ -209,10 +198,6 @@ def _solve_nan(qp):
     qp.solve(np.array([np.nan, 0.0, 392.4, 0.0, 0.0, 0.0]))
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG force_distribution.ForceDistributionQP.solve passes a non-finite b to proxqp, which "
-    "then runs to max_iter (10000 outer, ~1.5e7 inner iterations): ~27 s of wall time in one "
-    "500 Hz control tick"))
 def test_nan_b_is_rejected_quickly(qp_config):
     """With the configured settings, a solve with a NaN b returns within 2 s (a normal solve
     takes ~20 us). Run in a forked child so that the test itself stops after 2 s."""

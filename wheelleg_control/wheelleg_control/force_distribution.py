@@ -118,23 +118,41 @@ class ForceDistributionQP:
         self.failures = 0
 
     def solve(self, b: np.ndarray) -> QPResult:
-        """The leg wrenches that best realize the torso wrench b = (F, N) + G_b."""
-        g = -2.0 * (self._atq @ np.asarray(b, dtype=float) + self._j @ self.x_prev)
+        """The leg wrenches that best realize the torso wrench b = (F, N) + G_b.
+
+        A non-finite b is refused without calling the solver (proxqp would iterate to
+        its limit: ~27 s, and poison its warm start). A failed warm-started solve is
+        retried once from a cold start: proxqp 0.8.0 warm-started sometimes reports
+        these always-feasible QPs (x = 0 is feasible) primal infeasible."""
+        b = np.asarray(b, dtype=float)
         start = time.perf_counter()
+        if not np.all(np.isfinite(b)):
+            self.failures += 1
+            return QPResult(x=self.x_prev.copy(), achieved=self.a @ self.x_prev, status=-1,
+                            iterations=0, solve_time=time.perf_counter() - start, ok=False)
+        g = -2.0 * (self._atq @ b + self._j @ self.x_prev)
         self.qp.update(g=g)
         self.qp.solve()
+        iterations = int(self.qp.results.info.iter)
+        if not self._solved():
+            self.qp.solve(self.x_prev, None, None)  # cold for the multipliers
+            iterations += int(self.qp.results.info.iter)
         elapsed = time.perf_counter() - start
-        info = self.qp.results.info
-        status = int(info.status.value)
+        status = int(self.qp.results.info.status.value)
         x = np.array(self.qp.results.x)
-        ok = info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED and np.all(np.isfinite(x))
+        ok = self._solved()
         if ok:
             self.x_prev = x
         else:
             self.failures += 1
             x = self.x_prev.copy()
-        return QPResult(x=x, achieved=self.a @ x, status=status, iterations=int(info.iter),
+        return QPResult(x=x, achieved=self.a @ x, status=status, iterations=iterations,
                         solve_time=elapsed, ok=bool(ok))
+
+    def _solved(self) -> bool:
+        info = self.qp.results.info
+        return (info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+                and bool(np.all(np.isfinite(self.qp.results.x))))
 
     def reset(self, x: np.ndarray | None = None) -> None:
         """Forget the previous solution (e.g. at touchdown): x_prev = x or 0."""

@@ -253,10 +253,18 @@ def test_torques_persist_and_step_n_equals_n_steps(make_world: MakeWorld) -> Non
         if kept.time > once.time:
             once.step()
         gain.append(kept.state().dq[WHEELS[0]] - once.state().dq[WHEELS[0]])
+    before = many.state().base_linear_velocity.copy()
     many.step(20)
     assert np.all(np.diff(gain[1:]) > 0.0)  # the kept torque keeps accelerating the wheel
-    _assert_identical([kept.state()], [many.state()])
+    k, m = kept.state(), many.state()
+    for field in dataclasses.fields(SimState):
+        if field.name != "imu_linear_acceleration":  # averaged over each step() call
+            assert np.array_equal(getattr(k, field.name), getattr(m, field.name)), field.name
     assert kept.time == many.time == pytest.approx(0.02)
+    # the IMU measures the mean acceleration over the n steps of the call
+    rotation = np.array(pb.getMatrixFromQuaternion(m.base_orientation)).reshape(3, 3)
+    mean_accel = (m.base_linear_velocity - before) / 0.02 + [0.0, 0.0, 9.81]
+    np.testing.assert_allclose(m.imu_linear_acceleration, rotation.T @ mean_accel, atol=1e-9)
 
 
 def test_invalid_step_count_raises(make_world: MakeWorld) -> None:

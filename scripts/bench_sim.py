@@ -1,0 +1,324 @@
+#!/usr/bin/env python3
+"""Benchmark of the simulator: the PyBullet core's step cost and the lockstep round trip.
+
+(a) Core: ``SimWorld(SimConfig.from_file(), urdf_path())`` held by a joint PD computed
+    here (gains of config/joint_hold.yaml, hips/knees at their start angles, wheels
+    damped), torques applied every 2 physics steps (500 Hz control at 1 kHz physics).
+    Timed per call with perf_counter: ``step(2)`` (reported per physics step) and
+    ``state()``; ``--repeats`` repeats of ``--steps`` physics steps from ``reset()``.
+    Median and p99 over all calls of all repeats, and the range of the repeats' medians.
+(b) Lockstep over DDS: ``wheelleg_sim.sim_node`` (config/sim.yaml, ``duration``) and
+    ``wheelleg_control.joint_hold_node`` (config/joint_hold.yaml, sim time) as
+    subprocesses in a ROS_DOMAIN_ID of their own with LOCALHOST discovery. This process
+    subscribes to /clock and times its messages: from the first one with sim time > 0
+    to the last one, control periods per wall second (steps/s) and the real-time
+    factor (sim s / wall s). Median of ``--runs`` runs per control rate.
+
+Speed is measured, not asserted: this prints figures; it checks nothing.
+
+Usage: .venv/bin/python scripts/bench_sim.py [--quick] [--repeats N] [--steps N]
+           [--runs N] [--duration S] [--rates 500,1000] [--domain-id N] [--skip-dds]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import random
+import statistics
+import struct
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SIM_MODULE = "wheelleg_sim.sim_node"
+HOLD_MODULE = "wheelleg_control.joint_hold_node"
+LOCKSTEP_WARNING = "no joint command for"  # the simulator's lockstep time-out warning
+
+
+# -- shared helpers (bench_control.py imports these) ---------------------------------------
+
+def machine_line() -> str:
+    """nproc, CPU model, load average, Python: where the figures were measured."""
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    load = os.getloadavg()
+    return (f"machine: nproc {os.cpu_count()}, {model}; load average {load[0]:.2f} "
+            f"(1 min) at start; Python {platform.python_version()}")
+
+
+def percentile_us(values_s: list[float] | np.ndarray, q: float) -> float:
+    """The q-th percentile of durations given in seconds, in µs."""
+    return float(np.percentile(np.asarray(values_s), q)) * 1e6
+
+
+def pick_domain(requested: int | None) -> int:
+    """ROS_DOMAIN_ID for this run: the requested one, else random in 201-232 (the tests
+    draw from 20-200), set in os.environ with LOCALHOST discovery for every child."""
+    domain = requested if requested is not None else random.randint(201, 232)
+    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    return domain
+
+
+class ClockWatch:
+    """A subscriber to /clock in this process: the wall time each sim time arrived."""
+
+    def __init__(self) -> None:
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        from wheelleg_common.testing import RosClient
+
+        self.client = RosClient("bench_clock_watch")
+        self.samples: list[tuple[int, float]] = []  # (sim time [ns], wall time [s])
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        # raw CDR: no deserialization in the callback (it runs 500-1000 times a second)
+        self.client.node.create_subscription(Clock, "/clock", self._on_clock, qos, raw=True)
+
+    def _on_clock(self, data: bytes) -> None:
+        wall = time.monotonic()
+        little = data[1] == 1  # CDR encapsulation: 0x0001 = little endian
+        sec, nsec = struct.unpack("<iI" if little else ">iI", data[4:12])
+        self.samples.append((sec * 1_000_000_000 + nsec, wall))
+
+    def reset(self) -> None:
+        self.samples = []
+
+    def spin_until(self, condition, timeout: float, what: str) -> None:
+        self.client.spin_until(condition, timeout, what)
+
+    def drain(self, seconds: float = 0.3) -> None:
+        """Spin a little longer for messages still on their way."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.client.executor.spin_once(timeout_sec=0.05)
+
+    def window(self) -> tuple[float, float, int]:
+        """(sim seconds, wall seconds, clock messages) from the first sample with sim
+        time > 0 to the last sample; before the first command the simulator republishes
+        the state of t = 0, so samples at t = 0 are left out."""
+        moving = [s for s in self.samples if s[0] > 0]
+        if len(moving) < 2:
+            raise RuntimeError(f"only {len(moving)} /clock message(s) with sim time > 0")
+        (t0, w0), (t1, w1) = moving[0], moving[-1]
+        return (t1 - t0) * 1e-9, w1 - w0, len(moving)
+
+    def close(self) -> None:
+        self.client.close()
+
+
+def stop_all(nodes) -> None:
+    """SIGINT to each node still running, in reverse start order (SIGKILL after 10 s)."""
+    for node in reversed(nodes):
+        node.stop()
+
+
+def wait_for_line(node, text: str, timeout: float, watch: ClockWatch | None = None) -> None:
+    """Until ``text`` is in the node's output (spinning ``watch`` meanwhile)."""
+    deadline = time.monotonic() + timeout
+    while text not in node.output():
+        if node.proc.poll() is not None:
+            raise RuntimeError(f"{node.module} exited ({node.proc.returncode}) before "
+                               f"'{text}':\n{node.output()[-2000:]}")
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"no '{text}' from {node.module} within {timeout:g} s")
+        if watch is not None:
+            watch.drain(0.1)
+        else:
+            time.sleep(0.1)
+
+
+def format_table(header: list[str], rows: list[list[str]]) -> str:
+    """A plain text table, first column left-aligned, the others right-aligned."""
+    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+    def line(cells):
+        return "  ".join(str(c).ljust(w) if i == 0 else str(c).rjust(w)
+                         for i, (c, w) in enumerate(zip(cells, widths)))
+    return "\n".join([line(header), "  ".join("-" * w for w in widths), *map(line, rows)])
+
+
+# -- (a) the simulator core ---------------------------------------------------------------
+
+def bench_core(repeats: int, steps: int) -> dict[str, list[np.ndarray]]:
+    """Per-call durations [s] of step(2) (per physics step), state() and the PD, per repeat."""
+    from wheelleg_common.joints import JOINT_NAMES
+    from wheelleg_common.params import config_dir, read_params_file
+    from wheelleg_sim.description_files import urdf_path
+    from wheelleg_sim.world import SimConfig, SimWorld
+
+    gains = read_params_file(config_dir() / "joint_hold.yaml", "joint_hold")
+    kp, kd, wheel_kd = float(gains["kp"]), float(gains["kd"]), float(gains["wheel_kd"])
+    wheel = np.array([n.endswith("_wheel") for n in JOINT_NAMES])
+    per_tick = 2  # physics steps per control period: 500 Hz control at 1 kHz physics
+    clock = time.perf_counter
+    out: dict[str, list[np.ndarray]] = {"step": [], "state": [], "pd": []}
+    world = SimWorld(SimConfig.from_file(), str(urdf_path()))
+    try:
+        for rep in range(repeats + 1):  # repeat 0: warm-up, not counted
+            world.reset()
+            q_ref = world.state().q.copy()
+            ticks = steps // per_tick if rep else 100
+            t_step, t_state, t_pd = (np.empty(ticks) for _ in range(3))
+            state = world.state()
+            for k in range(ticks):
+                a = clock()
+                tau = kp * (q_ref - state.q) - kd * state.dq
+                tau[wheel] = -wheel_kd * state.dq[wheel]
+                world.apply_torques(tau)
+                b = clock()
+                world.step(per_tick)
+                c = clock()
+                state = world.state()
+                d = clock()
+                t_pd[k], t_step[k], t_state[k] = b - a, (c - b) / per_tick, d - c
+            if rep:
+                out["step"].append(t_step)
+                out["state"].append(t_state)
+                out["pd"].append(t_pd)
+    finally:
+        world.close()
+    return out
+
+
+def core_rows(core: dict[str, list[np.ndarray]]) -> list[list[str]]:
+    labels = {"step": "step(2), per physics step", "state": "state()",
+              "pd": "PD hold + apply_torques()"}
+    rows = []
+    for key, label in labels.items():
+        pooled = np.concatenate(core[key])
+        medians = [float(np.median(r)) * 1e6 for r in core[key]]
+        rows.append([label, f"{percentile_us(pooled, 50):.1f}", f"{percentile_us(pooled, 99):.1f}",
+                     f"{min(medians):.1f}-{max(medians):.1f}"])
+    period = sum(np.concatenate(core[k]) * (2 if k == "step" else 1) for k in labels)
+    rows.append(["control period (2 steps+state+PD)", f"{percentile_us(period, 50):.1f}",
+                 f"{percentile_us(period, 99):.1f}", ""])
+    return rows
+
+
+# -- (b) lockstep over DDS ----------------------------------------------------------------
+
+def lockstep_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
+                 tag: str) -> dict[str, float]:
+    """One simulator + joint-hold run; sim/wall figures from /clock."""
+    from wheelleg_common.testing import NodeProcess
+
+    env = dict(os.environ)
+    sim_args = ["--params-file", str(ROOT / "config/sim.yaml"), "-p", f"duration:={duration}",
+                "-p", f"control_rate:={rate}"]
+    hold_args = ["--params-file", str(ROOT / "config/joint_hold.yaml"),
+                 "-p", "use_sim_time:=true"]
+    nodes = []
+    watch.reset()
+    try:
+        sim = NodeProcess(SIM_MODULE, sim_args, logdir / f"{tag}_simulator.log", env)
+        nodes.append(sim)
+        # sim time starts with the first command: start the controller once this
+        # process receives /clock (t = 0, republished until then), so it sees every step
+        watch.spin_until(lambda: bool(watch.samples) or sim.proc.poll() is not None,
+                         60.0, "the simulator's first /clock")
+        nodes.append(NodeProcess(HOLD_MODULE, hold_args, logdir / f"{tag}_joint_hold.log", env))
+        watch.spin_until(lambda: sim.proc.poll() is not None, 60.0 + 20.0 * duration,
+                         "the simulator to reach its duration")
+        watch.drain()
+        if sim.proc.returncode != 0:
+            raise RuntimeError(f"simulator exited {sim.proc.returncode}:\n{sim.output()[-2000:]}")
+    finally:
+        stop_all(nodes)
+    sim_s, wall_s, count = watch.window()
+    return {"sim": sim_s, "wall": wall_s, "rtf": sim_s / wall_s,
+            "steps_per_s": sim_s * rate / wall_s, "messages": count,
+            "timeouts": sim.output().count(LOCKSTEP_WARNING)}
+
+
+def lockstep_rows(results: dict[float, list[dict[str, float]]]) -> list[list[str]]:
+    rows = []
+    for rate, runs in results.items():
+        sps = [r["steps_per_s"] for r in runs]
+        rtf = [r["rtf"] for r in runs]
+        period_us = statistics.median(r["wall"] / (r["sim"] * rate) for r in runs) * 1e6
+        rows.append([f"{rate:g} Hz", f"{statistics.median(sps):.0f}",
+                     f"{min(sps):.0f}-{max(sps):.0f}", f"{statistics.median(rtf):.2f}",
+                     f"{period_us:.0f}", str(sum(r["timeouts"] for r in runs))])
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description="Simulator benchmark: SimWorld step/state cost and the lockstep "
+                    "round trip over DDS (sim_node + joint_hold_node). Prints one table.")
+    parser.add_argument("--quick", action="store_true",
+                        help="smoke run (~20 s): 5 x 1000 steps, 1 run x 1.5 s sim per rate")
+    parser.add_argument("--repeats", type=int, default=None,
+                        help="core repeats (default 10; quick 5)")
+    parser.add_argument("--steps", type=int, default=1000,
+                        help="physics steps per core repeat (default 1000)")
+    parser.add_argument("--runs", type=int, default=None,
+                        help="DDS runs per control rate (default 3; quick 1)")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="sim time of each DDS run [s] (default 5; quick 1.5)")
+    parser.add_argument("--rates", default="500,1000",
+                        help="control rates of the DDS runs [Hz] (default 500,1000)")
+    parser.add_argument("--domain-id", type=int, default=None,
+                        help="ROS_DOMAIN_ID of the DDS runs (default: random in 201-232)")
+    parser.add_argument("--skip-dds", action="store_true", help="core benchmark only")
+    parser.add_argument("--keep", type=Path, default=None,
+                        help="keep the nodes' logs in this directory (default: a temp dir)")
+    args = parser.parse_args(argv)
+    repeats = args.repeats or (5 if args.quick else 10)
+    runs = args.runs or (1 if args.quick else 3)
+    duration = args.duration or (1.5 if args.quick else 5.0)
+    rates = [float(r) for r in args.rates.split(",") if r]
+
+    print(machine_line(), flush=True)
+    started = time.monotonic()
+    core = bench_core(repeats, args.steps)
+    results: dict[float, list[dict[str, float]]] = {}
+    if not args.skip_dds:
+        domain = pick_domain(args.domain_id)
+        print(f"lockstep runs: ROS_DOMAIN_ID={domain}, discovery LOCALHOST, "
+              f"{runs} run(s) x {duration:g} s sim per rate", flush=True)
+        tmp = None if args.keep else tempfile.TemporaryDirectory(prefix="bench_sim_")
+        logdir = args.keep or Path(tmp.name)
+        logdir.mkdir(parents=True, exist_ok=True)
+        watch = ClockWatch()
+        try:
+            for rate in rates:
+                for i in range(runs):
+                    r = lockstep_run(watch, rate, duration, logdir, f"{rate:g}Hz_{i}")
+                    print(f"  {rate:g} Hz run {i + 1}: {r['steps_per_s']:.0f} steps/s, "
+                          f"RTF {r['rtf']:.2f} ({r['sim']:.2f} s sim in {r['wall']:.2f} s "
+                          f"wall, {r['timeouts']} lockstep time-outs)", flush=True)
+                    results.setdefault(rate, []).append(r)
+        finally:
+            watch.close()
+            if tmp is not None:
+                tmp.cleanup()
+
+    print()
+    print(f"simulator core: SimWorld + joint PD hold at 500 Hz, {repeats} repeats x "
+          f"{args.steps} physics steps (1 kHz); perf_counter per call")
+    print(format_table(["", "median us", "p99 us", "repeat medians us"], core_rows(core)))
+    if results:
+        print()
+        print(f"lockstep over DDS: sim_node + joint_hold_node (2 processes), {runs} run(s) x "
+              f"{duration:g} s sim per rate; timed by a /clock subscriber in this process")
+        print(format_table(["control rate", "steps/s", "range", "RTF", "wall us/period",
+                            "time-outs"], lockstep_rows(results)))
+    print(f"\n(total {time.monotonic() - started:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,171 @@
+"""The state estimator (estimator.py): hand cases from synthetic sensor samples, and the
+estimate against the simulator's ground truth in the in-process loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.scenario import Scenario
+from wheelleg_control.estimator import Measurements, StateEstimator
+from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_controller_config
+from wheelleg_control.torso_frame_model import TorsoFrameModel
+from wheelleg_sim.description_files import urdf_path
+
+G = 9.81
+DT = 0.002  # 500 Hz
+LEVEL = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+@pytest.fixture(scope="module")
+def urdf() -> str:
+    return urdf_path().read_text()
+
+
+@pytest.fixture(scope="module")
+def geometry(urdf) -> RobotGeometry:
+    return RobotGeometry.from_urdf(urdf)
+
+
+@pytest.fixture
+def estimator(urdf, geometry) -> StateEstimator:
+    config = load_controller_config()
+    return StateEstimator(config.estimator, TorsoFrameModel(urdf, geometry.wheel_radius),
+                          config.gravity, geometry.torso_mass)
+
+
+def sample(t, q, dq=np.zeros(6), tau=np.zeros(6), orientation=LEVEL, gyro=np.zeros(3),
+           specific_force=np.array([0.0, 0.0, G])) -> Measurements:
+    return Measurements(time=t, q=np.asarray(q, float), dq=np.asarray(dq, float),
+                        tau=np.asarray(tau, float), orientation=np.asarray(orientation, float),
+                        angular_velocity=np.asarray(gyro, float),
+                        specific_force=np.asarray(specific_force, float))
+
+
+def pitch_quaternion(beta):
+    return np.array([0.0, np.sin(beta / 2), 0.0, np.cos(beta / 2)])
+
+
+def test_standing_height_from_leg_kinematics(estimator, geometry):
+    """The simulator's start pose (0.85 m, axle 0.032 m ahead of the hip), level and still:
+    height 0.85 m (axle 0.85 - 0.15 = 0.70 m below the CoM), zero speeds, both in contact."""
+    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    q = [hip, knee, 0.0, hip, knee, 0.0]
+    for k in range(3):
+        est = estimator.update(sample(k * DT, q))
+    assert est.height == pytest.approx(0.85, abs=1e-9)
+    assert est.vertical_velocity == pytest.approx(0.0, abs=1e-12)
+    assert est.forward_speed == pytest.approx(0.0, abs=1e-12)
+    assert est.contact == (True, True)
+
+
+def test_pitched_straight_legs_height_pitch_and_lean(estimator):
+    """Straight legs, torso pitched 0.1 rad nose down: pitch 0.1 from the IMU; height =
+    1.1 cos 0.1 + 0.15 = 1.0945004 + 0.15 = 1.2445004 m; lean (whole CoM ahead of the axles) =
+    (1.1 - 0.163725) sin 0.1 = 0.936275 * 0.0998334 = 0.0934715 m, CoM height above the axles
+    0.936275 cos 0.1 = 0.9315960 m (0.163725 m: the CoM below the torso CoM, straight legs)."""
+    est = estimator.update(sample(0.0, np.zeros(6), orientation=pitch_quaternion(0.1)))
+    assert est.pitch == pytest.approx(0.1, abs=1e-12)
+    assert est.roll == pytest.approx(0.0, abs=1e-12) and est.yaw == pytest.approx(0.0, abs=1e-12)
+    assert est.height == pytest.approx(1.2445004, abs=1e-6)
+    assert est.lean == pytest.approx(0.0934715, abs=1e-6)
+    assert est.com_height == pytest.approx(0.9315960, abs=1e-6)
+
+
+def test_forward_speed_from_wheel_rolling(estimator):
+    """Straight legs, level. Wheels at 2 rad/s: speed = R w = 0.15 * 2 = 0.3 m/s. Torso pitching
+    at 0.5 rad/s with the wheels held still in the world (joint rate -0.5): the torso turns
+    about the axles, its CoM 1.1 m above them: speed = 1.1 * 0.5 = 0.55 m/s."""
+    est = estimator.update(sample(0.0, np.zeros(6), dq=[0.0, 0.0, 2.0, 0.0, 0.0, 2.0]))
+    assert est.forward_speed == pytest.approx(0.3, abs=1e-12)
+    est = estimator.update(sample(DT, np.zeros(6), dq=[0.0, 0.0, -0.5, 0.0, 0.0, -0.5],
+                                  gyro=[0.0, 0.5, 0.0]))
+    assert est.forward_speed == pytest.approx(0.55, abs=1e-12)
+    assert est.pitch_rate == pytest.approx(0.5, abs=1e-12)
+
+
+def loaded_torques(model: TorsoFrameModel, q, load, specific_force=np.array([0.0, 0.0, G])):
+    """Joint torques that make the wheel load estimate ``load`` [N] on both wheels at rest:
+    tau = bias - J_c^T (0, load) (torso level; rows x, z of the contact Jacobian)."""
+    model.update(np.asarray(q, float), np.zeros(6), specific_force)
+    tau = model.bias_torques()
+    for side, idx in ((0, [0, 1, 2]), (1, [3, 4, 5])):
+        jac = model.contact_jacobian(side)[[0, 2]][:, idx]
+        tau[idx] -= jac.T @ np.array([0.0, load[side]])
+    return tau
+
+
+def test_wheel_load_and_contact_hysteresis(estimator, urdf, geometry):
+    """Loads (both wheels) 250 -> 30 -> 10 -> 50 -> 100 N with contact_on 60 / contact_off 20:
+    contact stays on at 30 N, goes off at 10, stays off at 50; at 100 N it comes back only once
+    the wheel moves down (here: the IMU's specific force g - 2 m/s^2 makes the flight estimate
+    descend), not while the estimate is still."""
+    model = TorsoFrameModel(urdf, geometry.wheel_radius)
+    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    q = [hip, knee, 0.0, hip, knee, 0.0]
+    t = 0.0
+    seen = []
+    for load in (250.0, 30.0, 10.0, 50.0, 100.0, 100.0):
+        est = estimator.update(sample(t, q, tau=loaded_torques(model, q, (load, load))))
+        np.testing.assert_allclose(est.wheel_load, [load, load], atol=1e-6)
+        seen.append(est.contact)
+        t += DT
+    assert seen == [(True, True), (True, True), (False, False), (False, False),
+                    (False, False), (False, False)]
+    falling = np.array([0.0, 0.0, G - 2.0])
+    est = estimator.update(sample(t, q, tau=loaded_torques(model, q, (100.0, 100.0), falling),
+                                  specific_force=falling))
+    assert est.vertical_velocity == pytest.approx(-2.0 * DT)
+    assert est.contact == (True, True)
+
+
+def test_one_wheel_load(estimator, urdf, geometry):
+    """Different loads per side are told apart: left 300 N, right 15 N -> (True, False)."""
+    model = TorsoFrameModel(urdf, geometry.wheel_radius)
+    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    q = [hip, knee, 0.0, hip, knee, 0.0]
+    est = estimator.update(sample(0.0, q, tau=loaded_torques(model, q, (300.0, 15.0))))
+    np.testing.assert_allclose(est.wheel_load, [300.0, 15.0], atol=1e-6)
+    assert est.contact == (True, False)
+
+
+@pytest.fixture(scope="module")
+def drive_trace():
+    """2 s of the in-process loop, driving from rest toward 1 m/s."""
+    loop = InProcessLoop(LoopConfig.from_files())
+    try:
+        trace = loop.run(Scenario(2.0, (0.0,), (1.0,), (), ()))
+    finally:
+        loop.close()
+    return trace.arrays()
+
+
+def test_estimate_matches_ground_truth_while_driving(drive_trace):
+    """Over 2 s of driving to 1 m/s (ideal IMU, the default): |est - true| of the torso height
+    < 1e-4 m, forward speed < 1e-4 m/s, pitch < 1e-6 rad (measured: 1.0e-5 m, 7.4e-6 m/s and
+    0: the pitch is the IMU's own quaternion), and both wheels in contact throughout."""
+    a = drive_trace
+    errors = {
+        "height": np.max(np.abs(a["est_height"] - a["z"])),
+        "speed": np.max(np.abs(a["est_speed"] - a["speed"])),
+        "pitch": np.max(np.abs(a["est_pitch"] - a["pitch"])),
+    }
+    print(f"estimator max errors: height {errors['height']:.2e} m, speed "
+          f"{errors['speed']:.2e} m/s, pitch {errors['pitch']:.2e} rad; final speed "
+          f"{a['speed'][-1]:.3f} m/s")
+    assert a["speed"][-1] > 0.9  # it did drive
+    assert errors["height"] < 1e-4
+    assert errors["speed"] < 1e-4
+    assert errors["pitch"] < 1e-6
+    assert np.all(a["est_contact"])
+
+
+def test_wheel_load_matches_bullet_contact_force(drive_trace):
+    """After the first tick (the torques of tick 0 are not yet applied), the estimated wheel
+    load is within 2 N of Bullet's normal contact force on each wheel (measured 0.44 N, on
+    ~250 N)."""
+    error = np.max(np.abs(drive_trace["wheel_load"][1:] - drive_trace["contact_force"][1:]))
+    print(f"wheel load max error vs Bullet: {error:.3f} N")
+    assert error < 2.0
+    assert np.all(drive_trace["contact_force"][1:] > 200.0)
