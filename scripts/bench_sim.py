@@ -26,6 +26,7 @@ import argparse
 import os
 import platform
 import random
+import re
 import statistics
 import struct
 import sys
@@ -73,28 +74,44 @@ def pick_domain(requested: int | None) -> int:
 
 
 class ClockWatch:
-    """A subscriber to /clock in this process: the wall time each sim time arrived."""
+    """Times a lockstep run from /clock, seen by a subscriber in this process.
+
+    Start: the first /clock with sim time > 0 (before the first command the simulator
+    republishes the state of t = 0). End: with ``observe=True`` the last /clock
+    received; by default the subscription is dropped once the start is seen, so that
+    this process takes no CPU from the nodes on a 2-core machine, and the end is the
+    wall time stamp of the simulator's log line "reached duration" (logged right after
+    its last step and /clock). Wall times are time.time() (the log's clock).
+    """
 
     def __init__(self) -> None:
-        from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from rosgraph_msgs.msg import Clock
-
         from wheelleg_common.testing import RosClient
 
         self.client = RosClient("bench_clock_watch")
         self.samples: list[tuple[int, float]] = []  # (sim time [ns], wall time [s])
+        self._sub = None
+
+    def subscribe(self) -> None:
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        self.unsubscribe()
+        self.samples = []
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
         # raw CDR: no deserialization in the callback (it runs 500-1000 times a second)
-        self.client.node.create_subscription(Clock, "/clock", self._on_clock, qos, raw=True)
+        self._sub = self.client.node.create_subscription(Clock, "/clock", self._on_clock,
+                                                         qos, raw=True)
+
+    def unsubscribe(self) -> None:
+        if self._sub is not None:
+            self.client.node.destroy_subscription(self._sub)
+            self._sub = None
 
     def _on_clock(self, data: bytes) -> None:
-        wall = time.monotonic()
+        wall = time.time()
         little = data[1] == 1  # CDR encapsulation: 0x0001 = little endian
         sec, nsec = struct.unpack("<iI" if little else ">iI", data[4:12])
         self.samples.append((sec * 1_000_000_000 + nsec, wall))
-
-    def reset(self) -> None:
-        self.samples = []
 
     def spin_until(self, condition, timeout: float, what: str) -> None:
         self.client.spin_until(condition, timeout, what)
@@ -105,17 +122,49 @@ class ClockWatch:
         while time.monotonic() < deadline:
             self.client.executor.spin_once(timeout_sec=0.05)
 
-    def window(self) -> tuple[float, float, int]:
-        """(sim seconds, wall seconds, clock messages) from the first sample with sim
-        time > 0 to the last sample; before the first command the simulator republishes
-        the state of t = 0, so samples at t = 0 are left out."""
+    def wait_first_clock(self, sim, timeout: float = 60.0) -> None:
+        """Until /clock arrives here (t = 0, republished until the first command)."""
+        self.spin_until(lambda: bool(self.samples) or sim.proc.poll() is not None,
+                        timeout, "the simulator's first /clock")
+        if not self.samples:
+            raise RuntimeError(f"simulator exited ({sim.proc.returncode}):\n"
+                               f"{sim.output()[-2000:]}")
+
+    def measure(self, sim, timeout: float, observe: bool = False) -> dict[str, float]:
+        """Wait for the simulator to exit; (sim s, wall s) of the run, see the class."""
+        self.spin_until(lambda: any(t > 0 for t, _ in self.samples) or sim.proc.poll() is not None,
+                        timeout, "the first control step")
+        deadline = time.monotonic() + timeout
+        if observe:
+            self.spin_until(lambda: sim.proc.poll() is not None, timeout,
+                            "the simulator to reach its duration")
+            self.drain()
+        else:
+            self.unsubscribe()
+            while sim.proc.poll() is None:
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"the simulator did not finish within {timeout:g} s")
+                time.sleep(0.05)
+        if sim.proc.returncode != 0:
+            raise RuntimeError(f"simulator exited {sim.proc.returncode}:\n{sim.output()[-2000:]}")
         moving = [s for s in self.samples if s[0] > 0]
-        if len(moving) < 2:
-            raise RuntimeError(f"only {len(moving)} /clock message(s) with sim time > 0")
-        (t0, w0), (t1, w1) = moving[0], moving[-1]
-        return (t1 - t0) * 1e-9, w1 - w0, len(moving)
+        if not moving:
+            raise RuntimeError("no /clock with sim time > 0 was received")
+        t0, w0 = moving[0]
+        match = re.search(r"\[(\d+\.\d+)\] \[[^]]*simulator\]: reached duration (\S+) s",
+                          sim.output())
+        if observe:
+            t1, w1 = moving[-1]
+        elif match:
+            t1, w1 = round(float(match.group(2)) * 1e9), float(match.group(1))
+        else:
+            raise RuntimeError("no 'reached duration' line in the simulator's log")
+        sim_s, wall_s = (t1 - t0) * 1e-9, w1 - w0
+        return {"sim": sim_s, "wall": wall_s, "rtf": sim_s / wall_s,
+                "timeouts": sim.output().count(LOCKSTEP_WARNING)}
 
     def close(self) -> None:
+        self.unsubscribe()
         self.client.close()
 
 
@@ -210,8 +259,8 @@ def core_rows(core: dict[str, list[np.ndarray]]) -> list[list[str]]:
 # -- (b) lockstep over DDS ----------------------------------------------------------------
 
 def lockstep_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
-                 tag: str) -> dict[str, float]:
-    """One simulator + joint-hold run; sim/wall figures from /clock."""
+                 tag: str, observe: bool) -> dict[str, float]:
+    """One simulator + joint-hold run, timed by ``watch``."""
     from wheelleg_common.testing import NodeProcess
 
     env = dict(os.environ)
@@ -220,38 +269,40 @@ def lockstep_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
     hold_args = ["--params-file", str(ROOT / "config/joint_hold.yaml"),
                  "-p", "use_sim_time:=true"]
     nodes = []
-    watch.reset()
+    watch.subscribe()
     try:
         sim = NodeProcess(SIM_MODULE, sim_args, logdir / f"{tag}_simulator.log", env)
         nodes.append(sim)
-        # sim time starts with the first command: start the controller once this
-        # process receives /clock (t = 0, republished until then), so it sees every step
-        watch.spin_until(lambda: bool(watch.samples) or sim.proc.poll() is not None,
-                         60.0, "the simulator's first /clock")
+        # sim time starts with the first command: start the controller once /clock
+        # reaches this process, so that the watch sees the first step
+        watch.wait_first_clock(sim)
         nodes.append(NodeProcess(HOLD_MODULE, hold_args, logdir / f"{tag}_joint_hold.log", env))
-        watch.spin_until(lambda: sim.proc.poll() is not None, 60.0 + 20.0 * duration,
-                         "the simulator to reach its duration")
-        watch.drain()
-        if sim.proc.returncode != 0:
-            raise RuntimeError(f"simulator exited {sim.proc.returncode}:\n{sim.output()[-2000:]}")
+        result = watch.measure(sim, 60.0 + 20.0 * duration, observe)
     finally:
         stop_all(nodes)
-    sim_s, wall_s, count = watch.window()
-    return {"sim": sim_s, "wall": wall_s, "rtf": sim_s / wall_s,
-            "steps_per_s": sim_s * rate / wall_s, "messages": count,
-            "timeouts": sim.output().count(LOCKSTEP_WARNING)}
+        watch.unsubscribe()
+    result["steps_per_s"] = result["sim"] * rate / result["wall"]
+    return result
 
 
-def lockstep_rows(results: dict[float, list[dict[str, float]]]) -> list[list[str]]:
+def lockstep_rows(results: dict[tuple[float, bool], list[dict[str, float]]]) -> list[list[str]]:
+    """One row per (control rate, observed): medians over the runs."""
     rows = []
-    for rate, runs in results.items():
+    for (rate, observed), runs in results.items():
         sps = [r["steps_per_s"] for r in runs]
         rtf = [r["rtf"] for r in runs]
         period_us = statistics.median(r["wall"] / (r["sim"] * rate) for r in runs) * 1e6
-        rows.append([f"{rate:g} Hz", f"{statistics.median(sps):.0f}",
+        label = f"{rate:g} Hz" + (", /clock observed" if observed else "")
+        rows.append([label, str(len(runs)), f"{statistics.median(sps):.0f}",
                      f"{min(sps):.0f}-{max(sps):.0f}", f"{statistics.median(rtf):.2f}",
                      f"{period_us:.0f}", str(sum(r["timeouts"] for r in runs))])
     return rows
+
+
+LOCKSTEP_HEADER = ["control rate", "runs", "steps/s", "range", "RTF", "wall us/period",
+                   "time-outs"]
+OBSERVED_NOTE = ("rows ', /clock observed': this process also takes every /clock (a third "
+                 "busy process on the machine) and times the last one instead of the log line")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -259,15 +310,18 @@ def main(argv: list[str] | None = None) -> int:
         description="Simulator benchmark: SimWorld step/state cost and the lockstep "
                     "round trip over DDS (sim_node + joint_hold_node). Prints one table.")
     parser.add_argument("--quick", action="store_true",
-                        help="smoke run (~20 s): 5 x 1000 steps, 1 run x 1.5 s sim per rate")
+                        help="smoke run (~15 s): 5 x 1000 steps, 1 run x 2 s sim per rate")
     parser.add_argument("--repeats", type=int, default=None,
                         help="core repeats (default 10; quick 5)")
     parser.add_argument("--steps", type=int, default=1000,
                         help="physics steps per core repeat (default 1000)")
     parser.add_argument("--runs", type=int, default=None,
                         help="DDS runs per control rate (default 3; quick 1)")
+    parser.add_argument("--observed-runs", type=int, default=None,
+                        help="extra DDS runs per rate with /clock taken by this process "
+                             "throughout (default 1; quick 0)")
     parser.add_argument("--duration", type=float, default=None,
-                        help="sim time of each DDS run [s] (default 5; quick 1.5)")
+                        help="sim time of each DDS run [s] (default 5; quick 2)")
     parser.add_argument("--rates", default="500,1000",
                         help="control rates of the DDS runs [Hz] (default 500,1000)")
     parser.add_argument("--domain-id", type=int, default=None,
@@ -276,31 +330,36 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--keep", type=Path, default=None,
                         help="keep the nodes' logs in this directory (default: a temp dir)")
     args = parser.parse_args(argv)
-    repeats = args.repeats or (5 if args.quick else 10)
-    runs = args.runs or (1 if args.quick else 3)
-    duration = args.duration or (1.5 if args.quick else 5.0)
+    repeats = args.repeats if args.repeats is not None else (5 if args.quick else 10)
+    runs = args.runs if args.runs is not None else (1 if args.quick else 3)
+    observed_runs = (args.observed_runs if args.observed_runs is not None
+                     else (0 if args.quick else 1))
+    duration = args.duration or (2.0 if args.quick else 5.0)
     rates = [float(r) for r in args.rates.split(",") if r]
 
     print(machine_line(), flush=True)
     started = time.monotonic()
-    core = bench_core(repeats, args.steps)
-    results: dict[float, list[dict[str, float]]] = {}
+    core = bench_core(max(repeats, 1), args.steps)
+    results: dict[tuple[float, bool], list[dict[str, float]]] = {}
     if not args.skip_dds:
         domain = pick_domain(args.domain_id)
         print(f"lockstep runs: ROS_DOMAIN_ID={domain}, discovery LOCALHOST, "
-              f"{runs} run(s) x {duration:g} s sim per rate", flush=True)
+              f"{runs} (+{observed_runs} observed) run(s) x {duration:g} s sim per rate",
+              flush=True)
         tmp = None if args.keep else tempfile.TemporaryDirectory(prefix="bench_sim_")
         logdir = args.keep or Path(tmp.name)
         logdir.mkdir(parents=True, exist_ok=True)
         watch = ClockWatch()
         try:
             for rate in rates:
-                for i in range(runs):
-                    r = lockstep_run(watch, rate, duration, logdir, f"{rate:g}Hz_{i}")
-                    print(f"  {rate:g} Hz run {i + 1}: {r['steps_per_s']:.0f} steps/s, "
-                          f"RTF {r['rtf']:.2f} ({r['sim']:.2f} s sim in {r['wall']:.2f} s "
-                          f"wall, {r['timeouts']} lockstep time-outs)", flush=True)
-                    results.setdefault(rate, []).append(r)
+                for i in range(runs + observed_runs):
+                    observe = i >= runs
+                    r = lockstep_run(watch, rate, duration, logdir, f"{rate:g}Hz_{i}", observe)
+                    print(f"  {rate:g} Hz run {i + 1}{' (observed)' if observe else ''}: "
+                          f"{r['steps_per_s']:.0f} steps/s, RTF {r['rtf']:.2f} "
+                          f"({r['sim']:.2f} s sim in {r['wall']:.2f} s wall, "
+                          f"{r['timeouts']} lockstep time-outs)", flush=True)
+                    results.setdefault((rate, observe), []).append(r)
         finally:
             watch.close()
             if tmp is not None:
@@ -312,10 +371,11 @@ def main(argv: list[str] | None = None) -> int:
     print(format_table(["", "median us", "p99 us", "repeat medians us"], core_rows(core)))
     if results:
         print()
-        print(f"lockstep over DDS: sim_node + joint_hold_node (2 processes), {runs} run(s) x "
-              f"{duration:g} s sim per rate; timed by a /clock subscriber in this process")
-        print(format_table(["control rate", "steps/s", "range", "RTF", "wall us/period",
-                            "time-outs"], lockstep_rows(results)))
+        print(f"lockstep over DDS: sim_node + joint_hold_node, {duration:g} s sim per run, "
+              "from the first /clock > 0 to the simulator's 'reached duration'; medians")
+        print(format_table(LOCKSTEP_HEADER, lockstep_rows(results)))
+        if observed_runs:
+            print(OBSERVED_NOTE)
     print(f"\n(total {time.monotonic() - started:.0f} s)")
     return 0
 

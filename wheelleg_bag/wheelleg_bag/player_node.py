@@ -211,6 +211,9 @@ def main(args: list[str] | None = None) -> int:
     except TimeoutError as exc:
         node.get_logger().error(str(exc))
         status = 1
+    except ValueError as exc:  # e.g. resim of a bag without /clock
+        node.get_logger().error(str(exc))
+        status = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -47,53 +47,89 @@ def pitch_quaternion(beta):
     return np.array([0.0, np.sin(beta / 2), 0.0, np.cos(beta / 2)])
 
 
+def rot_y(beta):
+    c, s = np.cos(beta), np.sin(beta)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def loaded_torques(model: TorsoFrameModel, q, load, specific_force=np.array([0.0, 0.0, G]),
+                   pitch=0.0):
+    """Joint torques that make the wheel load estimate ``load`` [N] per wheel at rest:
+    tau = bias - J_c^T (0, load), J_c the x, z rows (natural frame) of the contact Jacobian."""
+    model.update(np.asarray(q, float), np.zeros(6), specific_force)
+    tau = model.bias_torques()
+    for side, idx in ((0, [0, 1, 2]), (1, [3, 4, 5])):
+        jac = (rot_y(pitch) @ model.contact_jacobian(side))[[0, 2]][:, idx]
+        tau[idx] -= jac.T @ np.array([0.0, load[side]])
+    return tau
+
+
 def test_standing_height_from_leg_kinematics(estimator, geometry):
     """The simulator's start pose (0.85 m, axle 0.032 m ahead of the hip), level and still:
     height 0.85 m (axle 0.85 - 0.15 = 0.70 m below the CoM), zero speeds, both in contact."""
     hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
+    tau = loaded_torques(TorsoFrameModel(urdf_path().read_text(), 0.15), q, (250.0, 250.0))
     for k in range(3):
-        est = estimator.update(sample(k * DT, q))
+        est = estimator.update(sample(k * DT, q, tau=tau))
     assert est.height == pytest.approx(0.85, abs=1e-9)
     assert est.vertical_velocity == pytest.approx(0.0, abs=1e-12)
     assert est.forward_speed == pytest.approx(0.0, abs=1e-12)
     assert est.contact == (True, True)
 
 
-def test_pitched_straight_legs_height_pitch_and_lean(estimator):
-    """Straight legs, torso pitched 0.1 rad nose down: pitch 0.1 from the IMU; height =
-    1.1 cos 0.1 + 0.15 = 1.0945004 + 0.15 = 1.2445004 m; lean (whole CoM ahead of the axles) =
-    (1.1 - 0.163725) sin 0.1 = 0.936275 * 0.0998334 = 0.0934715 m, CoM height above the axles
-    0.936275 cos 0.1 = 0.9315960 m (0.163725 m: the CoM below the torso CoM, straight legs)."""
-    est = estimator.update(sample(0.0, np.zeros(6), orientation=pitch_quaternion(0.1)))
+BENT = np.array([-0.5, 1.0, 0.0, -0.5, 1.0, 0.0])  # axle straight below the hip
+
+
+def test_pitched_torso_height_pitch_and_lean(estimator):
+    """Hip -0.5, knee 1.0 (axle 0.1 + cos 0.5 = 0.9775826 m below the torso CoM), torso
+    pitched 0.1 rad nose down, 250 N per wheel: pitch 0.1 from the IMU; height =
+    0.9775826 cos 0.1 + 0.15 = 0.9726987 + 0.15 = 1.1226987 m. The whole CoM (torso 40 kg +
+    legs 11 kg) is (0.0164509, 0, -0.1463230) m from the torso CoM (legs: 2 * 0.875 sin 0.5 =
+    0.838995 kg m ahead / 51 kg), i.e. (0.0164509, 0.8312596) from the axles in the torso
+    frame; rotated by the pitch: lean = 0.9950042 * 0.0164509 + 0.0998334 * 0.8312596 =
+    0.0993562 m, CoM height above the axles = -0.0016423 + 0.8271069 = 0.8254644 m."""
+    f = rot_y(0.1).T @ [0.0, 0.0, G]  # the IMU's specific force, torso at rest
+    tau = loaded_torques(TorsoFrameModel(urdf_path().read_text(), 0.15), BENT,
+                         (250.0, 250.0), specific_force=f, pitch=0.1)
+    est = estimator.update(sample(0.0, BENT, tau=tau, orientation=pitch_quaternion(0.1),
+                                  specific_force=f))
+    assert est.contact == (True, True)
+    np.testing.assert_allclose(est.wheel_load, [250.0, 250.0], atol=1e-6)
     assert est.pitch == pytest.approx(0.1, abs=1e-12)
     assert est.roll == pytest.approx(0.0, abs=1e-12) and est.yaw == pytest.approx(0.0, abs=1e-12)
-    assert est.height == pytest.approx(1.2445004, abs=1e-6)
-    assert est.lean == pytest.approx(0.0934715, abs=1e-6)
-    assert est.com_height == pytest.approx(0.9315960, abs=1e-6)
+    assert est.height == pytest.approx(1.1226987, abs=1e-6)
+    assert est.lean == pytest.approx(0.0993562, abs=1e-6)
+    assert est.com_height == pytest.approx(0.8254644, abs=1e-6)
 
 
 def test_forward_speed_from_wheel_rolling(estimator):
-    """Straight legs, level. Wheels at 2 rad/s: speed = R w = 0.15 * 2 = 0.3 m/s. Torso pitching
-    at 0.5 rad/s with the wheels held still in the world (joint rate -0.5): the torso turns
-    about the axles, its CoM 1.1 m above them: speed = 1.1 * 0.5 = 0.55 m/s."""
-    est = estimator.update(sample(0.0, np.zeros(6), dq=[0.0, 0.0, 2.0, 0.0, 0.0, 2.0]))
+    """Level, hip -0.5, knee 1.0, 250 N per wheel. Wheels at 2 rad/s: speed = R w = 0.15 * 2 =
+    0.3 m/s. Torso pitching at 0.5 rad/s with the wheels held still in the world (joint rate
+    -0.5): the torso turns about the axles, 0.9775826 m below its CoM: speed = 0.5 * 0.9775826
+    = 0.4887913 m/s."""
+    tau = loaded_torques(TorsoFrameModel(urdf_path().read_text(), 0.15), BENT, (250.0, 250.0))
+    est = estimator.update(sample(0.0, BENT, dq=[0.0, 0.0, 2.0, 0.0, 0.0, 2.0], tau=tau))
+    assert est.contact == (True, True)
     assert est.forward_speed == pytest.approx(0.3, abs=1e-12)
-    est = estimator.update(sample(DT, np.zeros(6), dq=[0.0, 0.0, -0.5, 0.0, 0.0, -0.5],
-                                  gyro=[0.0, 0.5, 0.0]))
-    assert est.forward_speed == pytest.approx(0.55, abs=1e-12)
+    estimator.reset()
+    est = estimator.update(sample(0.0, BENT, dq=[0.0, 0.0, -0.5, 0.0, 0.0, -0.5],
+                                  gyro=[0.0, 0.5, 0.0], tau=tau))
+    assert est.contact == (True, True)
+    assert est.forward_speed == pytest.approx(0.4887913, abs=1e-7)
     assert est.pitch_rate == pytest.approx(0.5, abs=1e-12)
 
 
-def loaded_torques(model: TorsoFrameModel, q, load, specific_force=np.array([0.0, 0.0, G])):
-    """Joint torques that make the wheel load estimate ``load`` [N] on both wheels at rest:
-    tau = bias - J_c^T (0, load) (torso level; rows x, z of the contact Jacobian)."""
-    model.update(np.asarray(q, float), np.zeros(6), specific_force)
-    tau = model.bias_torques()
-    for side, idx in ((0, [0, 1, 2]), (1, [3, 4, 5])):
-        jac = model.contact_jacobian(side)[[0, 2]][:, idx]
-        tau[idx] -= jac.T @ np.array([0.0, load[side]])
-    return tau
+def test_straight_legs_cannot_sense_wheel_load(estimator, urdf, geometry):
+    """With the knees straight (all joints 0) a vertical ground force makes no joint torque
+    (the contact Jacobian's z row is zero), so the load estimate is 0 N and contact is lost
+    whatever the real load: a documented blind spot of the joint-torque load estimate."""
+    model = TorsoFrameModel(urdf, geometry.wheel_radius)
+    model.update(np.zeros(6), np.zeros(6), np.array([0.0, 0.0, G]))
+    np.testing.assert_allclose(model.contact_jacobian(0)[2], np.zeros(6), atol=1e-12)
+    est = estimator.update(sample(0.0, np.zeros(6), tau=model.bias_torques()))
+    np.testing.assert_allclose(est.wheel_load, [0.0, 0.0], atol=1e-9)
+    assert est.contact == (False, False)
 
 
 def test_wheel_load_and_contact_hysteresis(estimator, urdf, geometry):
@@ -114,10 +150,13 @@ def test_wheel_load_and_contact_hysteresis(estimator, urdf, geometry):
     assert seen == [(True, True), (True, True), (False, False), (False, False),
                     (False, False), (False, False)]
     falling = np.array([0.0, 0.0, G - 2.0])
-    est = estimator.update(sample(t, q, tau=loaded_torques(model, q, (100.0, 100.0), falling),
-                                  specific_force=falling))
-    assert est.vertical_velocity == pytest.approx(-2.0 * DT)
+    tau = loaded_torques(model, q, (100.0, 100.0), specific_force=falling)
+    est = estimator.update(sample(t, q, tau=tau, specific_force=falling))
+    assert est.vertical_velocity == pytest.approx(-2.0 * DT)  # -0.004 m/s
+    assert est.contact == (False, False)  # decided on the previous (still) estimate
+    est = estimator.update(sample(t + DT, q, tau=tau, specific_force=falling))
     assert est.contact == (True, True)
+    assert est.height == pytest.approx(0.85, abs=1e-9)  # back to the leg kinematics
 
 
 def test_one_wheel_load(estimator, urdf, geometry):
@@ -162,10 +201,10 @@ def test_estimate_matches_ground_truth_while_driving(drive_trace):
 
 
 def test_wheel_load_matches_bullet_contact_force(drive_trace):
-    """After the first tick (the torques of tick 0 are not yet applied), the estimated wheel
-    load is within 2 N of Bullet's normal contact force on each wheel (measured 0.44 N, on
-    ~250 N)."""
-    error = np.max(np.abs(drive_trace["wheel_load"][1:] - drive_trace["contact_force"][1:]))
+    """From the third tick on (tick 0: no step yet; tick 1: Bullet's first-step contact
+    transient, 281 N vs 250 N), the estimated wheel load is within 2 N of Bullet's normal
+    contact force on each wheel (measured 0.44 N, on ~250 N)."""
+    error = np.max(np.abs(drive_trace["wheel_load"][2:] - drive_trace["contact_force"][2:]))
     print(f"wheel load max error vs Bullet: {error:.3f} N")
     assert error < 2.0
-    assert np.all(drive_trace["contact_force"][1:] > 200.0)
+    assert np.all(drive_trace["contact_force"][2:] > 200.0)

@@ -53,7 +53,7 @@ def plot_jump_profiles(
     axes.set_ylabel("height above ground [m]")
     axes.set_title("Torso and wheel-bottom heights (flight shaded)")
     axes.grid(True, alpha=0.3)
-    axes.legend(fontsize="small", ncols=2, loc="center right")
+    axes.legend(fontsize="small", ncols=2, loc="upper right")
     path = Path(path)
     figure.savefig(path, dpi=120)
     return path
