@@ -13,6 +13,8 @@
         contact_on: 60.0           # wheel load that means contact [N] (static ~250 N/wheel)
         contact_off: 20.0          # wheel load that means no contact [N] (hysteresis)
         contact_height: 0.03       # a wheel regains contact only below this height [m]
+        contact_rise_speed: 0.05   # ... and rising slower than this [m/s] (a landed wheel
+                                   #   is still; just after liftoff it rises fast)
         filter_time: 0.005         # low-pass time constant of differentiated rates [s]
         accel_filter_time: 0.02    # low-pass of the forward acceleration fed to Eq. 12 [s]
       wrench:                      # Eq. 12

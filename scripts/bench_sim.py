@@ -242,17 +242,21 @@ def bench_core(repeats: int, steps: int) -> dict[str, list[np.ndarray]]:
 
 
 def core_rows(core: dict[str, list[np.ndarray]]) -> list[list[str]]:
-    labels = {"step": "step(2), per physics step", "state": "state()",
-              "pd": "PD hold + apply_torques()"}
+    """[label, n, median, p99, range of the repeats' medians] per timed call, in µs."""
+    labels = {"step": "SimWorld.step(2), per physics step [us]", "state": "SimWorld.state() [us]",
+              "pd": "PD hold + apply_torques() [us]"}
     rows = []
     for key, label in labels.items():
         pooled = np.concatenate(core[key])
         medians = [float(np.median(r)) * 1e6 for r in core[key]]
-        rows.append([label, f"{percentile_us(pooled, 50):.1f}", f"{percentile_us(pooled, 99):.1f}",
-                     f"{min(medians):.1f}-{max(medians):.1f}"])
+        rows.append([label, str(len(pooled)), f"{percentile_us(pooled, 50):.1f}",
+                     f"{percentile_us(pooled, 99):.1f}", f"{min(medians):.1f}-{max(medians):.1f}"])
     period = sum(np.concatenate(core[k]) * (2 if k == "step" else 1) for k in labels)
-    rows.append(["control period (2 steps+state+PD)", f"{percentile_us(period, 50):.1f}",
-                 f"{percentile_us(period, 99):.1f}", ""])
+    medians = [float(np.median(sum(core[k][i] * (2 if k == "step" else 1) for k in labels))) * 1e6
+               for i in range(len(core["step"]))]
+    rows.append(["core control period: 2 steps + state + PD [us]", str(len(period)),
+                 f"{percentile_us(period, 50):.1f}", f"{percentile_us(period, 99):.1f}",
+                 f"{min(medians):.1f}-{max(medians):.1f}"])
     return rows
 
 
@@ -285,24 +289,39 @@ def lockstep_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
     return result
 
 
+def run_rows(prefix: str, runs: list[dict[str, float]], rate: float,
+             rtf_only: bool = False) -> list[list[str]]:
+    """[label, n, median, "", range] rows of steps/s, RTF and wall µs per control period."""
+    figures = [("steps/s (control periods per wall s)", [r["steps_per_s"] for r in runs], "{:.0f}"),
+               ("real-time factor", [r["rtf"] for r in runs], "{:.2f}"),
+               ("wall us per control period", [1e6 * r["wall"] / (r["sim"] * rate) for r in runs],
+                "{:.0f}")]
+    if rtf_only:
+        figures = figures[1:2]
+    return [[f"{prefix}: {name}", str(len(values)), fmt.format(statistics.median(values)), "",
+             f"{fmt.format(min(values))}-{fmt.format(max(values))}"]
+            for name, values, fmt in figures]
+
+
 def lockstep_rows(results: dict[tuple[float, bool], list[dict[str, float]]]) -> list[list[str]]:
-    """One row per (control rate, observed): medians over the runs."""
+    """Rows per control rate: medians over the runs; observed runs: RTF only."""
     rows = []
     for (rate, observed), runs in results.items():
-        sps = [r["steps_per_s"] for r in runs]
-        rtf = [r["rtf"] for r in runs]
-        period_us = statistics.median(r["wall"] / (r["sim"] * rate) for r in runs) * 1e6
-        label = f"{rate:g} Hz" + (", /clock observed" if observed else "")
-        rows.append([label, str(len(runs)), f"{statistics.median(sps):.0f}",
-                     f"{min(sps):.0f}-{max(sps):.0f}", f"{statistics.median(rtf):.2f}",
-                     f"{period_us:.0f}", str(sum(r["timeouts"] for r in runs))])
+        prefix = f"lockstep {rate:g} Hz" + (", /clock observed" if observed else "")
+        rows += run_rows(prefix, runs, rate, rtf_only=observed)
+    plain = {rate: runs for (rate, observed), runs in results.items() if not observed}
+    if len(plain) == 2:  # side by side, same run of this script
+        (low, a), (high, b) = sorted(plain.items())
+        ratio = (statistics.median(r["steps_per_s"] for r in b)
+                 / statistics.median(r["steps_per_s"] for r in a))
+        rows.append([f"lockstep steps/s ratio {high:g} Hz / {low:g} Hz", "", f"{ratio:.2f}",
+                     "", ""])
     return rows
 
 
-LOCKSTEP_HEADER = ["control rate", "runs", "steps/s", "range", "RTF", "wall us/period",
-                   "time-outs"]
-OBSERVED_NOTE = ("rows ', /clock observed': this process also takes every /clock (a third "
-                 "busy process on the machine) and times the last one instead of the log line")
+TABLE_HEADER = ["measurement", "n", "median", "p99", "range"]
+OBSERVED_NOTE = ("', /clock observed': runs where this process also takes every /clock (a "
+                 "third busy process on 2 cores) and times the last one")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -351,9 +370,12 @@ def main(argv: list[str] | None = None) -> int:
         logdir.mkdir(parents=True, exist_ok=True)
         watch = ClockWatch()
         try:
-            for rate in rates:
-                for i in range(runs + observed_runs):
-                    observe = i >= runs
+            # rates interleaved, observed run(s) in the middle: a drift of the
+            # machine's load touches every row alike
+            schedule = [False] * runs
+            schedule[runs // 2:runs // 2] = [True] * observed_runs
+            for i, observe in enumerate(schedule):
+                for rate in rates:
                     r = lockstep_run(watch, rate, duration, logdir, f"{rate:g}Hz_{i}", observe)
                     print(f"  {rate:g} Hz run {i + 1}{' (observed)' if observe else ''}: "
                           f"{r['steps_per_s']:.0f} steps/s, RTF {r['rtf']:.2f} "
@@ -364,19 +386,26 @@ def main(argv: list[str] | None = None) -> int:
             watch.close()
             if tmp is not None:
                 tmp.cleanup()
+        results = {(rate, obs): results[(rate, obs)] for rate in rates for obs in (False, True)
+                   if (rate, obs) in results}
 
+    rows = core_rows(core) + lockstep_rows(results)
     print()
-    print(f"simulator core: SimWorld + joint PD hold at 500 Hz, {repeats} repeats x "
-          f"{args.steps} physics steps (1 kHz); perf_counter per call")
-    print(format_table(["", "median us", "p99 us", "repeat medians us"], core_rows(core)))
+    print(f"bench_sim: SimWorld core (joint PD hold, torques every 2 physics steps = 500 Hz "
+          f"control, {repeats} repeats x {args.steps} physics steps after reset, n = calls, "
+          "range = of the repeats' medians)")
     if results:
-        print()
-        print(f"lockstep over DDS: sim_node + joint_hold_node, {duration:g} s sim per run, "
-              "from the first /clock > 0 to the simulator's 'reached duration'; medians")
-        print(format_table(LOCKSTEP_HEADER, lockstep_rows(results)))
+        print(f"and lockstep over DDS (sim_node + joint_hold_node, {duration:g} s sim per run, "
+              "first /clock > 0 to the simulator's 'reached duration'; n = runs, range = "
+              "min-max)")
+    print(format_table(TABLE_HEADER, rows))
+    if results:
+        timeouts = sum(r["timeouts"] for runs in results.values() for r in runs)
+        print(f"lockstep time-out warnings in the simulator logs: {timeouts}")
         if observed_runs:
             print(OBSERVED_NOTE)
-    print(f"\n(total {time.monotonic() - started:.0f} s)")
+    print(f"(total {time.monotonic() - started:.0f} s; load average {os.getloadavg()[0]:.2f} "
+          "(1 min) at the end)")
     return 0
 
 

@@ -53,7 +53,10 @@ source "$root/scripts/bootstrap.sh"
 run_dir="$root/out/$(date +%Y%m%d-%H%M%S)"
 mkdir -p "$run_dir"
 common=(--ros-args)
-[ -n "$ns" ] && common+=(-r "__ns:=$ns")
+if [ -n "$ns" ]; then
+  [ "${ns#/}" = "$ns" ] && ns="/$ns"  # ROS wants an absolute namespace
+  common+=(-r "__ns:=$ns")
+fi
 if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
   duration="$(python -c 'from wheelleg_control.in_process_loop import load_scenario; print(load_scenario().duration)')"
 fi

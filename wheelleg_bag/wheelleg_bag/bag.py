@@ -1,8 +1,9 @@
-"""``bag`` command: info, recover and plot of wheelleg bags (no rclpy needed).
+"""``bag`` command: info, recover, plot and compare wheelleg bags (no rclpy needed).
 
   python -m wheelleg_bag.bag info BAG          topics, types, counts, duration
   python -m wheelleg_bag.bag recover BAG       rebuild a bag cut short (kill -9)
   python -m wheelleg_bag.bag plot BAG [-o DIR] PNG figures (default BAG/plots)
+  python -m wheelleg_bag.bag compare A B       trajectory/torque differences of two runs
 """
 
 from __future__ import annotations
@@ -47,10 +48,18 @@ def _plot(args: argparse.Namespace) -> int:
     return 0 if report.written else 1
 
 
+def _compare(args: argparse.Namespace) -> int:
+    from wheelleg_bag.compare import compare_runs
+
+    print(compare_runs(Path(args.a), Path(args.b)).format())
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; exit code 2 on a bad bag or usage."""
     parser = argparse.ArgumentParser(
-        prog="scripts/bag", description="Info, recover and plot of wheelleg bags (no rclpy needed)."
+        prog="scripts/bag",
+        description="Info, recover, plot and compare wheelleg bags (no rclpy needed).",
     )
     sub = parser.add_subparsers(dest="command", required=True)
     info = sub.add_parser("info", help="topics, types, message counts, duration (like ros2 bag info)")
@@ -63,6 +72,11 @@ def main(argv: list[str] | None = None) -> int:
     plot.add_argument("bag", help="bag folder or .mcap file")
     plot.add_argument("-o", "--output", help="folder for the PNG files (default BAG/plots)")
     plot.set_defaults(run=_plot)
+    cmp = sub.add_parser("compare", help="differences of two runs (e.g. a session and its "
+                         "re-simulation) at their common sim-time stamps")
+    cmp.add_argument("a", help="first bag")
+    cmp.add_argument("b", help="second bag")
+    cmp.set_defaults(run=_compare)
     args = parser.parse_args(argv)
     try:
         return args.run(args)

@@ -133,30 +133,56 @@ def test_straight_legs_cannot_sense_wheel_load(estimator, urdf, geometry):
 
 
 def test_wheel_load_and_contact_hysteresis(estimator, urdf, geometry):
-    """Loads (both wheels) 250 -> 30 -> 10 -> 50 -> 100 N with contact_on 60 / contact_off 20:
-    contact stays on at 30 N, goes off at 10, stays off at 50; at 100 N it comes back only once
-    the wheel moves down (here: the IMU's specific force g - 2 m/s^2 makes the flight estimate
-    descend), not while the estimate is still."""
+    """Loads (both wheels) 250 -> 30 -> 10 -> 50 N with contact_on 60 / contact_off 20:
+    contact stays on at 30 N, goes off at 10, stays off at 50. Then 100 N while the flight
+    estimate climbs faster than contact_rise_speed 0.05 m/s (IMU specific force
+    g + 40 m/s^2: moving up, not a landing): still off; once it slows down (g - 40 m/s^2)
+    contact returns within 4 ticks and the height is the leg kinematics' 0.85 m again."""
     model = TorsoFrameModel(urdf, geometry.wheel_radius)
     hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
     t = 0.0
     seen = []
-    for load in (250.0, 30.0, 10.0, 50.0, 100.0, 100.0):
+    for load in (250.0, 30.0, 10.0, 50.0):
         est = estimator.update(sample(t, q, tau=loaded_torques(model, q, (load, load))))
         np.testing.assert_allclose(est.wheel_load, [load, load], atol=1e-6)
         seen.append(est.contact)
         t += DT
-    assert seen == [(True, True), (True, True), (False, False), (False, False),
-                    (False, False), (False, False)]
-    falling = np.array([0.0, 0.0, G - 2.0])
+    assert seen == [(True, True), (True, True), (False, False), (False, False)]
+    rising = np.array([0.0, 0.0, G + 40.0])
+    for load in (10.0, 100.0, 100.0):  # lifts off unloaded, then a spurious 100 N
+        est = estimator.update(sample(
+            t, q, tau=loaded_torques(model, q, (load, load), specific_force=rising),
+            specific_force=rising))
+        t += DT
+        assert est.contact == (False, False)
+    assert est.vertical_velocity == pytest.approx(3 * 40.0 * DT)  # +0.24 m/s, climbing
+    falling = np.array([0.0, 0.0, G - 40.0])
     tau = loaded_torques(model, q, (100.0, 100.0), specific_force=falling)
-    est = estimator.update(sample(t, q, tau=tau, specific_force=falling))
-    assert est.vertical_velocity == pytest.approx(-2.0 * DT)  # -0.004 m/s
-    assert est.contact == (False, False)  # decided on the previous (still) estimate
-    est = estimator.update(sample(t + DT, q, tau=tau, specific_force=falling))
-    assert est.contact == (True, True)
+    for n in range(1, 6):
+        est = estimator.update(sample(t, q, tau=tau, specific_force=falling))
+        t += DT
+        if est.contact == (True, True):
+            break
+    print(f"contact regained on falling tick {n}")
+    assert est.contact == (True, True) and n <= 4
     assert est.height == pytest.approx(0.85, abs=1e-9)  # back to the leg kinematics
+
+
+def test_landed_still_wheel_regains_contact(estimator, urdf, geometry):
+    """After a flight (both wheels off: 10 N), a wheel standing still on the ground (lowest
+    point estimated at 0 m < contact_height 0.03 m, not moving) with a 300 N load is in
+    contact again on that tick."""
+    model = TorsoFrameModel(urdf, geometry.wheel_radius)
+    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    q = [hip, knee, 0.0, hip, knee, 0.0]
+    est = estimator.update(sample(0.0, q, tau=loaded_torques(model, q, (250.0, 250.0))))
+    assert est.contact == (True, True) and est.height == pytest.approx(0.85, abs=1e-9)
+    est = estimator.update(sample(DT, q, tau=loaded_torques(model, q, (10.0, 10.0))))
+    assert est.contact == (False, False)
+    est = estimator.update(sample(2 * DT, q, tau=loaded_torques(model, q, (300.0, 300.0))))
+    np.testing.assert_allclose(est.wheel_load, [300.0, 300.0], atol=1e-6)
+    assert est.contact == (True, True)
 
 
 def test_one_wheel_load(estimator, urdf, geometry):
@@ -208,3 +234,57 @@ def test_wheel_load_matches_bullet_contact_force(drive_trace):
     print(f"wheel load max error vs Bullet: {error:.3f} N")
     assert error < 2.0
     assert np.all(drive_trace["contact_force"][2:] > 200.0)
+
+
+@pytest.fixture(scope="module")
+def jump_trace():
+    """A 0.35 m jump from standing (command at 0.1 s; planned flight 0.276-0.696 s)."""
+    loop = InProcessLoop(LoopConfig.from_files())
+    try:
+        trace = loop.run(Scenario(1.6, (), (), (0.1,), (0.35,)))
+    finally:
+        loop.close()
+    return trace.arrays()
+
+
+def _touchdowns(a):
+    """(estimated, Bullet's) touchdown time [s]: first tick with a wheel in contact after
+    the last tick with both wheels off."""
+    t = a["t"]
+    dt = t[1] - t[0]
+    est_air = ~np.any(a["est_contact"], axis=1)
+    true_air = np.all(a["contact_force"] == 0.0, axis=1) & (t > 0.0)
+    return t[est_air][-1] + dt, t[true_air][-1] + dt
+
+
+def test_estimate_through_a_jump(jump_trace):
+    """Through a 0.35 m jump: in flight the height and vertical speed come from integrating the
+    IMU, yet stay within 3 mm and 0.01 m/s of the truth (measured 1.0 mm, 2.5e-3 m/s), the
+    forward speed within 0.01 m/s over the whole run (measured 2.3e-3 m/s, at touchdown). Both
+    wheels are seen off the ground only inside the planned flight and for > 80 % of it
+    (measured 0.278-0.666 s of 0.276-0.696 s); the liftoff is seen within 10 ms of Bullet's."""
+    a = jump_trace
+    t = a["t"]
+    in_air = ~np.any(a["est_contact"], axis=1)
+    planned = a["ref_phase"] == 2  # Phase.FLIGHT
+    errors = {key: np.max(np.abs(a[f"est_{est}"] - a[true])[in_air])
+              for key, est, true in (("height", "height", "z"), ("vz", "vz", "vz"))}
+    speed_error = np.max(np.abs(a["est_speed"] - a["speed"]))
+    true_air = np.all(a["contact_force"] == 0.0, axis=1) & (t > 0.0)
+    print(f"jump: in flight |height err| {errors['height']:.2e} m, |vz err| {errors['vz']:.2e} "
+          f"m/s; |speed err| {speed_error:.2e} m/s; airborne (est) {t[in_air][0]:.3f}-"
+          f"{t[in_air][-1]:.3f} s, Bullet {t[true_air][0]:.3f}-{t[true_air][-1]:.3f} s, planned "
+          f"{t[planned][0]:.3f}-{t[planned][-1]:.3f} s")
+    assert in_air.sum() > 150
+    assert errors["height"] < 3e-3 and errors["vz"] < 0.01
+    assert speed_error < 0.01
+    assert t[in_air][0] >= t[planned][0] and t[in_air][-1] <= t[planned][-1] + 0.05
+    assert np.mean(in_air[planned]) > 0.8
+    assert abs(t[in_air][0] - t[true_air][0]) < 0.01
+
+
+def test_touchdown_detected_within_10_ms(jump_trace):
+    """The estimated touchdown is within 10 ms (5 ticks) of Bullet's first wheel contact."""
+    est, true = _touchdowns(jump_trace)
+    print(f"touchdown: estimated {est:.3f} s, Bullet {true:.3f} s")
+    assert abs(est - true) < 0.01

@@ -168,8 +168,8 @@ def test_smoothness_pulls_toward_previous_solution(qp_config):
 
 def test_nan_b_gives_last_good_solution_and_counts_failure(qp_config):
     """A NaN in b: ok=False, x = the last good solution, failures counted. (max_iter is cut
-    to 50 here: with the default 10000 the NaN solve takes ~27 s, see
-    test_nan_b_is_rejected_quickly; a normal solve takes < 10 iterations.)"""
+    to 50 so that a regression of the non-finite check, which made the solve iterate to the
+    default 10000, ~27 s, fails fast here; a normal solve takes < 10 iterations.)"""
     qp = fresh_qp(qp_config)
     qp.qp.settings.max_iter = 50
     good = qp.solve(np.array([10.0, 0.0, 392.4, 0.0, 0.0, 0.0]))
@@ -210,6 +210,7 @@ def test_nan_b_is_rejected_quickly(qp_config):
         child.kill()
         child.join()
     assert not still_running, "the NaN solve was still running after 2 s"
+    assert child.exitcode == 0
 
 
 def test_config_validation():

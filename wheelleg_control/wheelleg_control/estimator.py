@@ -28,8 +28,10 @@ _LEG_IDX = ((0, 1, 2), (3, 4, 5))
 class EstimatorConfig:
     """contact_on / contact_off: wheel-load thresholds of the hysteresis [N];
     contact_height: a wheel off the ground regains contact only when its estimated
-    lowest point is below this height [m] and moving down (in flight the load estimate,
-    which leaves out the torso's angular acceleration, is too noisy to decide alone);
+    lowest point is below this height [m] and it rises slower than contact_rise_speed
+    [m/s] (in flight the load estimate, which leaves out the torso's angular
+    acceleration, is too noisy to decide alone: just after liftoff the wheel is still
+    low, but rising);
     filter_time: time constant of the differentiated rates (joint and axle) [s];
     accel_filter_time: time constant of the forward acceleration's low-pass [s] (it is
     fed back by Eq. 12's sliding surface; unfiltered, Bullet's step-to-step contact
@@ -38,6 +40,7 @@ class EstimatorConfig:
     contact_on: float
     contact_off: float
     contact_height: float
+    contact_rise_speed: float
     filter_time: float
     accel_filter_time: float
 
@@ -156,11 +159,11 @@ class StateEstimator:
             loads[side] = force[1]
             # lowest wheel point: from the last height estimate (in flight: IMU-integrated)
             wheel_heights[side] = self._height + self._vz * dt + p[2] - model.wheel_radius
-            descending = self._vz + v_rel[2] < 0.0
+            rising = self._vz + v_rel[2] > self.config.contact_rise_speed
             if self._contact[side] and loads[side] < self.config.contact_off:
                 self._contact[side] = False
             elif (not self._contact[side] and loads[side] > self.config.contact_on
-                  and wheel_heights[side] < self.config.contact_height and descending):
+                  and wheel_heights[side] < self.config.contact_height and not rising):
                 self._contact[side] = True
 
         rel = com - np.mean(axles, axis=0)

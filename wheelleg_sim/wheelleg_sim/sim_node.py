@@ -40,7 +40,8 @@ from wheelleg_sim.command_gate import CommandGate, CommandSource, GateConfig, pa
 from wheelleg_sim.description_files import urdf_path
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
 
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# Deep enough that a subscriber (e.g. the recorder) may pause ~0.2 s without losing data.
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )

@@ -1,0 +1,363 @@
+#!/usr/bin/env python3
+"""Benchmark of the whole-body controller: tick cost, in-process and node-graph speed.
+
+(a) Tick cost, split: the in-process loop (``wheelleg_control.in_process_loop``:
+    ``LoopConfig.from_files()``, ``InProcessLoop``, ``load_scenario()`` = the paper's
+    9 s scenario, two 0.45 m jumps) runs once with ``on_tick`` keeping each tick's
+    state and reference. A fresh ``WholeBodyController`` then replays these inputs
+    (``--replays`` times; the torques must equal the run's) with its pieces timed by
+    perf_counter wrappers on the instance: ``estimator.update`` (and inside it
+    ``body_model.update``, the Pinocchio kinematics/rnea/crba), ``wrench_law.wrench``
+    (Eq. 12), ``qp.solve`` (Eqs. 13-14; ``QPResult.solve_time`` is the proxqp
+    update+solve inside it), ``leg_model.torques`` (Eq. 15, both legs summed) and the
+    whole ``update``. The rest of ``update`` is the whole minus the pieces. The
+    uninstrumented whole tick is the trace's ``tick_cost`` column of the loop runs (b).
+(b) In-process real-time factor of the scenario: sim seconds / wall seconds of
+    ``InProcessLoop.run`` (construction excluded), median of ``--runs``.
+(c) Node-graph real-time factor at each control rate (``--rates``): planner, simulator
+    (``-p control_rate:=R``, ``duration`` = the scenario's), scenario player, then, once
+    the player logs "ready: planner matched", the whole-body controller — start.sh's
+    order, without the recorder — in a ROS_DOMAIN_ID of their own (LOCALHOST
+    discovery). Timed as in bench_sim.py: first /clock with sim time > 0 (a subscriber
+    here, dropped once it has seen it) to the simulator's "reached duration" log line.
+
+Speed is measured, not asserted: this prints figures; it checks nothing.
+
+Usage: .venv/bin/python scripts/bench_control.py [--quick] [--runs N] [--replays N]
+           [--graph-runs N] [--rates 500,1000] [--duration S] [--domain-id N]
+           [--skip-graph]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_sim import (  # noqa: E402  (the shared helpers of the sibling benchmark)
+    ROOT, ClockWatch, format_table, machine_line, percentile_us, pick_domain, run_rows,
+    stop_all, wait_for_line,
+)
+
+PIECES = [  # key, label (ticks it runs in)
+    ("estimator", "estimator: StateEstimator.update [us]"),
+    ("pinocchio", "  of which TorsoFrameModel.update (Pinocchio) [us]"),
+    ("wrench", "virtual wrench, Eq. 12 [us]"),
+    ("qp", "QP, Eqs. 13-14: qp.solve (stance ticks) [us]"),
+    ("proxqp", "  of which proxqp update+solve [us]"),
+    ("legs", "leg dynamics, Eq. 15, both legs (stance ticks) [us]"),
+    ("rest", "rest of update() (mode, b, lean, flight law) [us]"),
+    ("whole", "whole tick, replay (instrumented) [us]"),
+    ("tick_cost", "whole tick, in the loop (trace tick_cost) [us]"),
+]
+TABLE_HEADER = ["measurement", "n", "median", "p99", "mean", "share", "range"]
+
+
+# -- (a) + (b): in process ---------------------------------------------------------------
+
+def loop_runs(runs: int, duration: float | None):
+    """``runs`` runs of the scenario; (wall seconds per run, sim seconds, traces, inputs of
+    run 1 as (Measurements, BodyReferenceSample, torques) per tick)."""
+    from wheelleg_control.in_process_loop import (
+        InProcessLoop, LoopConfig, load_scenario, measurements,
+    )
+
+    cfg = LoopConfig.from_files()
+    scenario = load_scenario()
+    if duration is not None:
+        scenario = dataclasses.replace(scenario, duration=duration)
+    walls, traces, inputs = [], [], []
+    for i in range(runs):
+        loop = InProcessLoop(cfg)
+        period = loop.period_ns
+        tick = [0]
+
+        def keep(state, reference, out, tick=tick, period=period):
+            inputs.append((measurements(state, tick[0] * period * 1e-9), reference,
+                           out.torques))
+            tick[0] += 1
+
+        try:
+            start = time.perf_counter()
+            trace = loop.run(scenario, on_tick=keep if i == 0 else None)
+            walls.append(time.perf_counter() - start)
+        finally:
+            loop.close()
+        traces.append(trace)
+        print(f"  in-process run {i + 1}: {scenario.duration:g} s sim in {walls[-1]:.2f} s "
+              f"wall, RTF {scenario.duration / walls[-1]:.2f}", flush=True)
+    return walls, scenario.duration, traces, inputs, cfg
+
+
+def _timed(fn, bucket: dict, key: str):
+    """``fn`` with its wall time added to ``bucket[key]``."""
+    clock = time.perf_counter
+
+    def wrapper(*args, **kwargs):
+        start = clock()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            bucket[key] += clock() - start
+    return wrapper
+
+
+def replay(cfg, inputs, replays: int) -> tuple[dict[str, list[float]], int, float]:
+    """Per-tick durations [s] of each piece over ``replays`` replays (NaN where a piece
+    did not run), the number of stance ticks, the largest torque difference to the run."""
+    from wheelleg_control.whole_body_controller import WholeBodyController
+
+    urdf_xml = cfg.urdf.read_text()
+    keys = ("estimator", "pinocchio", "wrench", "qp", "proxqp", "legs", "rest", "whole")
+    samples: dict[str, list[float]] = {k: [] for k in keys}
+    diff, stance_ticks = 0.0, 0
+    clock = time.perf_counter
+    for _ in range(replays):
+        ctl = WholeBodyController(cfg.controller, urdf_xml)
+        bucket = dict.fromkeys(keys, 0.0)
+        calls = {"qp": 0}
+        ctl.estimator.update = _timed(ctl.estimator.update, bucket, "estimator")
+        ctl.body_model.update = _timed(ctl.body_model.update, bucket, "pinocchio")
+        ctl.wrench_law.wrench = _timed(ctl.wrench_law.wrench, bucket, "wrench")
+        solve = _timed(ctl.qp.solve, bucket, "qp")
+
+        def qp_solve(b, solve=solve):
+            calls["qp"] += 1
+            result = solve(b)
+            bucket["proxqp"] += result.solve_time
+            return result
+        ctl.qp.solve = qp_solve
+        ctl.leg_model.torques = _timed(ctl.leg_model.torques, bucket, "legs")
+        stance_ticks = 0
+        for m, ref, torques in inputs:
+            for k in keys:
+                bucket[k] = 0.0
+            calls["qp"] = 0
+            start = clock()
+            out = ctl.update(m, ref)
+            whole = clock() - start
+            diff = max(diff, float(np.max(np.abs(out.torques - torques))))
+            stance = calls["qp"] > 0
+            stance_ticks += stance
+            parts = bucket["estimator"] + bucket["wrench"] + bucket["qp"] + bucket["legs"]
+            for k in ("estimator", "pinocchio", "wrench"):
+                samples[k].append(bucket[k])
+            for k in ("qp", "proxqp", "legs"):
+                samples[k].append(bucket[k] if stance else np.nan)
+            samples["rest"].append(whole - parts)
+            samples["whole"].append(whole)
+    return samples, stance_ticks, diff
+
+
+def profile_replay(cfg, inputs, top: int) -> None:
+    """One uninstrumented replay under cProfile; prints the ``top`` functions by own time."""
+    import cProfile
+    import pstats
+
+    from wheelleg_control.whole_body_controller import WholeBodyController
+
+    ctl = WholeBodyController(cfg.controller, cfg.urdf.read_text())
+    profiler = cProfile.Profile()
+    profiler.enable()
+    for m, ref, _ in inputs:
+        ctl.update(m, ref)
+    profiler.disable()
+    stats = pstats.Stats(profiler, stream=sys.stdout)
+    stats.strip_dirs().sort_stats("tottime").print_stats(top)
+
+
+def split_rows(samples: dict[str, list[float]], groups: dict[str, int]) -> list[list[str]]:
+    """Per piece: n, median, p99, mean (where it ran), share of the mean whole tick (over
+    all ticks), range of the medians of the ``groups[key]`` replays/runs."""
+    mean_tick = float(np.mean(samples["whole"]))
+    rows = []
+    for key, label in PIECES:
+        values = np.asarray(samples[key], dtype=float)
+        ran = values[~np.isnan(values)]
+        share = "" if key == "tick_cost" else f"{100 * np.nansum(values) / len(values) / mean_tick:.0f}%"
+        medians = [float(np.nanmedian(g)) * 1e6 for g in np.array_split(values, groups[key])]
+        rows.append([label, str(len(ran)), f"{percentile_us(ran, 50):.1f}",
+                     f"{percentile_us(ran, 99):.1f}", f"{float(np.mean(ran)) * 1e6:.1f}", share,
+                     f"{min(medians):.1f}-{max(medians):.1f}"])
+    return rows
+
+
+def _pad(rows: list[list[str]]) -> list[list[str]]:
+    """bench_sim's [label, n, median, p99, range] rows in this table's columns."""
+    return [[label, n, median, p99, "", "", spread] for label, n, median, p99, spread in rows]
+
+
+# -- (c) the node graph ------------------------------------------------------------------
+
+def graph_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
+              tag: str) -> dict[str, float]:
+    """planner, simulator, scenario player, (ready) controller; timed by ``watch``."""
+    from wheelleg_common.testing import NodeProcess
+
+    env = dict(os.environ)
+    cfg = ROOT / "config"
+    sim_time = ["-p", "use_sim_time:=true"]
+    nodes = []
+    watch.subscribe()
+    try:
+        def start(module, name, *args):
+            node = NodeProcess(module, list(args), logdir / f"{tag}_{name}.log", env)
+            nodes.append(node)
+            return node
+
+        start("wheelleg_planner.planner_node", "planner",
+              "--params-file", str(cfg / "planner.yaml"), *sim_time)
+        sim = start("wheelleg_sim.sim_node", "simulator", "--params-file", str(cfg / "sim.yaml"),
+                    "-p", f"duration:={duration}", "-p", f"control_rate:={rate}")
+        player = start("wheelleg_planner.scenario_node", "scenario",
+                       "--params-file", str(cfg / "scenario.yaml"), *sim_time)
+        watch.wait_first_clock(sim)
+        # as start.sh: sim time starts with the controller's first command, so the
+        # player must have reached the planner and seen /clock before it starts
+        wait_for_line(player, "ready: planner matched", 60.0, watch)
+        controller = start("wheelleg_control.controller_node", "controller",
+                           "--params-file", str(cfg / "controller.yaml"), *sim_time)
+        result = watch.measure(sim, 60.0 + 30.0 * duration)
+        result["controller_errors"] = controller.output().count("[ERROR]")
+        result["jumps"] = player.output().count(": jump ")
+    finally:
+        stop_all(nodes)
+        watch.unsubscribe()
+    result["steps_per_s"] = result["sim"] * rate / result["wall"]
+    return result
+
+
+def graph_rows(results: dict[float, list[dict[str, float]]]) -> list[list[str]]:
+    rows = []
+    for rate, runs in results.items():
+        sps = [r["steps_per_s"] for r in runs]
+        period_us = statistics.median(r["wall"] / (r["sim"] * rate) for r in runs) * 1e6
+        rows.append([f"{rate:g} Hz", str(len(runs)), f"{statistics.median(sps):.0f}",
+                     f"{min(sps):.0f}-{max(sps):.0f}",
+                     f"{statistics.median(r['rtf'] for r in runs):.2f}", f"{period_us:.0f}",
+                     str(sum(r["timeouts"] for r in runs))])
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        description="Controller benchmark: whole-body controller tick cost (estimator / "
+                    "Eq. 12 / QP / Eq. 15), in-process and node-graph real-time factors "
+                    "of the paper's 9 s scenario. Prints one table.")
+    parser.add_argument("--quick", action="store_true",
+                        help="smoke run (~20 s): 2 s of the scenario, 1 run each")
+    parser.add_argument("--runs", type=int, default=None,
+                        help="in-process runs of the scenario (default 3; quick 1)")
+    parser.add_argument("--replays", type=int, default=None,
+                        help="instrumented replays of run 1's inputs (default 3; quick 1)")
+    parser.add_argument("--graph-runs", type=int, default=None,
+                        help="node-graph runs per control rate (default 2; quick 1)")
+    parser.add_argument("--rates", default="500,1000",
+                        help="control rates of the node-graph runs [Hz] (default 500,1000)")
+    parser.add_argument("--duration", type=float, default=None,
+                        help="sim time of every run [s] (default: the scenario's, 9 s; "
+                             "quick 2 s: no jump)")
+    parser.add_argument("--domain-id", type=int, default=None,
+                        help="ROS_DOMAIN_ID of the graph runs (default: random in 201-232)")
+    parser.add_argument("--skip-graph", action="store_true", help="in-process parts only")
+    parser.add_argument("--profile", type=int, default=0, metavar="N",
+                        help="also profile one more replay (cProfile) and print its N "
+                             "functions of most own time (default 0: no profile)")
+    parser.add_argument("--keep", type=Path, default=None,
+                        help="keep the nodes' logs in this directory (default: a temp dir)")
+    args = parser.parse_args(argv)
+    runs = max(1, args.runs if args.runs is not None else (1 if args.quick else 3))
+    replays = max(1, args.replays if args.replays is not None else (1 if args.quick else 3))
+    graph_runs = max(1, args.graph_runs if args.graph_runs is not None else (1 if args.quick else 2))
+    duration = args.duration or (2.0 if args.quick else None)
+    rates = [float(r) for r in args.rates.split(",") if r]
+
+    print(machine_line(), flush=True)
+    started = time.monotonic()
+    walls, sim_s, traces, inputs, cfg = loop_runs(runs, duration)
+    samples, stance_ticks, diff = replay(cfg, inputs, replays)
+    samples["tick_cost"] = [c for tr in traces for c in tr.columns["tick_cost"]]
+    trace = traces[0]
+    jumps = [text for _, kind, text in trace.events if kind == "jump"]
+    z_min = float(np.min(trace.columns["z"]))
+    qp_fail = int(np.sum(~np.asarray(trace.columns["qp_ok"])))
+    controller_s = [float(np.sum(tr.columns["tick_cost"])) for tr in traces]
+
+    graph: dict[float, list[dict[str, float]]] = {}
+    if not args.skip_graph:
+        domain = pick_domain(args.domain_id)
+        print(f"node-graph runs: ROS_DOMAIN_ID={domain}, discovery LOCALHOST, "
+              f"{graph_runs} run(s) x {sim_s:g} s sim per rate", flush=True)
+        tmp = None if args.keep else tempfile.TemporaryDirectory(prefix="bench_control_")
+        logdir = args.keep or Path(tmp.name)
+        logdir.mkdir(parents=True, exist_ok=True)
+        watch = ClockWatch()
+        try:
+            for i in range(graph_runs):
+                for rate in rates:  # interleaved: a drift of the load touches both alike
+                    r = graph_run(watch, rate, sim_s, logdir, f"{rate:g}Hz_{i}")
+                    print(f"  graph {rate:g} Hz run {i + 1}: {r['steps_per_s']:.0f} steps/s, "
+                          f"RTF {r['rtf']:.2f} ({r['sim']:.2f} s sim in {r['wall']:.2f} s "
+                          f"wall, {r['timeouts']} lockstep time-outs, {r['jumps']} jump "
+                          f"commands, {r['controller_errors']} controller errors)", flush=True)
+                    graph.setdefault(rate, []).append(r)
+        finally:
+            watch.close()
+            if tmp is not None:
+                tmp.cleanup()
+
+    ticks = len(inputs)
+    rtf = [sim_s / w for w in walls]
+    share = [100 * c / w for c, w in zip(controller_s, walls)]
+    rows = split_rows(samples, {**dict.fromkeys(samples, replays), "tick_cost": runs})
+    rows.append([f"in-process loop, {sim_s:g} s scenario: real-time factor", str(runs),
+                 f"{statistics.median(rtf):.2f}", "", "", "", f"{min(rtf):.2f}-{max(rtf):.2f}"])
+    per_tick = [1e6 * w / ticks for w in walls]
+    rows.append(["in-process loop: wall us per control period", str(runs),
+                 f"{statistics.median(per_tick):.0f}", "", "", "",
+                 f"{min(per_tick):.0f}-{max(per_tick):.0f}"])
+    rows.append(["in-process loop: controller ticks' share of wall [%]", str(runs),
+                 f"{statistics.median(share):.0f}", "", "", "",
+                 f"{min(share):.0f}-{max(share):.0f}"])
+    for rate, results in graph.items():
+        rows += _pad(run_rows(f"node graph {rate:g} Hz", results, rate))
+    if 500.0 in graph:  # side by side, same run of this script
+        slowdown = statistics.median(rtf) / statistics.median(r["rtf"] for r in graph[500.0])
+        rows.append(["in-process RTF / node graph 500 Hz RTF", "", f"{slowdown:.1f}",
+                     "", "", "", ""])
+    print()
+    print(f"bench_control: WholeBodyController.update at 500 Hz on the {ticks} ticks of the "
+          f"{sim_s:g} s scenario ({stance_ticks} stance, {ticks - stance_ticks} flight) x "
+          f"{replays} replay(s), n = ticks, share = of the mean instrumented tick, range = of "
+          "the replays'/runs' medians;")
+    print(f"in-process loop (simulator + planner + controller cores, no DDS) x {runs} run(s)"
+          + (f"; node graph over DDS (planner, simulator, scenario player, controller) x "
+             f"{graph_runs} run(s) per rate, first /clock > 0 to 'reached duration'"
+             if graph else ""))
+    print(format_table(TABLE_HEADER, rows))
+    accepted = sum("accepted" in text for text in jumps)
+    print(f"checks: replayed torques {'identical to the run' if diff == 0.0 else f'within {diff:.2g} N m of the run'}; "
+          f"in-process run 1: {accepted}/{len(jumps)} jumps accepted, torso z min {z_min:.2f} m, "
+          f"{qp_fail} QP failures"
+          + (f"; graph: {sum(r['timeouts'] for rs in graph.values() for r in rs)} lockstep "
+             f"time-outs, {sum(r['controller_errors'] for rs in graph.values() for r in rs)} "
+             "controller errors" if graph else ""))
+    if args.profile:
+        print()
+        print(f"profile of one more replay (cProfile; own time, {args.profile} largest):")
+        profile_replay(cfg, inputs, args.profile)
+    print(f"(total {time.monotonic() - started:.0f} s; load average {os.getloadavg()[0]:.2f} "
+          "(1 min) at the end)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
