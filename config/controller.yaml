@@ -18,7 +18,8 @@
         filter_time: 0.005         # low-pass time constant of differentiated rates [s]
         accel_filter_time: 0.02    # low-pass of the forward acceleration fed to Eq. 12 [s]
       wrench:                      # Eq. 12
-        speed_lambda: 15.0         # lambda of s = de + lambda e [1/s]
+        speed_lambda: 50.0         # lambda of s = de + lambda e [1/s]: k_s lambda = 500 N
+                                   #   per m/s of speed error (ramp error 0.05 m/s)
         speed_gain: 10.0           # k_s of F_x = k_s s + c sat(s/phi) [kg]; k_s s feeds the
                                    #   measured acceleration back: with the 40 kg torso and one
                                    #   tick of delay, k_s >= 40 kg oscillates at 250 Hz

@@ -3,9 +3,10 @@
 
 (a) Tick cost, split: the in-process loop (``wheelleg_control.in_process_loop``:
     ``LoopConfig.from_files()``, ``InProcessLoop``, ``load_scenario()`` = the paper's
-    9 s scenario, two 0.45 m jumps) runs once with ``on_tick`` keeping each tick's
-    state and reference. A fresh ``WholeBodyController`` then replays these inputs
-    (``--replays`` times; the torques must equal the run's) with its pieces timed by
+    9 s scenario, two 0.45 m jumps) runs with ``on_tick`` keeping each tick's state
+    and reference (run 1). A fresh ``WholeBodyController`` then replays these inputs
+    (``--replays`` times, interleaved with the loop runs of (b); the torques must equal
+    the run's) with its pieces timed by
     perf_counter wrappers on the instance: ``estimator.update`` (and inside it
     ``body_model.update``, the Pinocchio kinematics/rnea/crba), ``wrench_law.wrench``
     (Eq. 12), ``qp.solve`` (Eqs. 13-14; ``QPResult.solve_time`` is the proxqp
@@ -25,7 +26,7 @@ Speed is measured, not asserted: this prints figures; it checks nothing.
 
 Usage: .venv/bin/python scripts/bench_control.py [--quick] [--runs N] [--replays N]
            [--graph-runs N] [--rates 500,1000] [--duration S] [--domain-id N]
-           [--skip-graph]
+           [--skip-graph] [--profile N] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -63,9 +64,14 @@ TABLE_HEADER = ["measurement", "n", "median", "p99", "mean", "share", "range"]
 
 # -- (a) + (b): in process ---------------------------------------------------------------
 
-def loop_runs(runs: int, duration: float | None):
-    """``runs`` runs of the scenario; (wall seconds per run, sim seconds, traces, inputs of
-    run 1 as (Measurements, BodyReferenceSample, torques) per tick)."""
+REPLAY_KEYS = ("estimator", "pinocchio", "wrench", "qp", "proxqp", "legs", "rest", "whole")
+
+
+def in_process(runs: int, replays: int, duration: float | None) -> dict:
+    """``runs`` runs of the scenario, and ``replays`` instrumented replays of run 1's
+    inputs, interleaved (run, replay, run, replay, ...) so that a drift of the machine's
+    load touches both alike. Returns walls [s], sim [s], traces, per-tick replay samples,
+    stance ticks, the largest replayed torque difference, the config and the ticks."""
     from wheelleg_control.in_process_loop import (
         InProcessLoop, LoopConfig, load_scenario, measurements,
     )
@@ -75,26 +81,35 @@ def loop_runs(runs: int, duration: float | None):
     if duration is not None:
         scenario = dataclasses.replace(scenario, duration=duration)
     walls, traces, inputs = [], [], []
-    for i in range(runs):
-        loop = InProcessLoop(cfg)
-        period = loop.period_ns
-        tick = [0]
+    samples: dict[str, list[float]] = {k: [] for k in REPLAY_KEYS}
+    stance_ticks, diff = 0, 0.0
+    for i in range(max(runs, replays)):
+        if i < runs:
+            loop = InProcessLoop(cfg)
+            period = loop.period_ns
+            tick = [0]
 
-        def keep(state, reference, out, tick=tick, period=period):
-            inputs.append((measurements(state, tick[0] * period * 1e-9), reference,
-                           out.torques))
-            tick[0] += 1
+            def keep(state, reference, out, tick=tick, period=period):
+                inputs.append((measurements(state, tick[0] * period * 1e-9), reference,
+                               out.torques))
+                tick[0] += 1
 
-        try:
-            start = time.perf_counter()
-            trace = loop.run(scenario, on_tick=keep if i == 0 else None)
-            walls.append(time.perf_counter() - start)
-        finally:
-            loop.close()
-        traces.append(trace)
-        print(f"  in-process run {i + 1}: {scenario.duration:g} s sim in {walls[-1]:.2f} s "
-              f"wall, RTF {scenario.duration / walls[-1]:.2f}", flush=True)
-    return walls, scenario.duration, traces, inputs, cfg
+            try:
+                start = time.perf_counter()
+                trace = loop.run(scenario, on_tick=keep if i == 0 else None)
+                walls.append(time.perf_counter() - start)
+            finally:
+                loop.close()
+            traces.append(trace)
+            print(f"  in-process run {i + 1}: {scenario.duration:g} s sim in {walls[-1]:.2f} s "
+                  f"wall, RTF {scenario.duration / walls[-1]:.2f}", flush=True)
+        if i < replays:
+            stance_ticks, d = replay_once(cfg, inputs, samples)
+            diff = max(diff, d)
+            print(f"  replay {i + 1}: median tick "
+                  f"{percentile_us(samples['whole'][-len(inputs):], 50):.0f} us", flush=True)
+    return {"walls": walls, "sim": scenario.duration, "traces": traces, "samples": samples,
+            "stance_ticks": stance_ticks, "diff": diff, "cfg": cfg, "inputs": inputs}
 
 
 def _timed(fn, bucket: dict, key: str):
@@ -110,51 +125,47 @@ def _timed(fn, bucket: dict, key: str):
     return wrapper
 
 
-def replay(cfg, inputs, replays: int) -> tuple[dict[str, list[float]], int, float]:
-    """Per-tick durations [s] of each piece over ``replays`` replays (NaN where a piece
-    did not run), the number of stance ticks, the largest torque difference to the run."""
+def replay_once(cfg, inputs, samples: dict[str, list[float]]) -> tuple[int, float]:
+    """Feed ``inputs`` to a fresh controller with its pieces timed; appends per-tick
+    durations [s] to ``samples`` (NaN where a piece did not run). Returns the number of
+    stance ticks and the largest torque difference to the recorded run."""
     from wheelleg_control.whole_body_controller import WholeBodyController
 
-    urdf_xml = cfg.urdf.read_text()
-    keys = ("estimator", "pinocchio", "wrench", "qp", "proxqp", "legs", "rest", "whole")
-    samples: dict[str, list[float]] = {k: [] for k in keys}
-    diff, stance_ticks = 0.0, 0
-    clock = time.perf_counter
-    for _ in range(replays):
-        ctl = WholeBodyController(cfg.controller, urdf_xml)
-        bucket = dict.fromkeys(keys, 0.0)
-        calls = {"qp": 0}
-        ctl.estimator.update = _timed(ctl.estimator.update, bucket, "estimator")
-        ctl.body_model.update = _timed(ctl.body_model.update, bucket, "pinocchio")
-        ctl.wrench_law.wrench = _timed(ctl.wrench_law.wrench, bucket, "wrench")
-        solve = _timed(ctl.qp.solve, bucket, "qp")
+    ctl = WholeBodyController(cfg.controller, cfg.urdf.read_text())
+    bucket = dict.fromkeys(REPLAY_KEYS, 0.0)
+    calls = {"qp": 0}
+    ctl.estimator.update = _timed(ctl.estimator.update, bucket, "estimator")
+    ctl.body_model.update = _timed(ctl.body_model.update, bucket, "pinocchio")
+    ctl.wrench_law.wrench = _timed(ctl.wrench_law.wrench, bucket, "wrench")
+    solve = _timed(ctl.qp.solve, bucket, "qp")
 
-        def qp_solve(b, solve=solve):
-            calls["qp"] += 1
-            result = solve(b)
-            bucket["proxqp"] += result.solve_time
-            return result
-        ctl.qp.solve = qp_solve
-        ctl.leg_model.torques = _timed(ctl.leg_model.torques, bucket, "legs")
-        stance_ticks = 0
-        for m, ref, torques in inputs:
-            for k in keys:
-                bucket[k] = 0.0
-            calls["qp"] = 0
-            start = clock()
-            out = ctl.update(m, ref)
-            whole = clock() - start
-            diff = max(diff, float(np.max(np.abs(out.torques - torques))))
-            stance = calls["qp"] > 0
-            stance_ticks += stance
-            parts = bucket["estimator"] + bucket["wrench"] + bucket["qp"] + bucket["legs"]
-            for k in ("estimator", "pinocchio", "wrench"):
-                samples[k].append(bucket[k])
-            for k in ("qp", "proxqp", "legs"):
-                samples[k].append(bucket[k] if stance else np.nan)
-            samples["rest"].append(whole - parts)
-            samples["whole"].append(whole)
-    return samples, stance_ticks, diff
+    def qp_solve(b):
+        calls["qp"] += 1
+        result = solve(b)
+        bucket["proxqp"] += result.solve_time
+        return result
+    ctl.qp.solve = qp_solve
+    ctl.leg_model.torques = _timed(ctl.leg_model.torques, bucket, "legs")
+    clock = time.perf_counter
+    diff, stance_ticks = 0.0, 0
+    for m, ref, torques in inputs:
+        for k in REPLAY_KEYS:
+            bucket[k] = 0.0
+        calls["qp"] = 0
+        start = clock()
+        out = ctl.update(m, ref)
+        whole = clock() - start
+        diff = max(diff, float(np.max(np.abs(out.torques - torques))))
+        stance = calls["qp"] > 0
+        stance_ticks += stance
+        for k in ("estimator", "pinocchio", "wrench"):
+            samples[k].append(bucket[k])
+        for k in ("qp", "proxqp", "legs"):
+            samples[k].append(bucket[k] if stance else np.nan)
+        parts = bucket["estimator"] + bucket["wrench"] + bucket["qp"] + bucket["legs"]
+        samples["rest"].append(whole - parts)
+        samples["whole"].append(whole)
+    return stance_ticks, diff
 
 
 def profile_replay(cfg, inputs, top: int) -> None:
@@ -282,8 +293,10 @@ def main(argv: list[str] | None = None) -> int:
 
     print(machine_line(), flush=True)
     started = time.monotonic()
-    walls, sim_s, traces, inputs, cfg = loop_runs(runs, duration)
-    samples, stance_ticks, diff = replay(cfg, inputs, replays)
+    res = in_process(runs, replays, duration)
+    walls, sim_s, traces, inputs, cfg = (res["walls"], res["sim"], res["traces"],
+                                         res["inputs"], res["cfg"])
+    samples, stance_ticks, diff = res["samples"], res["stance_ticks"], res["diff"]
     samples["tick_cost"] = [c for tr in traces for c in tr.columns["tick_cost"]]
     trace = traces[0]
     jumps = [text for _, kind, text in trace.events if kind == "jump"]

@@ -9,15 +9,20 @@
     Median and p99 over all calls of all repeats, and the range of the repeats' medians.
 (b) Lockstep over DDS: ``wheelleg_sim.sim_node`` (config/sim.yaml, ``duration``) and
     ``wheelleg_control.joint_hold_node`` (config/joint_hold.yaml, sim time) as
-    subprocesses in a ROS_DOMAIN_ID of their own with LOCALHOST discovery. This process
-    subscribes to /clock and times its messages: from the first one with sim time > 0
-    to the last one, control periods per wall second (steps/s) and the real-time
-    factor (sim s / wall s). Median of ``--runs`` runs per control rate.
+    subprocesses in a ROS_DOMAIN_ID of their own with LOCALHOST discovery, at each
+    control rate of ``--rates`` (``-p control_rate:=R``). From the first /clock with
+    sim time > 0 (a subscriber in this process, dropped once it has seen it, so as not
+    to load the 2 cores) to the simulator's "reached duration" log line (its wall
+    stamp): control periods per wall second (steps/s), real-time factor (sim s / wall
+    s), wall time per control period. Median of ``--runs`` runs per rate, rates
+    interleaved; ``--observed-runs`` more runs keep the subscriber and time the last
+    /clock instead (the observer's effect).
 
 Speed is measured, not asserted: this prints figures; it checks nothing.
 
 Usage: .venv/bin/python scripts/bench_sim.py [--quick] [--repeats N] [--steps N]
-           [--runs N] [--duration S] [--rates 500,1000] [--domain-id N] [--skip-dds]
+           [--runs N] [--observed-runs N] [--duration S] [--rates 500,1000]
+           [--domain-id N] [--skip-dds] [--keep DIR]
 """
 
 from __future__ import annotations

@@ -3,7 +3,6 @@ lockstep: the robot balances and drives, and the run equals the in-process loop'
 
 from __future__ import annotations
 
-import dataclasses
 
 import numpy as np
 import pytest

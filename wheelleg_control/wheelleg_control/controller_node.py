@@ -22,9 +22,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.clock import Clock as SteadyClock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -34,7 +31,8 @@ from std_msgs.msg import Float64MultiArray, String
 from wheelleg_msgs.msg import BodyReference, WbcStatus
 
 from wheelleg_common.joints import JOINT_NAMES
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.node_runner import run_node
+from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_common.safety import safe_torques
 from wheelleg_control.estimator import Measurements
@@ -316,25 +314,7 @@ def measurements(stamp_ns: int, state: JointState, imu: Imu) -> Measurements:
 
 def main(args: list[str] | None = None) -> int:
     """Entry point: ``controller_node --ros-args --params-file config/controller.yaml``."""
-    rclpy.init(args=args)
-    try:
-        node = ControllerNode()
-    except (ParameterError, ValueError) as exc:
-        print(f"controller: configuration error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(ControllerNode, "controller", __doc__, args)
 
 
 if __name__ == "__main__":

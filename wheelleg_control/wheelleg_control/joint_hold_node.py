@@ -10,15 +10,13 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-import rclpy
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from wheelleg_common.joints import JOINT_NAMES
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.node_runner import run_node
+from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_control.joint_hold import JointHold, JointHoldConfig
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -56,25 +54,7 @@ class JointHoldNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point: ``joint_hold_node --ros-args --params-file config/joint_hold.yaml``."""
-    rclpy.init(args=args)
-    try:
-        node = JointHoldNode()
-    except (ParameterError, ValueError) as exc:
-        print(f"joint_hold: configuration error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(JointHoldNode, "joint_hold", __doc__, args)
 
 
 if __name__ == "__main__":

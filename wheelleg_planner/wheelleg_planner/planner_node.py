@@ -22,10 +22,7 @@ import math
 import sys
 from dataclasses import dataclass
 
-import rclpy
 from geometry_msgs.msg import Twist, TwistStamped
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -34,7 +31,8 @@ from std_msgs.msg import String
 from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
 from wheelleg_common.description import RobotGeometry
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.node_runner import run_node
+from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_planner.config import PlannerConfig, PlannerRobot
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import BodyReferenceSample, JumpDecision, JumpPlanner, JumpRequest
@@ -275,25 +273,7 @@ class PlannerNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point: ``planner_node --ros-args --params-file config/planner.yaml``."""
-    rclpy.init(args=args)
-    try:
-        node = PlannerNode()
-    except (ParameterError, ValueError) as exc:
-        print(f"planner: configuration error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(PlannerNode, "planner", __doc__, args)
 
 
 if __name__ == "__main__":

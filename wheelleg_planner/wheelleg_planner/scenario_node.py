@@ -15,17 +15,15 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass
 
-import rclpy
 from geometry_msgs.msg import Twist
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from wheelleg_msgs.msg import JumpCommand
 
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.node_runner import run_node
+from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.scenario import Scenario
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -88,25 +86,7 @@ class ScenarioNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point: ``scenario_node --ros-args --params-file config/scenario.yaml``."""
-    rclpy.init(args=args)
-    try:
-        node = ScenarioNode()
-    except (ParameterError, ValueError) as exc:
-        print(f"scenario: configuration error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
-        while rclpy.ok() and not node.finished:
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(ScenarioNode, "scenario", __doc__, args, done=lambda node: node.finished)
 
 
 if __name__ == "__main__":

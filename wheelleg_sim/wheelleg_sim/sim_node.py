@@ -24,7 +24,6 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -34,7 +33,8 @@ from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import String
 
 from wheelleg_common.joints import JOINT_NAMES
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.node_runner import run_node
+from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.rotations import quat_to_matrix
 from wheelleg_sim.command_gate import CommandGate, CommandSource, GateConfig, parse_command
 from wheelleg_sim.description_files import urdf_path
@@ -322,31 +322,17 @@ class SimulatorNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point: ``sim_node --ros-args --params-file config/sim.yaml``."""
-    rclpy.init(args=args)
-    try:
-        node = SimulatorNode()
-    except (ParameterError, ValueError, OSError) as exc:
-        print(f"simulator: configuration error: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
+
+    def run(node: SimulatorNode, executor: EventsExecutor) -> None:
         if node.config.lockstep:
             node.run_lockstep(executor)
         else:
             node.run_free(executor)
         if node.done:
             node.get_logger().info(f"reached duration {node.config.duration:g} s: exiting")
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if rclpy.ok():  # after SIGINT/SIGTERM the context is already shut down
             node._publish_diagnostics(force=True)
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+
+    return run_node(SimulatorNode, "simulator", __doc__, args, run=run)
 
 
 if __name__ == "__main__":
