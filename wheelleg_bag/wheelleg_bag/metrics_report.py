@@ -61,7 +61,7 @@ def bag_metrics(path: Path) -> Metrics:
         ref_height=_on(t, ref, "torso_height"), ref_speed=_on(t, ref, "forward_speed"),
         mode=mode, wheel_bottom=np.minimum(_on(t, wheels, "left"), _on(t, wheels, "right")),
         efforts=np.column_stack([_on(t, joints, f"{n}.effort") for n in JOINT_NAMES]),
-        fz=_on(t, wbc, "Fz") + geometry.torso_mass * 9.81,
+        fz=_on(t, wbc, "Fz"),  # wbc/status carries F_z with the gravity support
         qp_time=np.where(qp_time > 0, qp_time, np.nan),
         qp_ok=_on(t, wbc, "qp_status", fill=0) == 0,
     )

@@ -153,7 +153,7 @@ def _speed(d: _Data) -> plt.Figure | str:
 def _virtual_wrench(d: _Data) -> plt.Figure | str:
     if d.wbc is None:
         return _missing(series.WBC)
-    fig, axes = _figure(2, "Virtual torso wrench, Eq. 12 (cf. Fig. 8)")
+    fig, axes = _figure(2, "Virtual torso wrench, Eq. 12 + gravity support (cf. Fig. 8)")
     for name in ("Fx", "Fz"):
         axes[0].plot(d.wbc.t, d.wbc[name], label=name)
     for name in ("Nx", "Ny", "Nz"):

@@ -87,8 +87,10 @@ def hold_reference(height: float) -> BodyReferenceSample:
                                0.0, -height, 0.0, 0.0)
 
 
-def status_message(out: ControlOutput, stamp, level: int, text: str) -> WbcStatus:
-    """WbcStatus of one controller tick."""
+def status_message(out: ControlOutput, stamp, level: int, text: str,
+                   gravity_support: float) -> WbcStatus:
+    """WbcStatus of one controller tick; ``gravity_support`` = m_b g [N], added to F_z in
+    stance (the message carries the wrench the legs must apply, as the paper's Fig. 8)."""
     msg = WbcStatus()
     msg.header.stamp = stamp
     msg.level = level
@@ -96,7 +98,11 @@ def status_message(out: ControlOutput, stamp, level: int, text: str) -> WbcStatu
     msg.phase = int(out.mode)
     e = out.estimate
     msg.left_contact, msg.right_contact = bool(e.contact[0]), bool(e.contact[1])
-    w = out.virtual_wrench
+    w = np.array(out.virtual_wrench, dtype=float)
+    if out.mode != Phase.FLIGHT:
+        w[2] += gravity_support
+    else:
+        w[:] = 0.0
     f, n = msg.virtual_wrench.force, msg.virtual_wrench.torque
     f.x, f.y, f.z, n.x, n.y, n.z = (float(v) for v in w)
     msg.right_leg_wrench = out.leg_wrenches[0:3].tolist()
@@ -245,7 +251,8 @@ class ControllerNode(Node):
             level, text = WbcStatus.LEVEL_WARN, f"QP failed (status {out.qp.status}): last solution"
         header_stamp = Time(nanoseconds=stamp).to_msg()
         self._publish_torques(out.torques, header_stamp)
-        self.pub_status.publish(status_message(out, header_stamp, level, text))
+        support = self.controller.geometry.torso_mass * self.config.controller.gravity
+        self.pub_status.publish(status_message(out, header_stamp, level, text, support))
 
     def _publish_torques(self, torques: np.ndarray, stamp) -> None:
         cmd = JointState()

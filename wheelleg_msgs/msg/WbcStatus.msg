@@ -16,7 +16,9 @@ uint8 phase
 bool right_contact
 bool left_contact
 
-# Virtual torso wrench (F, N) of Eq. 12 asked of the legs.
+# The wrench the legs are asked to apply on the torso at its CoM: Eq. 12's virtual
+# wrench plus the gravity support m_b g along z (so F_z ~ 392 N standing, as in the
+# paper's Fig. 8), natural frame. Zero in flight.
 geometry_msgs/Wrench virtual_wrench
 
 # Leg wrenches on the torso W_i = [f_ix, f_iz, n_iy] (Eqs. 11, 14): i=1 right, i=2 left.
