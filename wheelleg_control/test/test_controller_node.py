@@ -1,0 +1,120 @@
+"""The controller node over DDS, fed by this test: it answers each state with a command
+of the same stamp, and sends the safe command with an error status on bad or stale input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wheelleg_common.description import RobotGeometry
+from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.params import config_dir
+from wheelleg_sim.description_files import urdf_path
+
+pytestmark = pytest.mark.dds
+
+STALE = 0.3  # stale_timeout for the test [s wall]
+
+
+class Feeder:
+    """Publishes robot_description, joint_states and imu/data; collects the answers."""
+
+    def __init__(self, ros) -> None:
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import Imu, JointState
+        from std_msgs.msg import String
+        from wheelleg_msgs.msg import WbcStatus
+
+        self.ros, self.JointState, self.Imu = ros, JointState, Imu
+        reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        node = ros.node
+        self.pub_urdf = node.create_publisher(String, "robot_description", latched)
+        self.pub_urdf.publish(String(data=urdf_path().read_text()))
+        self.pub_state = node.create_publisher(JointState, "joint_states", reliable)
+        self.pub_imu = node.create_publisher(Imu, "imu/data", reliable)
+        self.commands: list = []
+        self.status: list = []
+        self.WbcStatus = WbcStatus
+        node.create_subscription(JointState, "joint_commands", self.commands.append, reliable)
+        node.create_subscription(WbcStatus, "wbc/status", self.status.append, reliable)
+        geometry = RobotGeometry.from_urdf(urdf_path().read_text())
+        hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+        self.q = [hip, knee, 0.0, hip, knee, 0.0]
+
+    def send(self, k: int, velocity: list[float] | None = None) -> None:
+        """The state of tick k (2 ms apart): the robot standing still."""
+        stamp = self._stamp(k)
+        js = self.JointState()
+        js.header.stamp = stamp
+        js.name = list(JOINT_NAMES)
+        js.position = list(self.q)
+        js.velocity = velocity if velocity is not None else [0.0] * 6
+        js.effort = [0.0] * 6
+        imu = self.Imu()
+        imu.header.stamp = stamp
+        imu.orientation.w = 1.0
+        imu.linear_acceleration.z = 9.81
+        self.pub_imu.publish(imu)
+        self.pub_state.publish(js)
+
+    @staticmethod
+    def _stamp(k: int):
+        from rclpy.time import Time
+
+        return Time(nanoseconds=k * 2_000_000).to_msg()
+
+
+@pytest.fixture
+def feeder(launch, ros_client):
+    """A controller node (no planner: it balances in place) matched with the feeder."""
+    node = launch("wheelleg_control.controller_node",
+                  "--params-file", str(config_dir() / "controller.yaml"),
+                  "-p", f"stale_timeout:={STALE}")
+    feeder = Feeder(ros_client)
+    ros_client.spin_until(
+        lambda: feeder.pub_state.get_subscription_count() > 0
+        and feeder.pub_imu.get_subscription_count() > 0
+        and len(ros_client.node.get_publishers_info_by_topic("joint_commands")) > 0,
+        30.0, "the controller to match")
+    return node, feeder
+
+
+def test_answers_each_state_with_its_stamp_then_goes_safe_when_inputs_stop(feeder):
+    """Each state gets one command with the same stamp and an OK status with the wrench
+    that holds the torso up (F_z ~ m_b g); with no state for stale_timeout the node sends
+    the safe command (zero wheel torque) and an ERROR status, and logs why."""
+    node, f = feeder
+    for k in range(5):
+        f.send(k)
+        f.ros.spin_until(lambda: len(f.commands) > k, 10.0, f"the answer to state {k}")
+    stamps = [c.header.stamp.nanosec for c in f.commands]
+    assert stamps == [k * 2_000_000 for k in range(5)]
+    ok = [s for s in f.status if s.level == f.WbcStatus.LEVEL_OK]
+    assert ok and ok[-1].virtual_wrench.force.z == pytest.approx(40.0 * 9.81, rel=0.05)
+    assert all(np.isfinite(c.effort).all() for c in f.commands)
+    f.ros.spin_until(lambda: any(s.level == f.WbcStatus.LEVEL_ERROR for s in f.status),
+                     STALE * 20, "the stale-input error status")
+    safe = f.commands[-1]
+    wheels = [JOINT_NAMES.index("left_wheel"), JOINT_NAMES.index("right_wheel")]
+    assert np.all(np.asarray(safe.effort)[wheels] == 0.0)
+    f.ros.spin_until(lambda: "no joint_states" in node.output(), 5.0, "the log line")
+
+
+def test_bad_sensor_input_gets_the_safe_command(feeder):
+    """A joint state with a NaN velocity is answered with the safe command and an ERROR
+    status saying the input was bad; a good state afterwards is controlled again."""
+    _, f = feeder
+    f.send(0)
+    f.ros.spin_until(lambda: len(f.commands) >= 1, 10.0, "the first answer")
+    f.send(1, velocity=[float("nan")] + [0.0] * 5)
+    f.ros.spin_until(lambda: any(s.level == f.WbcStatus.LEVEL_ERROR for s in f.status),
+                     10.0, "the bad-input error status")
+    assert "bad sensor input" in f.status[-1].message
+    assert f.commands[-1].header.stamp.nanosec == 2_000_000, "the safe command answers tick 1"
+    f.send(2)
+    f.ros.spin_until(lambda: f.status[-1].header.stamp.nanosec == 4_000_000, 10.0,
+                     "the status of tick 2")
+    assert f.status[-1].level == f.WbcStatus.LEVEL_OK
+    assert f.commands[-1].header.stamp.nanosec == 4_000_000
