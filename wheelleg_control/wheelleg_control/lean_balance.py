@@ -2,10 +2,11 @@
 
 In stance the robot is a wheeled inverted pendulum. Eq. 15 gives each wheel the torque
 that holds its leg's moment about the axle, which acts like a proportional feedback on
-how far the whole-robot CoM is ahead of the axles (the lean) but has no damping: in the
-in-process loop the lean then rings in a +-7 cm, ~3 Hz limit cycle while driving at
-2 m/s, and the sliding-mode gain winds up (see the closing note of the controller
-issue). This term adds, on both wheels, the torque that gives the axles the acceleration
+how far the whole-robot CoM is ahead of the axles (the lean) but has no damping. Measured
+in the in-process loop without this term: driving, the lean rings at 2.7 Hz (8.6 mm
+peak to peak, 0.1 mm with it); in the paper's scenario the robot falls after the first
+landing (test_closed_loop.py). This term adds, on both wheels, the torque that gives
+the axles the acceleration
 
     a = kp (lean - lean_ref) + kd (lean_rate - lean_rate_ref),
     tau_extra = M R a / 2 per wheel   (M the robot's mass, R the wheel radius),
