@@ -44,8 +44,9 @@
       flight:                      # Eqs. 16-19
         foot_kp_x: 2000.0          # [N/m]
         foot_kd_x: 60.0            # [N s/m]
-        foot_kp_z: 2000.0          # [N/m]
-        foot_kd_z: 60.0            # [N s/m]
+        foot_kp_z: 4000.0          # [N/m] wheel height relative to the torso: ~30 rad/s
+        foot_kd_z: 150.0           # [N s/m]  on a ~4 kg leg; less damping lags, then
+                                   #   overshoots the retraction (0.49 m for 0.45)
         flywheel: true             # Eq. 19 on (false: tau_w = 0 in flight, paper Fig. 12)
         flywheel_gain: 1.0         # k of tau_w = -k N_y [-]
         min_flight_time: 0.05      # contact believed only this long after liftoff [s]

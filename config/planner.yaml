@@ -46,6 +46,11 @@
                                     #   margin); our choice
       timing_grid_step: 0.001       # [s], time grid of the clearance check and delay search
                                     #   (2 mm of travel at 2 m/s)
+      # --- Beyond the paper -------------------------------------------------------------
+      whole_body_ballistics: true   # [-] true: Eq. 8 with the legs' mass (22 % of the robot;
+                                    #   the whole CoM flies ballistically, kappa from the
+                                    #   URDF); false: the paper's Eq. 8 (torso ballistic),
+                                    #   which gives 0.38 m of wheel clearance for 0.45 m
     # --- Node (wheelleg_planner/planner_node.py) -----------------------------------
     rate: 500.0                     # body_reference rate [Hz] without use_sim_time; with sim
                                     #   time one reference per /clock tick (control period)

@@ -150,10 +150,11 @@ def test_flywheel_law_eq19(urdf):
 def test_swing_leg_pd_eq16_17(urdf):
     """Flight in free fall (no bias torques) with hip -0.5, knee 1.0: foot straight below the
     hip, 0.1 + cos 0.5 + 0.15 = 1.1275826 m below the torso CoM. First tick on the reference:
-    no hip/knee torque. Then the reference moves the foot 1 cm forward and 1 cm up: F = (2000 *
-    0.01, 2000 * 0.01) = (20, 20) N and tau = J^T F with d x/d hip = -0.8775826 (= -0.5 * 2 cos
-    0.5), d z/d hip = 0, d x/d knee = -0.5 cos 0.5 = -0.4387913, d z/d knee = 0.5 sin 0.5 =
-    0.2397128: tau_hip = -17.5517 N m, tau_knee = 20 * (-0.4387913 + 0.2397128) = -3.9816 N m."""
+    no hip/knee torque. Then the reference moves the foot 1 cm forward and 1 cm up: F =
+    (kp_x * 0.01, kp_z * 0.01) (config: 2000, 4000 N/m -> 20, 40 N) and tau = J^T F with
+    d x/d hip = -0.8775826 (= -0.5 * 2 cos 0.5), d z/d hip = 0, d x/d knee = -0.5 cos 0.5 =
+    -0.4387913, d z/d knee = 0.5 sin 0.5 = 0.2397128: tau_hip = 20 * -0.8775826 = -17.5517 N m,
+    tau_knee = 20 * -0.4387913 + 40 * 0.2397128 = 0.8127 N m."""
     controller = make_controller(urdf)
     foot_z = -1.1275826
     out = controller.update(sample(0.0, BENT, specific_force=FREE_FALL),
@@ -162,8 +163,12 @@ def test_swing_leg_pd_eq16_17(urdf):
     out = controller.update(sample(DT, BENT, specific_force=FREE_FALL),
                             reference(Phase.FLIGHT, vz=1.0, wheel_x=0.01, wheel_z=foot_z + 0.01))
     assert out.mode == Phase.FLIGHT
-    np.testing.assert_allclose(out.torques[[0, 1]], [-17.5517, -3.9816], atol=1e-3)
-    np.testing.assert_allclose(out.torques[[3, 4]], [-17.5517, -3.9816], atol=1e-3)
+    gains = controller.config.flight
+    fx, fz = gains.foot_kp_x * 0.01, gains.foot_kp_z * 0.01
+    expected = [fx * -0.8775826, fx * -0.4387913 + fz * 0.2397128]
+    assert (fx, fz) == pytest.approx((20.0, 40.0)), "config/controller.yaml gains changed"
+    np.testing.assert_allclose(out.torques[[0, 1]], expected, atol=1e-3)
+    np.testing.assert_allclose(out.torques[[3, 4]], expected, atol=1e-3)
 
 
 def loaded_free_fall_torques(urdf, load):

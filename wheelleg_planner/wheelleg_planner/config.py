@@ -56,6 +56,7 @@ class PlannerConfig:
     max_takeoff_delay: float  # an obstacle-timed takeoff may wait at most this
     obstacle_margin: float  # obstacle top = H_pt - margin in the timing check [m]
     timing_grid_step: float  # time step of the numerical clearance check
+    whole_body_ballistics: bool  # plan with the legs' mass (see JumpKeyPoints); False: Eq. 8
 
     def __post_init__(self) -> None:
         _require_finite(self)
@@ -109,12 +110,18 @@ class PlannerRobot:
     wheel_radius: float  # R [m]
     torso_height: float  # torso box height h; the hips sit h/2 below the CoM [m]
     knee_torque_limit: float  # actuator limit [N·m]
+    # kappa = m_legs rho / M: the legs' CoM moves by kappa times the wheel's motion relative
+    # to the torso, scaled to the whole robot (0: massless legs, the paper's Eq. 8)
+    leg_momentum_factor: float = 0.0
 
     def __post_init__(self) -> None:
         _require_finite(self)
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
-            _require(value > 0.0, f"{field.name} > 0 violated: {value}")
+            if field.name == "leg_momentum_factor":
+                _require(0.0 <= value < 1.0, f"0 <= leg_momentum_factor < 1 violated: {value}")
+            else:
+                _require(value > 0.0, f"{field.name} > 0 violated: {value}")
 
     @classmethod
     def from_geometry(cls, geometry: RobotGeometry) -> PlannerRobot:
@@ -127,6 +134,11 @@ class PlannerRobot:
             wheel_radius=geometry.wheel_radius,
             torso_height=geometry.torso_size[2],
             knee_torque_limit=min(knees),
+            # Folding the leg with the wheel under the hip (L1 = L2, CoMs mid-link), the
+            # thigh's CoM moves 1/4, the shank's 3/4 and the wheel's all of the wheel's
+            # vertical motion relative to the torso; two legs.
+            leg_momentum_factor=2.0 * (geometry.thigh_mass / 4 + 3 * geometry.shank_mass / 4
+                                       + geometry.wheel_mass) / geometry.total_mass,
         )
 
 

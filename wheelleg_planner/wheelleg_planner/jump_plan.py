@@ -30,19 +30,35 @@ class JumpKeyPoints:
     takeoff_duration: float  # t01
     rise_duration: float  # t12
     fall_duration: float  # t23
+    leg_factor: float = 0.0  # kappa of the whole-body ballistics, 0 = the paper's Eq. 8
 
     @classmethod
     def from_heights(
-        cls, H0: float, H1: float, H_s: float, H_pt: float, g: float
+        cls, H0: float, H1: float, H_s: float, H_pt: float, g: float, leg_factor: float = 0.0
     ) -> JumpKeyPoints:
-        """Eq. 8. Needs H0 < H1 < H_s + H_pt (ValueError otherwise)."""
-        if not (H0 < H1 < H_s + H_pt) or g <= 0.0:
+        """Eq. 8, generalized to legs of non-zero mass. Needs H0 < H1 < H_s + H_pt.
+
+        The paper's Eq. 8 flies the torso ballistically. With legs, what flies
+        ballistically is the whole robot's CoM; with the legs' CoM moving by kappa times
+        the wheel's motion relative to the torso (``leg_factor`` = kappa = m_legs rho / M,
+        rho the legs' CoM share of the wheel's motion), z_hat = z_torso + kappa z_wheel_rel
+        is ballistic. Energy for z_hat from liftoff (wheel at -H1, moving at -v1) to the
+        apex (wheel at -H_s, at rest) and from the apex to touchdown (wheel at -H0):
+
+            v1 (1 - kappa) = sqrt(2 g (H_pt + H_s - H1 + kappa (H1 - H_s)))
+            v3             = sqrt(2 g (H_pt + H_s - H0 + kappa (H0 - H_s)))
+
+        with t12 = v1 (1 - kappa) / g, t23 = v3 / g, t01 = 2 (H1 - H0) / v1. kappa = 0 is
+        Eq. 8 exactly."""
+        if not (H0 < H1 < H_s + H_pt) or g <= 0.0 or not 0.0 <= leg_factor < 1.0:
             raise ValueError(
-                f"Eq. 8 needs H0 < H1 < H_s + H_pt and g > 0: H0={H0}, H1={H1}, "
-                f"H_s + H_pt={H_s + H_pt}, g={g}"
+                f"Eq. 8 needs H0 < H1 < H_s + H_pt, g > 0, 0 <= leg_factor < 1: H0={H0}, "
+                f"H1={H1}, H_s + H_pt={H_s + H_pt}, g={g}, leg_factor={leg_factor}"
             )
-        v1 = math.sqrt(2.0 * g * (H_pt + H_s - H1))
-        v3 = math.sqrt(2.0 * g * (H_pt + H_s - H0))
+        k = leg_factor
+        rise_speed = math.sqrt(2.0 * g * (H_pt + H_s - H1 + k * (H1 - H_s)))
+        v1 = rise_speed / (1.0 - k)
+        v3 = math.sqrt(2.0 * g * (H_pt + H_s - H0 + k * (H0 - H_s)))
         return cls(
             stand_height=H0,
             liftoff_height=H1,
@@ -52,8 +68,9 @@ class JumpKeyPoints:
             liftoff_speed=v1,
             touchdown_speed=v3,
             takeoff_duration=2.0 * (H1 - H0) / v1,
-            rise_duration=v1 / g,
+            rise_duration=rise_speed / g,
             fall_duration=v3 / g,
+            leg_factor=k,
         )
 
     @property
@@ -105,8 +122,9 @@ class JumpPlan:
 
     Segments (Eq. 9 cubics unless stated):
       takeoff  torso (H0, 0) → (H1, v1) over t01; wheel = −torso (on the ground)
-      flight   torso ballistic H1 + v1 τ − g τ²/2; wheel (−H1, −v1) → (−H_s, 0) over t12
-               (retract), then (−H_s, 0) → (−H0, 0) over t23 (extend)
+      flight   torso ballistic H1 + v1 τ − g τ²/2 (with legs of mass: torso + kappa wheel
+               ballistic, see JumpKeyPoints.from_heights); wheel (−H1, −v1) → (−H_s, 0)
+               over t12 (retract), then (−H_s, 0) → (−H0, 0) over t23 (extend)
       buffer   torso (H0, −v3) → (H0, 0) over buffer_duration; wheel = −torso
     Before t_start and after the buffer the reference is the stance at H0.
     """
@@ -131,9 +149,11 @@ class JumpPlan:
         buffer_duration: float,
         t_start: float,
         wheel_x: float,
+        leg_factor: float = 0.0,
     ) -> JumpPlan:
-        """The plan for a wheel clearance H_pt [m] starting at t_start [s]."""
-        keys = JumpKeyPoints.from_heights(H0, H1, H_s, H_pt, g)
+        """The plan for a wheel clearance H_pt [m] starting at t_start [s]
+        (``leg_factor``: see :meth:`JumpKeyPoints.from_heights`)."""
+        keys = JumpKeyPoints.from_heights(H0, H1, H_s, H_pt, g, leg_factor)
         return cls(keys, buffer_duration, t_start, wheel_x)
 
     @property
@@ -202,13 +222,18 @@ class JumpPlan:
             return self._grounded(phase, elapsed, z, dz, ddz)
         if phase is Phase.FLIGHT:
             elapsed = t - self.liftoff_time
-            z = k.liftoff_height + k.liftoff_speed * elapsed - 0.5 * k.gravity * elapsed**2
-            dz = k.liftoff_speed - k.gravity * elapsed
             if elapsed < k.rise_duration:
-                wz, wdz, _ = self.retract.sample(elapsed)
+                wz, wdz, wddz = self.retract.sample(elapsed)
             else:
-                wz, wdz, _ = self.extend.sample(elapsed - k.rise_duration)
-            return JumpSample(phase, elapsed, z, dz, -k.gravity, self.wheel_x, wz, 0.0, wdz)
+                wz, wdz, wddz = self.extend.sample(elapsed - k.rise_duration)
+            # z_hat = z + kappa wz is ballistic (kappa = 0: the torso itself, Eq. 8)
+            kappa = k.leg_factor
+            rise = k.liftoff_speed * (1.0 - kappa)
+            z_hat = k.liftoff_height * (1.0 - kappa) + rise * elapsed - 0.5 * k.gravity * elapsed**2
+            z = z_hat - kappa * wz
+            dz = rise - k.gravity * elapsed - kappa * wdz
+            ddz = -k.gravity - kappa * wddz
+            return JumpSample(phase, elapsed, z, dz, ddz, self.wheel_x, wz, 0.0, wdz)
         if phase is Phase.BUFFER:
             elapsed = t - self.touchdown_time
             z, dz, ddz = self.buffer.sample(elapsed)

@@ -165,6 +165,7 @@ class JumpPlanner:
             config.buffer_duration,
             t,
             config.wheel_x,
+            self._robot.leg_momentum_factor if config.whole_body_ballistics else 0.0,
         )
         problem = load_problem(plan, config, self._robot)
         if problem is not None:
