@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import re
 
+import numpy as np
 import pytest
 
 from wheelleg_planner.jump_plan import JumpKeyPoints, JumpPlan, Phase
@@ -154,3 +155,44 @@ def test_eq8_needs_apex_above_liftoff():
     with pytest.raises(ValueError, match="H0 < H1 < H_s"):
         JumpKeyPoints.from_heights(H0, H1, H_S, 0.20, G)
     assert math.isfinite(JumpKeyPoints.from_heights(H0, H1, H_S, 0.2001, G).liftoff_speed)
+
+
+def test_whole_body_ballistics_keeps_the_key_points():
+    """With legs of mass (kappa = 0.142, this robot's), Eq. 8 generalized: the torso is still
+    at H1 with v1 at liftoff (continuous with the takeoff), at H2 = H_s + H_pt with zero speed
+    at the apex and at (H0, -v3) at touchdown; z + kappa * wheel_z falls with exactly -g; v1
+    is higher than Eq. 8's, by hand: v1 (1 - kappa) = sqrt(2 g (0.25 + kappa 0.2))."""
+    kappa = 0.142
+    plan = JumpPlan.create(0.85, 1.0, 0.8, 0.45, 9.81, 0.4, 0.0, 0.0, leg_factor=kappa)
+    k = plan.keys
+    assert k.liftoff_speed == pytest.approx(math.sqrt(2 * 9.81 * (0.25 + kappa * 0.2)) / (1 - kappa))
+    assert k.liftoff_speed > JumpKeyPoints.from_heights(0.85, 1.0, 0.8, 0.45, 9.81).liftoff_speed
+    eps = 1e-9
+    before, after = plan.sample(plan.liftoff_time - eps), plan.sample(plan.liftoff_time + eps)
+    assert after.torso_height == pytest.approx(1.0, abs=1e-6)
+    assert after.torso_velocity == pytest.approx(before.torso_velocity, abs=1e-5)
+    apex = plan.sample(plan.apex_time)
+    assert apex.torso_height == pytest.approx(1.25, abs=1e-9)
+    assert apex.torso_velocity == pytest.approx(0.0, abs=1e-9)
+    assert apex.wheel_bottom_height == pytest.approx(0.45, abs=1e-9)
+    down = plan.sample(plan.touchdown_time - eps)
+    assert down.torso_height == pytest.approx(0.85, abs=1e-6)
+    assert down.torso_velocity == pytest.approx(-k.touchdown_speed, abs=1e-5)
+    for t in np.linspace(plan.liftoff_time + 0.01, plan.touchdown_time - 0.01, 7):
+        s = plan.sample(t)
+        assert s.torso_acceleration + kappa * _wheel_acceleration(plan, t) == pytest.approx(-9.81)
+
+
+def _wheel_acceleration(plan, t, h=1e-6):
+    return (plan.sample(t + h).wheel_vz - plan.sample(t - h).wheel_vz) / (2 * h)
+
+
+def test_leg_factor_from_the_urdf():
+    """PlannerRobot.from_geometry: kappa = 2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M
+    = 2 (0.5 + 1.125 + 2.0) / 51.001 = 0.14215."""
+    from wheelleg_common.description import RobotGeometry
+    from wheelleg_planner.config import PlannerRobot
+    from wheelleg_sim.description_files import urdf_path
+
+    robot = PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf_path().read_text()))
+    assert robot.leg_momentum_factor == pytest.approx(7.25 / 51.001, rel=1e-4)
