@@ -4,6 +4,8 @@
   ros__parameters:
     # --- Node (wheelleg_control/controller_node.py) ---------------------------------
     reference_wait: 0.05           # wall time to wait for the reference of a state [s]
+    require_reference: true        # answer no state before the planner's first reference
+                                   #   (false: balance in place without a planner)
     stale_timeout: 0.5             # wall time without joint_states: safe command [s]
     safe_damping: 20.0             # hip/knee damping of the safe command [N m s/rad]
     publish_effort_array: false    # also std_msgs/Float64MultiArray on effort_commands

@@ -71,7 +71,7 @@ def feeder(launch, ros_client):
     """A controller node (no planner: it balances in place) matched with the feeder."""
     node = launch("wheelleg_control.controller_node",
                   "--params-file", str(config_dir() / "controller.yaml"),
-                  "-p", f"stale_timeout:={STALE}")
+                  "-p", f"stale_timeout:={STALE}", "-p", "require_reference:=false")
     feeder = Feeder(ros_client)
     ros_client.spin_until(
         lambda: feeder.pub_state.get_subscription_count() > 0

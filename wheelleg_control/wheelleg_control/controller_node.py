@@ -7,10 +7,11 @@ stamped with the state it answers: what the simulator's lockstep waits for) and 
 ``wbc/status`` (wheelleg_msgs/WbcStatus); optionally ``effort_commands``
 (std_msgs/Float64MultiArray, JOINT_NAMES order) for ros2_control-style drivers.
 
-A tick needs the joint state and the IMU sample of the same stamp and, when the planner
-is running, its reference of that stamp (waited for at most ``reference_wait`` s wall;
-then the newest is used, with a warning). Without any reference the robot balances in
-place at its height of the first tick. With no joint state for ``stale_timeout`` s
+A tick needs the joint state and the IMU sample of the same stamp and the planner's
+reference of that stamp (waited for at most ``reference_wait`` s wall; then the newest
+is used, with a warning). With ``require_reference`` the node answers no state before
+the first reference (a lockstep simulator waits meanwhile); without, it balances in
+place at its height of the first tick until a planner speaks. With no joint state for ``stale_timeout`` s
 (wall), the node publishes the safe command and an error status.
 Parameters: ``config/controller.yaml``.
 """
@@ -50,6 +51,7 @@ class ControllerNodeConfig:
     """Parameters of the controller node (``config/controller.yaml``).
 
     reference_wait: wall time to wait for the reference of a state's stamp [s].
+    require_reference: answer no state before the first body_reference.
     stale_timeout: wall time without joint states that makes inputs stale [s].
     safe_damping: hip/knee damping of the safe command [N m s/rad].
     publish_effort_array: also publish std_msgs/Float64MultiArray on effort_commands.
@@ -57,6 +59,7 @@ class ControllerNodeConfig:
     """
 
     reference_wait: float
+    require_reference: bool
     stale_timeout: float
     safe_damping: float
     publish_effort_array: bool
@@ -208,6 +211,8 @@ class ControllerNode(Node):
         if stamp not in self.imus:
             return
         reference_msg = self.references.get(stamp)
+        if self.latest_reference is None and self.config.require_reference:
+            return  # no reference yet: the lockstep simulator waits with us
         if reference_msg is None and self.latest_reference is not None and not give_up_waiting:
             if self.pending_since is None:
                 self.pending_since = time.monotonic()
