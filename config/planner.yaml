@@ -50,7 +50,7 @@
       whole_body_ballistics: true   # [-] true: Eq. 8 with the legs' mass (22 % of the robot;
                                     #   the whole CoM flies ballistically, kappa from the
                                     #   URDF); false: the paper's Eq. 8 (torso ballistic),
-                                    #   which gives 0.38 m of wheel clearance for 0.45 m
+                                    #   which gives 0.35 m of wheel clearance for 0.45 m
     # --- Node (wheelleg_planner/planner_node.py) -----------------------------------
     rate: 500.0                     # body_reference rate [Hz] without use_sim_time; with sim
                                     #   time one reference per /clock tick (control period)
