@@ -113,7 +113,10 @@ class PlayerNode(Node):
             while rclpy.ok():
                 now = time.monotonic()
                 if clock_hz and now >= next_clock:
-                    self._publish_clock(first + round((now - start) * rate * 1e9))
+                    # bag time, never past the message about to be sent (a late wake-up
+                    # would otherwise run the clock beyond the bag)
+                    bag_time = min(first + round((now - start) * rate * 1e9), msg.log_time_ns)
+                    self._publish_clock(bag_time)
                     next_clock += 1.0 / clock_hz
                 if now >= due:
                     break
