@@ -397,3 +397,30 @@ def test_tools_exit_2_without_a_planner(ros_domain):
     (jump_rc, _, jump_err), (drive_rc, _, drive_err) = results
     assert jump_rc == 2 and "no planner: nothing subscribes to /jump_command" in jump_err
     assert drive_rc == 2 and "no planner: nothing subscribes to /cmd_vel" in drive_err
+
+
+def test_future_stamped_jump_starts_on_its_tick(planner):
+    """A jump command stamped 20 ms (10 ticks) ahead is held, not answered, until /clock
+    reaches its stamp; then it is ACCEPTED with the takeoff exactly at the stamp: what
+    makes the scenario player's jumps land on the same tick as in the in-process loop."""
+    from rclpy.time import Time
+    from std_msgs.msg import Header
+
+    planner.tick()
+    due = planner.t_ns + 20_000_000
+    first = len(planner.statuses)
+    planner.pub_jump.publish(planner.JumpCommand(
+        header=Header(stamp=Time(nanoseconds=due).to_msg()),
+        obstacle_height=0.35))
+    answers = (planner.JumpStatus.EVENT_ACCEPTED, planner.JumpStatus.EVENT_REJECTED)
+
+    def answered():
+        return [s for s in planner.statuses[first:] if s.event in answers]
+
+    while planner.t_ns + 2_000_000 < due:
+        planner.tick()
+        assert not answered(), "held until its stamp"
+    planner.tick_until(lambda: bool(answered()), 5, "the answer once the stamp is reached")
+    status = answered()[0]
+    assert status.accepted, status.reason
+    assert stamp_ns(status.takeoff_time) == due
