@@ -20,7 +20,11 @@ def quat_to_matrix(q_xyzw: np.ndarray) -> np.ndarray:
 
 def quat_to_rpy(q_xyzw: np.ndarray) -> tuple[float, float, float]:
     """Roll, pitch, yaw [rad] with R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    r = quat_to_matrix(q_xyzw)
+    return matrix_to_rpy(quat_to_matrix(q_xyzw))
+
+
+def matrix_to_rpy(r: np.ndarray) -> tuple[float, float, float]:
+    """Roll, pitch, yaw [rad] of a rotation matrix R = Rz(yaw) Ry(pitch) Rx(roll)."""
     pitch = float(np.arcsin(np.clip(-r[2, 0], -1.0, 1.0)))
     roll = float(np.arctan2(r[2, 1], r[2, 2]))
     yaw = float(np.arctan2(r[1, 0], r[0, 0]))

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from wheelleg_common.joints import LEG_SIDES
-from wheelleg_common.rotations import quat_to_matrix, quat_to_rpy
+from wheelleg_common.rotations import matrix_to_rpy, quat_to_matrix
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 
 _WHEEL_IDX = (2, 5)  # left, right wheels in JOINT_NAMES
@@ -117,7 +117,7 @@ class StateEstimator:
         """The state at ``m.time`` from this and the previous measurements."""
         dt = 0.0 if self._last is None else m.time - self._last.time
         rot = quat_to_matrix(m.orientation)
-        roll, pitch, yaw = quat_to_rpy(m.orientation)
+        roll, pitch, yaw = matrix_to_rpy(rot)
         # heading frame: yaw removed; natural-frame vectors = rot_h^T (world vectors)
         cy, sy = np.cos(yaw), np.sin(yaw)
         rot_h = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
@@ -138,13 +138,13 @@ class StateEstimator:
         mass, bias = model.mass_matrix(), model.bias_torques()
         residual = mass @ self._ddq + bias - m.tau
         for side in range(len(LEG_SIDES)):
-            p = tilt @ model.axle_position(side)
-            v_rel = tilt @ (np.cross(m.angular_velocity, model.axle_position(side))
-                            + model.axle_velocity(side))
+            axle, axle_v = model.axle_position(side), model.axle_velocity(side)
+            p = tilt @ axle
+            v_rel = tilt @ (_cross(m.angular_velocity, axle) + axle_v)
             spin = m.angular_velocity[1] + model.wheel_spin_rate(side)
             axle_speed = model.wheel_radius * spin
-            axles.append(model.axle_position(side))
-            axle_vs.append(model.axle_velocity(side))
+            axles.append(axle)
+            axle_vs.append(axle_v)
             heights.append(-p[2] + model.wheel_radius)
             vz_kin.append(-v_rel[2])
             vx_kin.append(axle_speed - v_rel[0])
@@ -154,9 +154,8 @@ class StateEstimator:
             self._axle_speed[side] = axle_speed
             # ground force on the wheel: tau = M ddq + h - J_c^T F  =>  J_c^T F = residual
             idx = list(_LEG_IDX[side])
-            jac = (tilt @ model.contact_jacobian(side))[[0, 2]][:, idx]  # x, z rows
-            force, *_ = np.linalg.lstsq(jac.T, residual[idx], rcond=None)
-            loads[side] = force[1]
+            jac = (tilt[[0, 2]] @ model.contact_jacobian(side))[:, idx]  # x, z rows: 2 x 3
+            loads[side] = _least_squares_force(jac, residual[idx])[1]
             # lowest wheel point: from the last height estimate (in flight: IMU-integrated)
             wheel_heights[side] = self._height + self._vz * dt + p[2] - model.wheel_radius
             rising = self._vz + v_rel[2] > self.config.contact_rise_speed
@@ -166,9 +165,9 @@ class StateEstimator:
                   and wheel_heights[side] < self.config.contact_height and not rising):
                 self._contact[side] = True
 
-        rel = com - np.mean(axles, axis=0)
+        rel = com - 0.5 * (axles[0] + axles[1])
         lean = tilt @ rel
-        lean_v = tilt @ (np.cross(m.angular_velocity, rel) + com_v - np.mean(axle_vs, axis=0))
+        lean_v = tilt @ (_cross(m.angular_velocity, rel) + com_v - 0.5 * (axle_vs[0] + axle_vs[1]))
         in_contact = [s for s in range(2) if self._contact[s]]
         if in_contact:
             self._height = float(np.mean([heights[s] for s in in_contact]))
@@ -194,3 +193,20 @@ class StateEstimator:
     def _alpha(self, dt: float, tau: float | None = None) -> float:
         tau = self.config.filter_time if tau is None else tau
         return 1.0 if tau <= 0.0 or dt <= 0.0 else dt / (tau + dt)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b for 3-vectors (numpy's cross costs ~10 us a call on these)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _least_squares_force(jac: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """F minimizing |jac^T F - residual| (jac 2 x 3): the normal equations, by hand."""
+    a = jac @ jac.T
+    rhs = jac @ residual
+    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+    if abs(det) < 1e-12:  # straight legs: no torque measures the wheel load
+        return np.zeros(2)
+    return np.array([a[1, 1] * rhs[0] - a[0, 1] * rhs[1],
+                     a[0, 0] * rhs[1] - a[1, 0] * rhs[0]]) / det
