@@ -118,3 +118,46 @@ def test_bad_sensor_input_gets_the_safe_command(feeder):
                      "the status of tick 2")
     assert f.status[-1].level == f.WbcStatus.LEVEL_OK
     assert f.commands[-1].header.stamp.nanosec == 4_000_000
+
+
+def test_all_zero_and_nan_references_are_ignored(launch, ros_client):
+    """An all-zero body_reference (torso height 0) and one with a NaN are ignored with a
+    log line: the controller keeps tracking the last valid reference (finite torques that
+    hold the torso, F_z ~ m_b g), instead of crouching to the ground."""
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from wheelleg_msgs.msg import BodyReference
+
+    node = launch("wheelleg_control.controller_node",
+                  "--params-file", str(config_dir() / "controller.yaml"),
+                  "-p", "reference_wait:=0.05")
+    f = Feeder(ros_client)
+    pub = ros_client.node.create_publisher(
+        BodyReference, "body_reference", QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+    ros_client.spin_until(
+        lambda: pub.get_subscription_count() > 0 and f.pub_state.get_subscription_count() > 0
+        and f.pub_imu.get_subscription_count() > 0, 30.0, "the controller to match")
+
+    def reference(k: int, height: float) -> BodyReference:
+        msg = BodyReference()
+        msg.header.stamp = f._stamp(k)
+        msg.torso_height = height
+        msg.wheel_position.z = -height
+        return msg
+
+    ros_client.spin_until(lambda: "robot_description received" in node.output(), 30.0,
+                          "the controller to read the URDF")
+    pub.publish(reference(0, 0.85))
+    f.send(0)
+    f.ros.spin_until(lambda: len(f.commands) >= 1, 10.0, "the answer to tick 0")
+    bad_zero = reference(1, 0.0)
+    bad_nan = reference(2, 0.85)
+    bad_nan.forward_speed = float("nan")
+    for k, bad in ((1, bad_zero), (2, bad_nan)):
+        pub.publish(bad)
+        f.send(k)
+        f.ros.spin_until(lambda: len(f.commands) > k, 10.0, f"the answer to tick {k}")
+    f.ros.spin_until(lambda: len(f.status) >= 3, 5.0, "three statuses")
+    assert all(np.isfinite(c.effort).all() for c in f.commands)
+    assert f.status[-1].virtual_wrench.force.z == pytest.approx(40.0 * 9.81, rel=0.1), \
+        "still holding the torso up at the last valid reference"
+    f.ros.spin_until(lambda: "body_reference ignored" in node.output(), 5.0, "the log line")

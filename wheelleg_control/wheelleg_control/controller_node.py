@@ -84,6 +84,27 @@ def reference_from_message(msg: BodyReference) -> BodyReferenceSample:
     )
 
 
+def reference_problem(msg: BodyReference, geometry) -> str | None:
+    """Why a body reference cannot be tracked, if so: a non-finite field, an unknown phase,
+    or (on the ground) a torso height outside the legs' reach. An all-zero message is
+    refused here (height 0)."""
+    values = [msg.phase_elapsed, msg.torso_height, msg.torso_vertical_velocity,
+              msg.torso_vertical_acceleration, msg.forward_speed, msg.forward_acceleration,
+              msg.roll, msg.pitch, msg.yaw_rate, msg.wheel_position.x, msg.wheel_position.z,
+              msg.wheel_velocity.x, msg.wheel_velocity.z]
+    if not all(np.isfinite(values)):
+        return "non-finite field"
+    if msg.phase not in tuple(Phase):
+        return f"unknown phase {msg.phase}"
+    legs = geometry.thigh_length + geometry.shank_length
+    low = geometry.wheel_radius + geometry.torso_size[2] / 2 + 0.2 * legs  # deep crouch
+    high = geometry.wheel_radius + geometry.torso_size[2] / 2 + legs  # legs straight
+    if msg.phase != Phase.FLIGHT and not low <= msg.torso_height <= high:
+        return (f"torso_height {msg.torso_height:.3f} m outside the legs' reach "
+                f"[{low:.2f}, {high:.2f}] m")
+    return None
+
+
 def hold_reference(height: float) -> BodyReferenceSample:
     """Stand still at ``height`` [m]: the reference used before any planner speaks."""
     return BodyReferenceSample(Phase.STANCE, 0.0, height, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
@@ -143,6 +164,7 @@ class ControllerNode(Node):
         self.seen_state = False
         self.stale = False
         self.reference_misses = 0
+        self.rejected_references = 0
         self._last_warn = -np.inf
         self.pub_cmd = self.create_publisher(JointState, "joint_commands", RELIABLE)
         self.pub_status = self.create_publisher(WbcStatus, "wbc/status", RELIABLE)
@@ -188,6 +210,13 @@ class ControllerNode(Node):
         self._try_tick()
 
     def _on_reference(self, msg: BodyReference) -> None:
+        if self.controller is not None:
+            problem = reference_problem(msg, self.controller.geometry)
+            if problem is not None:
+                self.rejected_references += 1
+                self._warn(f"body_reference ignored: {problem} "
+                           f"({self.rejected_references} so far)")
+                return
         self.references[_ns(msg.header.stamp)] = msg
         self.latest_reference = msg
         self._try_tick()
