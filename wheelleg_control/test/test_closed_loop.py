@@ -223,3 +223,43 @@ def test_default_scenario_peak_torques():
     assert peak[2] <= 60.0 and peak[5] <= 60.0
     assert np.mean(a["saturated"]) < 0.01
     assert np.all(a["qp_ok"])
+
+
+def test_obstacle_timed_jump_clears_a_box():
+    """Driving at 2 m/s toward a 0.30 m high, 0.10 m deep box 7.5 m ahead, a jump command
+    with the distance (H_pt = 0.35 m: the box plus a 5 cm margin) is timed by the planner
+    (takeoff ~1.4 s later); the robot then passes over the box without touching it and
+    drives on upright: the whole chain planner timing -> controller -> physics."""
+    import pybullet as pb
+
+    from wheelleg_common.scenario import Scenario
+    from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig
+    from wheelleg_planner.planner import JumpRequest
+
+    box_x, depth = 7.5, 0.10
+    cfg = LoopConfig.from_files()
+    cfg = dataclasses.replace(cfg, sim=dataclasses.replace(
+        cfg.sim, obstacle_x=(box_x,), obstacle_depth=(depth,), obstacle_width=(1.0,),
+        obstacle_height=(0.30,)))
+    loop = InProcessLoop(cfg)
+    decisions, touches = [], []
+
+    def on_tick(state, reference, out):
+        if not decisions and state.time >= 3.5:
+            wheel_x = float(np.mean(state.wheel_centers[:, 0]))
+            decisions.append(loop.planner.request_jump(
+                JumpRequest(0.35, True, box_x - wheel_x, depth), state.time))
+        if pb.getContactPoints(bodyA=loop.world.robot_id, bodyB=loop.world.obstacle_ids[0],
+                               physicsClientId=loop.world.client_id):
+            touches.append(state.time)
+
+    try:
+        a = loop.run(Scenario(7.0, (0.0,), (2.0,)), on_tick=on_tick).arrays()
+    finally:
+        loop.close()
+    assert decisions and decisions[0].accepted, decisions[0].reason
+    print(f"obstacle jump: {decisions[0].reason}; box contacts {len(touches)}; "
+          f"final x {a['x'][-1]:.2f} m, min z {a['z'].min():.3f} m")
+    assert not touches, f"the robot touched the box at t = {touches[:3]}"
+    assert a["x"][-1] > box_x + 2.0, "drove on past the box"
+    assert np.all(a["z"] > 0.5) and abs(a["z"][-1] - H0) < 0.01
