@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_common.description import RobotGeometry
 from wheelleg_common.scenario import Scenario
 from wheelleg_control.estimator import Measurements, StateEstimator
 from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_controller_config
@@ -16,16 +15,6 @@ from wheelleg_sim.description_files import urdf_path
 G = 9.81
 DT = 0.002  # 500 Hz
 LEVEL = np.array([0.0, 0.0, 0.0, 1.0])
-
-
-@pytest.fixture(scope="module")
-def urdf() -> str:
-    return urdf_path().read_text()
-
-
-@pytest.fixture(scope="module")
-def geometry(urdf) -> RobotGeometry:
-    return RobotGeometry.from_urdf(urdf)
 
 
 @pytest.fixture

@@ -12,7 +12,6 @@ import pytest
 
 from wheelleg_common.description import RobotGeometry
 from wheelleg_control.torso_frame_model import TorsoFrameModel
-from wheelleg_sim.description_files import urdf_path
 
 G = 9.81
 REST = np.array([0.0, 0.0, G])  # IMU specific force at rest, torso level [m/s^2]
@@ -25,11 +24,6 @@ CONFIGS = [
     np.array([-1.2, 2.2, 2.0, -0.3, 0.6, 0.4]),
     np.array([0.5, 0.1, -3.0, -1.8, 2.6, 5.0]),
 ]
-
-
-@pytest.fixture(scope="module")
-def urdf() -> str:
-    return urdf_path().read_text()
 
 
 @pytest.fixture(scope="module")

@@ -9,13 +9,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wheelleg_common.description import RobotGeometry
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import Measurements
 from wheelleg_control.in_process_loop import load_controller_config
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 from wheelleg_control.whole_body_controller import WholeBodyController
-from wheelleg_sim.description_files import urdf_path
 
 G = 9.81
 DT = 0.002
@@ -23,16 +21,6 @@ LEVEL = np.array([0.0, 0.0, 0.0, 1.0])
 REST = np.array([0.0, 0.0, G])
 FREE_FALL = np.zeros(3)
 BENT = np.array([-0.5, 1.0, 0.0, -0.5, 1.0, 0.0])  # axle straight below each hip
-
-
-@pytest.fixture(scope="module")
-def urdf() -> str:
-    return urdf_path().read_text()
-
-
-@pytest.fixture(scope="module")
-def geometry(urdf) -> RobotGeometry:
-    return RobotGeometry.from_urdf(urdf)
 
 
 @pytest.fixture(scope="module")
