@@ -12,6 +12,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/BodyReference.msg"
   "msg/JumpStatus.msg"
   "msg/WbcStatus.msg"
+  "msg/PiecewiseCubic.msg"
+  "msg/BodyPlan.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

@@ -41,6 +41,10 @@ float64 yaw                   # [rad]
 float64 pitch_rate            # [rad/s]
 float64 yaw_rate              # [rad/s]
 
+# The reference this tick tracked, sampled from the planner's body_plan at the
+# state's stamp (header.stamp = that stamp).
+BodyReference reference
+
 # Joint torques commanded, in the order of `joint_names` [N m].
 string[] joint_names
 float64[] joint_torques
