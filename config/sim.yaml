@@ -12,8 +12,18 @@
     # Wall time to wait for that command before stepping without it [s]. Long enough
     # for a loaded 2-core machine (a controller tick takes ~1 ms).
     lockstep_timeout: 0.5
-    # Free-running mode only: sim seconds per wall second [-].
+    # Free-running mode only: sim seconds per wall second [-]. The simulator steps one
+    # control period per wall tick of 1 / (control_rate * real_time_factor) and never
+    # steps faster to catch up (a tick missed by more than a period = an overrun).
+    # Before the first command the start state is republished every lockstep_timeout.
     real_time_factor: 1.0
+    # /clock publish rate [Hz of sim time]: /clock goes out when sim time crosses a
+    # multiple of 1/clock_rate (and for every start state); 0 or >= control_rate =
+    # every period. Each /clock costs ~20-40 us per subscriber process in the
+    # simulator's publish call (measured); nodes that need sim time only coarsely
+    # (planner, scenario player, controller time source) get it at 100 Hz = every 10
+    # ms, Gazebo's /clock publish_rate precedent. joint_states/imu stay per period.
+    clock_rate: 100.0
     # Sim time after which the node exits [s]; 0 = until stopped (start.sh passes
     # the scenario's duration).
     duration: 0.0
@@ -30,6 +40,19 @@
       # Hip/knee damping of the safe command [N m s/rad]: stops the legs folding fast
       # without stiff feedback (explicit damping above ~300 is unstable at 1 kHz).
       safe_damping: 20.0
+    # Deadline accounting: each period's command is FRESH (answers the newest state),
+    # LATE (older, held) or SAFE; published on diagnostics, level judged on a window.
+    deadline:
+      # Sliding window the level is judged on [s wall]: the diagnostics period (1 Hz).
+      window: 1.0
+      # WARN when more than this share of the window's periods is not fresh [-]:
+      # 1 % = 5 of 500 periods a second; below that a 2-core machine's scheduling
+      # hiccups are noise, above it the controller is systematically late.
+      warn_ratio: 0.01
+      # ERROR when more than this share is not fresh [-] (10 %: the robot is then
+      # controlled from old states a tenth of the time), or on any SAFE period while
+      # running (the robot was not controlled at all).
+      error_ratio: 0.1
     world:
       # Physics step rate [Hz]. DESIGN §5: physics at 1 kHz.
       physics_rate: 1000.0

@@ -70,6 +70,21 @@ class SimClient:
         )
         return self.states[-1]
 
+    def clock_ns(self) -> list[int]:
+        return [c.clock.sec * 1_000_000_000 + c.clock.nanosec for c in self.clocks]
+
+    def diag_values(self) -> list[dict[str, str]]:
+        """KeyValues of each simulator diagnostics message, with its level and message."""
+        out = []
+        for d in self.diagnostics:
+            for s in d.status:
+                if s.hardware_id == "wheelleg_sim":
+                    values = {kv.key: kv.value for kv in s.values}
+                    values["_level"] = s.level
+                    values["_message"] = s.message
+                    out.append(values)
+        return out
+
     def warnings(self) -> list[str]:
         from diagnostic_msgs.msg import DiagnosticStatus
 
@@ -110,8 +125,10 @@ def test_lockstep_publishes_and_steps_one_period_per_answer(sim):
     assert np.all(np.diff(stamps) == PERIOD_NS), stamps
     assert stamps[0] == PERIOD_NS
     client.ros.spin_until(lambda: client.imus and client.clocks, 5.0, "imu/data and /clock")
-    clock_ns = [c.clock.sec * 1_000_000_000 + c.clock.nanosec for c in client.clocks]
-    assert stamps[-1] in clock_ns, "a /clock message per published state"
+    client.ros.spin_until(lambda: client.clock_ns() and client.clock_ns()[-1] == 50_000_000,
+                          5.0, "/clock of t = 50 ms")
+    assert set(client.clock_ns()) == {0, 10_000_000, 20_000_000, 30_000_000, 40_000_000,
+                                      50_000_000}, "/clock at clock_rate (100 Hz)"
     accel = client.imus[0].linear_acceleration
     assert accel.z == pytest.approx(9.81, abs=0.5), "IMU at rest measures +g along base z"
 
@@ -143,6 +160,99 @@ def test_bad_commands_are_rejected_held_then_safe(sim):
     np.testing.assert_array_equal(np.asarray(silent.effort)[wheels], 0.0)
     client.ros.spin_until(lambda: any("rejected" in w for w in client.warnings()), 5.0,
                           "a diagnostics warning about the rejected command")
+
+
+def test_clock_at_clock_rate_not_every_period(launch, ros_client):
+    """Lockstep with clock_rate 250 Hz (every 2nd period): /clock carries the start state
+    (republished while no command comes) and then every multiple of 4 ms, while
+    joint_states come every period; clock_rate 0 would be every period."""
+    launch("wheelleg_sim.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+           "-p", "clock_rate:=250.0", "-p", "duration:=0.0")
+    client = SimClient(ros_client)
+    ros_client.spin_until(lambda: client.states and client.clocks, 30.0,
+                          "the first joint_states and /clock")
+    ros_client.spin_until(lambda: client.pub.get_subscription_count() > 0, 10.0,
+                          "the simulator to match joint_commands")
+    for _ in range(40):  # 80 ms
+        client.answer(np.zeros(6))
+        client.next_state()
+    ros_client.spin_until(lambda: client.clock_ns()[-1] == 80_000_000, 5.0,
+                          "/clock of t = 80 ms")
+    clocks = client.clock_ns()
+    assert set(clocks) == set(range(0, 80_000_001, 4_000_000)), clocks
+    assert len(clocks) - clocks.count(0) == 20, "one /clock per 4 ms, no duplicates"
+    assert len({client.stamp_ns(m) for m in client.states}) == 41, "joint_states per period"
+
+
+def _answer_states(client, every: int = 1):
+    """Answer (at once, in the subscription callback) each ``every``-th joint_states."""
+    zero = [0.0] * 6
+
+    def on_state(msg):
+        if (client.stamp_ns(msg) // PERIOD_NS) % every == 0:
+            client.answer(zero, stamp=msg.header.stamp)
+
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    client.ros.node.create_subscription(
+        client.JointState, "joint_states", on_state,
+        QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+
+
+def _free_running(launch, ros_client, every: int):
+    node = launch("wheelleg_sim.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+                  "-p", "lockstep:=false", "-p", "duration:=0.0")
+    client = SimClient(ros_client)
+    _answer_states(client, every)
+    ros_client.spin_until(lambda: client.pub.get_subscription_count() > 0
+                          and client.states, 30.0, "the simulator to match joint_commands")
+    # Two full diagnostics windows of running (the first may hold the start-up).
+    ros_client.spin_until(
+        lambda: sum(1 for v in client.diag_values() if int(v["window_periods"]) > 0) >= 3,
+        20.0, "three diagnostics messages while running")
+    return node, client
+
+
+def test_free_running_with_a_prompt_controller_is_fresh(launch, ros_client):
+    """Free-running at 500 Hz with a test-side controller that answers each joint_states
+    at once: the simulator steps in real time, >= 95 % of the periods are FRESH and
+    diagnostics stay OK; at SIGINT it logs the deadline summary and sends the totals."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    node, client = _free_running(launch, ros_client, every=1)
+    last = client.diag_values()[-1]
+    print(last)
+    assert float(last["fresh_ratio"]) >= 0.95, last
+    assert float(last["window_fresh_ratio"]) >= 0.95, last
+    assert last["_level"] == DiagnosticStatus.OK, last
+    assert 0.8 < float(last["real_time_factor"]) < 1.2, last
+    assert int(last["safe"]) == 0, last
+    node.proc.send_signal(2)
+    ros_client.spin_until(
+        lambda: client.diag_values()[-1]["_message"].startswith("finished"), 10.0,
+        "the last diagnostics message")
+    final = client.diag_values()[-1]
+    assert node.proc.wait(timeout=10) == 0
+    assert f"deadline summary: {final['periods']} periods, fresh {final['fresh']}" \
+        in node.output()
+
+
+def test_free_running_slow_controller_is_reported(launch, ros_client):
+    """Free-running, the test-side controller answers only every 4th state: the other
+    periods step with the held command (LATE, age 1-3 periods); diagnostics go ERROR with
+    the counts and the simulator log says so: a slow controller is reported, not hidden."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+
+    node, client = _free_running(launch, ros_client, every=4)
+    last = client.diag_values()[-1]
+    print(last)
+    assert last["_level"] in (DiagnosticStatus.WARN, DiagnosticStatus.ERROR), last
+    assert last["_level"] == DiagnosticStatus.ERROR, "~75 % late is above error_ratio"
+    assert int(last["window_late"]) + int(last["window_safe"]) > 0, last
+    assert int(last["late"]) > 0 and float(last["fresh_ratio"]) < 0.5, last
+    assert 1 <= int(last["command_age_max"]) <= 10, last
+    assert "late" in last["_message"] and "not fresh" in last["_message"]
+    ros_client.spin_until(lambda: "[ERROR]" in node.output() and "late," in node.output(),
+                          5.0, "the deadline error in the simulator log")
 
 
 def test_sigint_stops_the_node_cleanly(sim):
