@@ -3,12 +3,21 @@
 /**:
   ros__parameters:
     # --- Node (wheelleg_control/controller_node.py) ---------------------------------
-    reference_wait: 0.05           # wall time to wait for the reference of a state [s]
-    require_reference: true        # answer no state before the planner's first reference
+    require_reference: true        # answer no state before the planner's first body_plan
                                    #   (false: balance in place without a planner)
     stale_timeout: 0.5             # wall time without joint_states: safe command [s]
     safe_damping: 20.0             # hip/knee damping of the safe command [N m s/rad]
     publish_effort_array: false    # also std_msgs/Float64MultiArray on effort_commands
+    frame_id: "base_footprint"     # frame of the tracked reference in wbc/status: the
+                                   #   natural frame, as planner.yaml frame_id
+    plan_limits:                   # what a received body_plan may ask (plan_check.py)
+      max_forward_speed: 3.0       # [m/s], as planner.max_forward_speed
+      max_yaw_rate: 1.5            # [rad/s], as planner.max_yaw_rate
+      max_tilt: 0.5                # |roll|, |pitch| reference [rad]: well inside the
+                                   #   0.8 rad that metrics.py calls a fall
+      max_vertical_acceleration: 40.0  # |torso z''| [m/s^2]: the 0.45 m jump plans 25
+                                   #   (takeoff) and 28 (buffer); 40 x 40 kg = 1600 N ~ the
+                                   #   QP's 2 x f_z_max minus the weight
     controller:
       gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
       estimator:

@@ -52,8 +52,22 @@
                                     #   URDF); false: the paper's Eq. 8 (torso ballistic),
                                     #   which gives 0.35 m of wheel clearance for 0.45 m
     # --- Node (wheelleg_planner/planner_node.py) -----------------------------------
-    rate: 500.0                     # body_reference rate [Hz] without use_sim_time; with sim
-                                    #   time one reference per /clock tick (control period)
+    reference_rate: 100.0           # body_reference rate [Hz of sim time]: a view of the
+                                    #   plan for people and plots (the controller samples
+                                    #   body_plan itself); with sim time one per /clock
+                                    #   crossing a multiple of 1/rate (sim.yaml clock_rate
+                                    #   is 100 Hz: one per /clock)
+    command_lead: 0.03              # [s] a command takes effect this long after the
+                                    #   planner's clock, so that the new body_plan reaches
+                                    #   the controller first: the clock lags by up to one
+                                    #   /clock period (10 ms at clock_rate 100 Hz), plus
+                                    #   two DDS hops (~1 ms wall each = ~4 ms sim at RTF
+                                    #   4), with margin
+    max_schedule_ahead: 10.0        # [s] a jump stamped further ahead of the clock is
+                                    #   rejected (a wall-clock stamp on a sim-time graph
+                                    #   is ~1.8e9 s ahead); 2 x max_takeoff_delay
+    plan_history: 1.0               # [s] the published body_plan keeps this much of the
+                                    #   past (a late subscriber needs only the present)
     cmd_vel_stamped: false          # true: cmd_vel is geometry_msgs/TwistStamped
     frame_id: "base_footprint"      # frame of the references: the natural frame (x heading,
                                     #   z up, on the ground under the torso CoM)

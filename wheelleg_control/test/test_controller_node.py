@@ -120,44 +120,71 @@ def test_bad_sensor_input_gets_the_safe_command(feeder):
     assert f.commands[-1].header.stamp.nanosec == 4_000_000
 
 
-def test_all_zero_and_nan_references_are_ignored(launch, ros_client):
-    """An all-zero body_reference (torso height 0) and one with a NaN are ignored with a
-    log line: the controller keeps tracking the last valid reference (finite torques that
-    hold the torso, F_z ~ m_b g), instead of crouching to the ground."""
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from wheelleg_msgs.msg import BodyReference
+def _plan_message(plan, revision: int):
+    from wheelleg_common.plan_message import plan_to_message
+
+    return plan_to_message(plan, revision, 0.0, 0, "base_footprint")
+
+
+def test_plans_it_cannot_track_are_refused(launch, ros_client):
+    """An all-zero body_plan (no knots), one with a NaN coefficient, one asking 1e6 m/s and
+    one with the torso on the ground (height 0) are refused with a log line naming the
+    reason: the controller keeps tracking the last valid plan (finite torques that hold
+    the torso, F_z ~ m_b g, and the tracked reference in wbc/status is the valid plan's),
+    instead of crouching to the ground or driving off."""
+    import dataclasses
+
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from wheelleg_msgs.msg import BodyPlan
+
+    from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
 
     node = launch("wheelleg_control.controller_node",
-                  "--params-file", str(config_dir() / "controller.yaml"),
-                  "-p", "reference_wait:=0.05")
+                  "--params-file", str(config_dir() / "controller.yaml"))
     f = Feeder(ros_client)
     pub = ros_client.node.create_publisher(
-        BodyReference, "body_reference", QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+        BodyPlan, "body_plan", QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                                          durability=DurabilityPolicy.TRANSIENT_LOCAL))
     ros_client.spin_until(
         lambda: pub.get_subscription_count() > 0 and f.pub_state.get_subscription_count() > 0
         and f.pub_imu.get_subscription_count() > 0, 30.0, "the controller to match")
-
-    def reference(k: int, height: float) -> BodyReference:
-        msg = BodyReference()
-        msg.header.stamp = f._stamp(k)
-        msg.torso_height = height
-        msg.wheel_position.z = -height
-        return msg
-
     ros_client.spin_until(lambda: "robot_description received" in node.output(), 30.0,
                           "the controller to read the URDF")
-    pub.publish(reference(0, 0.85))
+    good = ReferencePlan.standing(0.0, 0.85, 0.0, 0.0)
+    pub.publish(_plan_message(good, 1))
     f.send(0)
     f.ros.spin_until(lambda: len(f.commands) >= 1, 10.0, "the answer to tick 0")
-    bad_zero = reference(1, 0.0)
-    bad_nan = reference(2, 0.85)
-    bad_nan.forward_speed = float("nan")
-    for k, bad in ((1, bad_zero), (2, bad_nan)):
-        pub.publish(bad)
+    nan = _plan_message(good, 3)
+    nan.torso_height.coefficients[0] = float("nan")
+    fast = dataclasses.replace(good, forward_speed=PiecewiseCubic.constant(0.0, 1e6))
+    ground = ReferencePlan.standing(0.0, 0.0, 0.0, 0.0)
+    bad = [(BodyPlan(), "phases: 0 starts"), (nan, "non-finite coefficient"),
+           (_plan_message(fast, 4), "forward_speed reaches 1e+06 m/s"),
+           (_plan_message(ground, 5), "outside the legs' reach")]
+    for k, (msg, reason) in enumerate(bad, start=1):
+        pub.publish(msg)
+        f.ros.spin_until(lambda: reason in node.output(), 10.0, f"the refusal of '{reason}'")
         f.send(k)
         f.ros.spin_until(lambda: len(f.commands) > k, 10.0, f"the answer to tick {k}")
-    f.ros.spin_until(lambda: len(f.status) >= 3, 5.0, "three statuses")
+    f.ros.spin_until(lambda: len(f.status) >= len(bad) + 1, 5.0, "the statuses")
     assert all(np.isfinite(c.effort).all() for c in f.commands)
-    assert f.status[-1].virtual_wrench.force.z == pytest.approx(40.0 * 9.81, rel=0.1), \
-        "still holding the torso up at the last valid reference"
-    f.ros.spin_until(lambda: "body_reference ignored" in node.output(), 5.0, "the log line")
+    last = f.status[-1]
+    assert last.virtual_wrench.force.z == pytest.approx(40.0 * 9.81, rel=0.1), \
+        "still holding the torso up at the last valid plan"
+    assert last.reference.torso_height == 0.85 and last.reference.forward_speed == 0.0
+    assert node.output().count("refused") >= len(bad)
+
+
+def test_only_the_newest_state_is_answered(feeder):
+    """States sent faster than the controller answers are not queued: the answers' stamps
+    strictly increase, the newest state is answered, and older ones may be skipped
+    (never answered after a newer one): no backlog."""
+    _, f = feeder
+    f.send(0)
+    f.ros.spin_until(lambda: len(f.commands) >= 1, 10.0, "the first answer")
+    for k in range(1, 40):
+        f.send(k)
+    f.ros.spin_until(lambda: f.commands[-1].header.stamp.nanosec == 39 * 2_000_000, 10.0,
+                     "the answer to the newest state")
+    stamps = [c.header.stamp.nanosec for c in f.commands]
+    assert all(b > a for a, b in zip(stamps, stamps[1:])), stamps

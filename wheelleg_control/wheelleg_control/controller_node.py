@@ -1,23 +1,29 @@
 """Controller node: the whole-body torque controller on DDS.
 
-Subscribes ``joint_states`` and ``imu/data`` (the sensors), ``body_reference`` (the
-planner) and ``robot_description`` (the URDF, transient local). Answers every joint
-state with one ``joint_commands`` message (sensor_msgs/JointState, effort by name,
-stamped with the state it answers: what the simulator's lockstep waits for) and one
-``wbc/status`` (wheelleg_msgs/WbcStatus); optionally ``effort_commands``
-(std_msgs/Float64MultiArray, JOINT_NAMES order) for ros2_control-style drivers.
+Subscribes ``joint_states`` and ``imu/data`` (the sensors), ``body_plan`` (the planner's
+references as piecewise cubics, transient local) and ``robot_description`` (the URDF,
+transient local). For the newest state whose joint state and IMU sample (same stamp)
+are both in, it samples the plan at that stamp, runs one tick and publishes one
+``joint_commands`` (sensor_msgs/JointState, effort by name, stamped with the state it
+answers: what the simulator's lockstep waits for, and what a free-running simulator
+counts as fresh) and one ``wbc/status`` (wheelleg_msgs/WbcStatus, with the reference it
+tracked); optionally ``effort_commands`` (std_msgs/Float64MultiArray, JOINT_NAMES order)
+for ros2_control-style drivers.
 
-A tick needs the joint state and the IMU sample of the same stamp and the planner's
-reference of that stamp (waited for at most ``reference_wait`` s wall; then the newest
-is used, with a warning). With ``require_reference`` the node answers no state before
-the first reference (a lockstep simulator waits meanwhile); without, it balances in
-place at its height of the first tick until a planner speaks. With no joint state for ``stale_timeout`` s
+The sensor subscriptions keep only the newest sample (keep-last 1): the node never works
+through a backlog of old states; states it had no time for are skipped. The per-tick
+loop is simulator <-> controller only: the planner is not in it. With
+``require_reference`` the node answers no state before the first plan (a lockstep
+simulator waits meanwhile); without, it balances in place at its height of the first
+tick until a planner speaks. A plan that cannot be tracked (plan_check.py) is refused
+with a log line; the previous one stays. With no joint state for ``stale_timeout`` s
 (wall), the node publishes the safe command and an error status.
 Parameters: ``config/controller.yaml``.
 """
 
 from __future__ import annotations
 
+import array
 import sys
 import time
 from dataclasses import dataclass
@@ -25,84 +31,58 @@ from dataclasses import dataclass
 import numpy as np
 from rclpy.clock import Clock as SteadyClock, ClockType
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.time import Time
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray, String
-from wheelleg_msgs.msg import BodyReference, WbcStatus
+from wheelleg_msgs.msg import BodyPlan, WbcStatus
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import dataclass_from_params, node_parameters
+from wheelleg_common.plan import ReferencePlan
+from wheelleg_common.plan_message import origin_ns, plan_from_message, reference_message
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_common.safety import safe_torques
 from wheelleg_control.estimator import Measurements
+from wheelleg_control.plan_check import PlanLimits, plan_problem
 from wheelleg_control.whole_body_controller import ControlOutput, ControllerConfig, WholeBodyController
 
-_MAX_PENDING = 50  # states kept while waiting for their IMU sample
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+#: Sensors: reliable (a lockstep simulator waits for every answer) but only the newest
+#: sample is kept, so that a slow tick never leaves a queue of old states behind it.
+NEWEST = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                    reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
+_NAMES = list(JOINT_NAMES)
 
 
 @dataclass(frozen=True)
 class ControllerNodeConfig:
     """Parameters of the controller node (``config/controller.yaml``).
 
-    reference_wait: wall time to wait for the reference of a state's stamp [s].
-    require_reference: answer no state before the first body_reference.
+    require_reference: answer no state before the first body_plan.
     stale_timeout: wall time without joint states that makes inputs stale [s].
     safe_damping: hip/knee damping of the safe command [N m s/rad].
     publish_effort_array: also publish std_msgs/Float64MultiArray on effort_commands.
+    frame_id: frame_id of the tracked reference in wbc/status (the natural frame).
+    plan_limits: what a received plan may ask, see PlanLimits.
     controller: the controller core's parameters, see ControllerConfig.
     """
 
-    reference_wait: float
     require_reference: bool
     stale_timeout: float
     safe_damping: float
     publish_effort_array: bool
+    frame_id: str
+    plan_limits: PlanLimits
     controller: ControllerConfig
 
     def __post_init__(self) -> None:
-        for name in ("reference_wait", "stale_timeout", "safe_damping"):
+        for name in ("stale_timeout", "safe_damping"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
-
-
-def reference_from_message(msg: BodyReference) -> BodyReferenceSample:
-    """The controller's reference type from a BodyReference message."""
-    return BodyReferenceSample(
-        phase=Phase(msg.phase), phase_elapsed=msg.phase_elapsed,
-        torso_height=msg.torso_height, torso_vertical_velocity=msg.torso_vertical_velocity,
-        torso_vertical_acceleration=msg.torso_vertical_acceleration,
-        forward_speed=msg.forward_speed, forward_acceleration=msg.forward_acceleration,
-        roll=msg.roll, pitch=msg.pitch, yaw_rate=msg.yaw_rate,
-        wheel_x=msg.wheel_position.x, wheel_z=msg.wheel_position.z,
-        wheel_vx=msg.wheel_velocity.x, wheel_vz=msg.wheel_velocity.z,
-    )
-
-
-def reference_problem(msg: BodyReference, geometry) -> str | None:
-    """Why a body reference cannot be tracked, if so: a non-finite field, an unknown phase,
-    or (on the ground) a torso height outside the legs' reach. An all-zero message is
-    refused here (height 0)."""
-    values = [msg.phase_elapsed, msg.torso_height, msg.torso_vertical_velocity,
-              msg.torso_vertical_acceleration, msg.forward_speed, msg.forward_acceleration,
-              msg.roll, msg.pitch, msg.yaw_rate, msg.wheel_position.x, msg.wheel_position.z,
-              msg.wheel_velocity.x, msg.wheel_velocity.z]
-    if not all(np.isfinite(values)):
-        return "non-finite field"
-    if msg.phase not in tuple(Phase):
-        return f"unknown phase {msg.phase}"
-    legs = geometry.thigh_length + geometry.shank_length
-    low = geometry.wheel_radius + geometry.torso_size[2] / 2 + 0.2 * legs  # deep crouch
-    high = geometry.wheel_radius + geometry.torso_size[2] / 2 + legs  # legs straight
-    if msg.phase != Phase.FLIGHT and not low <= msg.torso_height <= high:
-        return (f"torso_height {msg.torso_height:.3f} m outside the legs' reach "
-                f"[{low:.2f}, {high:.2f}] m")
-    return None
 
 
 def hold_reference(height: float) -> BodyReferenceSample:
@@ -111,26 +91,26 @@ def hold_reference(height: float) -> BodyReferenceSample:
                                0.0, -height, 0.0, 0.0)
 
 
-def status_message(out: ControlOutput, stamp, level: int, text: str,
-                   gravity_support: float) -> WbcStatus:
+def status_message(out: ControlOutput, stamp_ns: int, level: int, text: str,
+                   gravity_support: float, reference: BodyReferenceSample,
+                   frame_id: str) -> WbcStatus:
     """WbcStatus of one controller tick; ``gravity_support`` = m_b g [N], added to F_z in
     stance (the message carries the wrench the legs must apply, as the paper's Fig. 8)."""
     msg = WbcStatus()
-    msg.header.stamp = stamp
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
     msg.level = level
     msg.message = text
     msg.phase = int(out.mode)
     e = out.estimate
     msg.left_contact, msg.right_contact = bool(e.contact[0]), bool(e.contact[1])
-    w = np.array(out.virtual_wrench, dtype=float)
-    if out.mode != Phase.FLIGHT:
-        w[2] += gravity_support
-    else:
-        w[:] = 0.0
+    w = out.virtual_wrench
     f, n = msg.virtual_wrench.force, msg.virtual_wrench.torque
-    f.x, f.y, f.z, n.x, n.y, n.z = (float(v) for v in w)
-    msg.right_leg_wrench = out.leg_wrenches[0:3].tolist()
-    msg.left_leg_wrench = out.leg_wrenches[3:6].tolist()
+    if out.mode != Phase.FLIGHT:
+        f.x, f.y, f.z = float(w[0]), float(w[1]), float(w[2]) + gravity_support
+        n.x, n.y, n.z = float(w[3]), float(w[4]), float(w[5])
+    x = out.leg_wrenches
+    msg.right_leg_wrench = array.array("d", (x[0], x[1], x[2]))
+    msg.left_leg_wrench = array.array("d", (x[3], x[4], x[5]))
     if out.qp is not None:
         msg.qp_status = out.qp.status
         msg.qp_iterations = out.qp.iterations
@@ -141,8 +121,9 @@ def status_message(out: ControlOutput, stamp, level: int, text: str,
     msg.forward_speed = e.forward_speed
     msg.roll, msg.pitch, msg.yaw = e.roll, e.pitch, e.yaw
     msg.pitch_rate, msg.yaw_rate = e.pitch_rate, e.yaw_rate
-    msg.joint_names = list(JOINT_NAMES)
-    msg.joint_torques = out.torques.tolist()
+    reference_message(reference, stamp_ns, frame_id, msg.reference)
+    msg.joint_names = _NAMES
+    msg.joint_torques = array.array("d", out.torques)
     return msg
 
 
@@ -154,29 +135,31 @@ class ControllerNode(Node):
         self.config = dataclass_from_params(
             ControllerNodeConfig, node_parameters(self), source="controller parameters")
         self.controller: WholeBodyController | None = None
-        self.states: dict[int, JointState] = {}
-        self.imus: dict[int, Imu] = {}
-        self.references: dict[int, BodyReference] = {}
-        self.latest_reference: BodyReference | None = None
+        self.state: tuple[int, JointState] | None = None  # newest joint state (stamp, msg)
+        self.imu: tuple[int, Imu] | None = None  # newest IMU sample
+        self.last_tick_ns = -1  # stamp of the last state answered
+        self.plan: ReferencePlan | None = None
+        self.plan_origin_ns = 0
+        self.plan_revision = 0
+        self.late_plans = 0
+        self.rejected_plans = 0
+        self.skipped_states = 0
         self.hold: BodyReferenceSample | None = None
-        self.pending_since: float | None = None
         self.last_state_wall = time.monotonic()
         self.seen_state = False
         self.stale = False
-        self.reference_misses = 0
-        self.rejected_references = 0
         self._last_warn = -np.inf
         self.pub_cmd = self.create_publisher(JointState, "joint_commands", RELIABLE)
         self.pub_status = self.create_publisher(WbcStatus, "wbc/status", RELIABLE)
         self.pub_array = (self.create_publisher(Float64MultiArray, "effort_commands", RELIABLE)
                           if self.config.publish_effort_array else None)
         self.create_subscription(String, "robot_description", self._on_description, LATCHED)
-        self.create_subscription(JointState, "joint_states", self._on_state, RELIABLE)
-        self.create_subscription(Imu, "imu/data", self._on_imu, RELIABLE)
-        self.create_subscription(BodyReference, "body_reference", self._on_reference, RELIABLE)
-        # wall-clock watchdog (reference wait, stale inputs): not on the sim clock, which
-        # stops when the simulator does
-        self.create_timer(0.01, self._on_timer,
+        self.create_subscription(JointState, "joint_states", self._on_state, NEWEST)
+        self.create_subscription(Imu, "imu/data", self._on_imu, NEWEST)
+        self.create_subscription(BodyPlan, "body_plan", self._on_plan, LATCHED)
+        # wall-clock watchdog (stale inputs): not on the sim clock, which stops when the
+        # simulator does
+        self.create_timer(0.05, self._on_timer,
                           clock=SteadyClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info("waiting for robot_description")
 
@@ -191,13 +174,19 @@ class ControllerNode(Node):
             self.get_logger().error(f"cannot use robot_description: {exc}")
             return
         self.get_logger().info("robot_description received: controlling")
+        if self._pending_plan is not None:
+            self._on_plan(self._pending_plan)
         self._try_tick()
 
+    _pending_plan: BodyPlan | None = None  # a plan that came before the description
+
     def _on_state(self, msg: JointState) -> None:
-        self.states[_ns(msg.header.stamp)] = msg
-        if len(self.states) > _MAX_PENDING:  # IMU samples are not arriving
-            self._warn("joint states without IMU samples: dropping the oldest")
-            del self.states[min(self.states)]
+        stamp = _ns(msg.header.stamp)
+        if stamp <= self.last_tick_ns:
+            return  # answered already (a lockstep simulator republishes its start state)
+        if self.state is not None and self.state[0] > self.last_tick_ns:
+            self.skipped_states += 1  # newer data came before this one was used
+        self.state = (stamp, msg)
         self.last_state_wall = time.monotonic()
         self.seen_state = True
         if self.stale:
@@ -206,59 +195,58 @@ class ControllerNode(Node):
         self._try_tick()
 
     def _on_imu(self, msg: Imu) -> None:
-        self.imus[_ns(msg.header.stamp)] = msg
-        self._try_tick()
+        stamp = _ns(msg.header.stamp)
+        if stamp > self.last_tick_ns:
+            self.imu = (stamp, msg)
+            self._try_tick()
 
-    def _on_reference(self, msg: BodyReference) -> None:
-        if self.controller is not None:
-            problem = reference_problem(msg, self.controller.geometry)
-            if problem is not None:
-                self.rejected_references += 1
-                self._warn(f"body_reference ignored: {problem} "
-                           f"({self.rejected_references} so far)")
-                return
-        self.references[_ns(msg.header.stamp)] = msg
-        self.latest_reference = msg
+    def _on_plan(self, msg: BodyPlan) -> None:
+        if self.controller is None:
+            self._pending_plan = msg
+            return
+        self._pending_plan = None
+        try:
+            plan = plan_from_message(msg)
+            problem = plan_problem(plan, self.controller.geometry, self.config.plan_limits)
+        except ValueError as exc:
+            problem = str(exc)
+        if problem is not None:
+            self.rejected_plans += 1
+            self.get_logger().error(f"body_plan revision {msg.revision} refused: {problem} "
+                                    f"({self.rejected_plans} refused so far); keeping "
+                                    f"revision {self.plan_revision}")
+            return
+        origin = origin_ns(msg)
+        effective_ns = origin + round(msg.changed_from * 1e9)
+        if self.plan is not None and effective_ns < self.last_tick_ns:
+            self.late_plans += 1
+            self._warn(f"body_plan revision {msg.revision} came "
+                       f"{(self.last_tick_ns - effective_ns) * 1e-6:.1f} ms (sim time) after "
+                       f"it took effect ({self.late_plans} late so far): used from now on")
+        self.plan, self.plan_origin_ns, self.plan_revision = plan, origin, msg.revision
         self._try_tick()
 
     def _on_timer(self) -> None:
-        now = time.monotonic()
-        if self.pending_since is not None and now - self.pending_since > self.config.reference_wait:
-            self._try_tick(give_up_waiting=True)
         if (self.seen_state and not self.stale
-                and now - self.last_state_wall > self.config.stale_timeout):
+                and time.monotonic() - self.last_state_wall > self.config.stale_timeout):
             self.stale = True
             self._publish_safe()
 
     # -- ticks ----------------------------------------------------------------------
 
-    def _try_tick(self, give_up_waiting: bool = False) -> None:
-        """Run the controller for the oldest state whose IMU sample is in."""
-        if self.controller is None or not self.states:
+    def _try_tick(self) -> None:
+        """Run the controller for the newest state once its IMU sample is in."""
+        if self.controller is None or self.state is None or self.imu is None:
             return
-        stamp = min(self.states)
-        if stamp not in self.imus:
+        stamp = self.state[0]
+        if self.imu[0] != stamp or stamp <= self.last_tick_ns:
             return
-        reference_msg = self.references.get(stamp)
-        if self.latest_reference is None and self.config.require_reference:
-            return  # no reference yet: the lockstep simulator waits with us
-        if reference_msg is None and self.latest_reference is not None and not give_up_waiting:
-            if self.pending_since is None:
-                self.pending_since = time.monotonic()
-            return  # the planner's reference for this stamp is probably on its way
-        self.pending_since = None
-        state = self.states.pop(stamp)
-        imu = self.imus.pop(stamp)
-        self._tick(stamp, state, imu, reference_msg, missed=give_up_waiting)
-        # forget what is older than the tick just made
-        for store in (self.states, self.imus, self.references):
-            for key in [k for k in store if k <= stamp]:
-                del store[key]
-        if self.states:
-            self._try_tick()
+        if self.plan is None and self.config.require_reference:
+            return  # no plan yet: the lockstep simulator waits with us
+        self.last_tick_ns = stamp
+        self._tick(stamp, self.state[1], self.imu[1])
 
-    def _tick(self, stamp: int, state: JointState, imu: Imu, reference_msg: BodyReference | None,
-              missed: bool) -> None:
+    def _tick(self, stamp: int, state: JointState, imu: Imu) -> None:
         try:
             m = measurements(stamp, state, imu)
         except ValueError as exc:
@@ -266,33 +254,28 @@ class ControllerNode(Node):
             self._publish_safe(stamp_ns=stamp)
             return
         level, text = WbcStatus.LEVEL_OK, "ok"
-        if reference_msg is not None:
-            reference = reference_from_message(reference_msg)
-        elif self.latest_reference is not None:
-            reference = reference_from_message(self.latest_reference)
-            self.reference_misses += 1
-            level, text = WbcStatus.LEVEL_WARN, "reference of this stamp missing: newest used"
-            self._warn(f"{text} ({self.reference_misses} so far)")
+        if self.plan is not None:
+            reference = self.plan.sample((stamp - self.plan_origin_ns) * 1e-9)
         else:
             if self.hold is None:
                 self.hold = hold_reference(self.controller.estimator.update(m).height)
                 self.controller.estimator.reset()
                 self.get_logger().info(
-                    f"no body_reference: balancing in place at {self.hold.torso_height:.3f} m")
+                    f"no body_plan: balancing in place at {self.hold.torso_height:.3f} m")
             reference = self.hold
         out = self.controller.update(m, reference)
         if out.qp is not None and not out.qp.ok:
             level, text = WbcStatus.LEVEL_WARN, f"QP failed (status {out.qp.status}): last solution"
-        header_stamp = Time(nanoseconds=stamp).to_msg()
-        self._publish_torques(out.torques, header_stamp)
+        self._publish_torques(out.torques, stamp)
         support = self.controller.geometry.torso_mass * self.config.controller.gravity
-        self.pub_status.publish(status_message(out, header_stamp, level, text, support))
+        self.pub_status.publish(status_message(out, stamp, level, text, support, reference,
+                                               self.config.frame_id))
 
-    def _publish_torques(self, torques: np.ndarray, stamp) -> None:
+    def _publish_torques(self, torques: np.ndarray, stamp_ns: int) -> None:
         cmd = JointState()
-        cmd.header.stamp = stamp
-        cmd.name = list(JOINT_NAMES)
-        cmd.effort = [float(t) for t in torques]
+        cmd.header.stamp.sec, cmd.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        cmd.name = _NAMES
+        cmd.effort = array.array("d", torques)
         self.pub_cmd.publish(cmd)
         if self.pub_array is not None:
             self.pub_array.publish(Float64MultiArray(data=cmd.effort))
@@ -302,16 +285,14 @@ class ControllerNode(Node):
         text = (f"no joint_states for {self.config.stale_timeout:g} s: safe command"
                 if stamp_ns is None else "bad sensor input: safe command")
         self.get_logger().error(text)
-        last = None
-        if stamp_ns is None and self.states:
-            last = self.states[max(self.states)]
         dq = np.zeros(len(JOINT_NAMES))
+        last = self.state[1] if stamp_ns is None and self.state is not None else None
         if last is not None and len(last.velocity) == len(JOINT_NAMES):
             dq = np.asarray(last.velocity)
-        stamp = Time(nanoseconds=stamp_ns if stamp_ns is not None else 0).to_msg()
-        self._publish_torques(safe_torques(dq, self.config.safe_damping), stamp)
+        stamp_ns = stamp_ns if stamp_ns is not None else 0
+        self._publish_torques(safe_torques(dq, self.config.safe_damping), stamp_ns)
         status = WbcStatus()
-        status.header.stamp = stamp
+        status.header.stamp.sec, status.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         status.level = WbcStatus.LEVEL_ERROR
         status.message = text
         self.pub_status.publish(status)
@@ -329,18 +310,24 @@ def _ns(stamp) -> int:
 
 def measurements(stamp_ns: int, state: JointState, imu: Imu) -> Measurements:
     """Measurements in JOINT_NAMES order; ValueError if joints are missing or not finite."""
-    try:
-        index = [list(state.name).index(name) for name in JOINT_NAMES]
-    except ValueError:
-        raise ValueError(f"joint_states lacks one of {list(JOINT_NAMES)}") from None
-    n = len(state.name)
+    names = list(state.name)
+    if names == _NAMES:
+        index = slice(None)  # the simulator's order: no reordering
+    else:
+        try:
+            index = [names.index(name) for name in JOINT_NAMES]
+        except ValueError:
+            raise ValueError(f"joint_states lacks one of {_NAMES}") from None
+    n = len(names)
     if not (len(state.position) == len(state.velocity) == n):
         raise ValueError("joint_states position/velocity sizes differ from name")
-    effort = np.asarray(state.effort)[index] if len(state.effort) == n else np.zeros(len(index))
+    effort = (np.array(state.effort, dtype=float)[index] if len(state.effort) == n
+              else np.zeros(len(JOINT_NAMES)))
     o, w, a = imu.orientation, imu.angular_velocity, imu.linear_acceleration
     m = Measurements(
         time=stamp_ns * 1e-9,
-        q=np.asarray(state.position)[index], dq=np.asarray(state.velocity)[index], tau=effort,
+        q=np.array(state.position, dtype=float)[index],
+        dq=np.array(state.velocity, dtype=float)[index], tau=effort,
         orientation=np.array([o.x, o.y, o.z, o.w]),
         angular_velocity=np.array([w.x, w.y, w.z]),
         specific_force=np.array([a.x, a.y, a.z]),

@@ -3,8 +3,11 @@ estimator + whole-body controller, stepped in lockstep at the control rate.
 
 Deterministic (same inputs, same trajectory) and fast: used by tests, sweeps and
 benchmarks. It runs the same cores in the same order as the lockstep node graph:
-at tick k (sim time t_k) the scenario's commands due by t_k reach the planner, the
-simulator's state of t_k and the planner's reference of t_k go to the controller, and
+at tick k (sim time t_k) the scenario's commands due by t_k reach the planner (the
+graph's scenario player stamps its jumps with their due time, and its first speed
+command comes before sim time starts), the simulator's state of t_k and the planner's
+reference plan sampled at t_k (what the controller node does with its copy of
+body_plan: the same piecewise cubics, so the same numbers) go to the controller, and
 its torques drive the world for one control period.
 """
 
@@ -118,7 +121,8 @@ class InProcessLoop:
                 self._apply_event(events[next_event], t, trace)
                 next_event += 1
             state = self.world.state()
-            reference = self.planner.sample(t)
+            self.planner.sample(t)  # advances the planner's phases to t
+            reference = self.planner.reference.sample(t)  # as the controller node samples
             for change in self.planner.poll_phase_changes():
                 trace.events.append((change.time, "phase", change.phase.name.lower()))
             start = time.perf_counter()

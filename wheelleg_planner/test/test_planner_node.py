@@ -166,11 +166,13 @@ class PlannerHarness:
 
 def start_planner(launch, *extra: str):
     """A planner node with the paper's Eq. 8 (whole-body ballistics off: the tests compare
-    with Eq. 8's hand values; test_jump_plan.py covers the generalization)."""
+    with Eq. 8's hand values; test_jump_plan.py covers the generalization), one
+    body_reference per 2 ms /clock tick of this harness and commands planned at the
+    latest tick (command_lead 0; test_body_plan_* cover the lead)."""
     return launch("wheelleg_planner.planner_node",
                   "--params-file", str(config_dir() / "planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "planner.whole_body_ballistics:=false",
-                  *extra)
+                  "-p", "reference_rate:=500.0", "-p", "command_lead:=0.0", *extra)
 
 
 def stop_cleanly(node) -> None:
@@ -400,27 +402,25 @@ def test_tools_exit_2_without_a_planner(ros_domain):
 
 
 def test_future_stamped_jump_starts_on_its_tick(planner):
-    """A jump command stamped 20 ms (10 ticks) ahead is held, not answered, until /clock
-    reaches its stamp; then it is ACCEPTED with the takeoff exactly at the stamp: what
-    makes the scenario player's jumps land on the same tick as in the in-process loop."""
+    """A jump command stamped 20 ms (10 ticks) ahead is planned at once for its stamp:
+    ACCEPTED before /clock gets there, with the takeoff exactly at the stamp, and the
+    body_plan that carries it comes ahead of time — what makes the scenario player's
+    jumps start on the same tick as in the in-process loop. A jump stamped further ahead
+    than max_schedule_ahead (10 s; e.g. a wall-clock stamp on a sim-time graph) is
+    REJECTED with the reason at once instead of being queued for ever."""
     from rclpy.time import Time
     from std_msgs.msg import Header
 
     planner.tick()
     due = planner.t_ns + 20_000_000
-    first = len(planner.statuses)
-    planner.pub_jump.publish(planner.JumpCommand(
-        header=Header(stamp=Time(nanoseconds=due).to_msg()),
-        obstacle_height=0.35))
-    answers = (planner.JumpStatus.EVENT_ACCEPTED, planner.JumpStatus.EVENT_REJECTED)
-
-    def answered():
-        return [s for s in planner.statuses[first:] if s.event in answers]
-
-    while planner.t_ns + 2_000_000 < due:
-        planner.tick()
-        assert not answered(), "held until its stamp"
-    planner.tick_until(lambda: bool(answered()), 5, "the answer once the stamp is reached")
-    status = answered()[0]
+    status = planner.jump(0.35, header=Header(stamp=Time(nanoseconds=due).to_msg()))
     assert status.accepted, status.reason
     assert stamp_ns(status.takeoff_time) == due
+    assert planner.t_ns < due, "answered before the clock reached the stamp"
+    planner.tick_until(lambda: planner.references[-1].phase == Phase.TAKEOFF, 20, "takeoff")
+    first_takeoff = next(r for r in planner.references if r.phase == Phase.TAKEOFF)
+    assert stamp_ns(first_takeoff.header.stamp) == due
+
+    far = planner.t_ns + 1_800_000_000 * 1_000_000_000
+    late = planner.jump(0.35, header=Header(stamp=Time(nanoseconds=far).to_msg()))
+    assert late.event == late.EVENT_REJECTED and "ahead of the clock" in late.reason

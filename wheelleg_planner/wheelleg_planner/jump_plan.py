@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.plan import PiecewiseCubic
 from wheelleg_common.reference import Phase
 
 from .cubic import CubicSegment
@@ -241,8 +242,51 @@ class JumpPlan:
         elapsed = t - self.end_time if t >= self.end_time else 0.0
         return self._grounded(phase, elapsed, k.stand_height, 0.0, 0.0)
 
+    def boundaries(self) -> tuple[float, float, float, float]:
+        """Start times [s] of takeoff, flight, buffer and the stance after the jump."""
+        return self.t_start, self.liftoff_time, self.touchdown_time, self.end_time
+
+    def torso_height_pieces(self) -> PiecewiseCubic:
+        """The torso height reference from t_start on as one piecewise cubic [m]: the
+        takeoff cubic, the ballistic flight (two cubics: z = z_hat - kappa w_z with
+        z_hat quadratic, split at the apex where w_z changes cubic), the buffer cubic,
+        then H0 for ever."""
+        k = self.keys
+        kappa, g = k.leg_factor, k.gravity
+        rise_speed = k.liftoff_speed * (1.0 - kappa)
+        z_hat0 = k.liftoff_height * (1.0 - kappa)
+        r = k.rise_duration
+        z_hat_apex = z_hat0 + rise_speed * r - 0.5 * g * r * r
+        flight = []
+        for (a, b, c, d), (y0, v0) in ((self.retract.coefficients, (z_hat0, rise_speed)),
+                                       (self.extend.coefficients,
+                                        (z_hat_apex, rise_speed - g * r))):
+            flight.append((y0 - kappa * d, v0 - kappa * c, -0.5 * g - kappa * b, -kappa * a))
+        coefficients = (_lowest_first(self.takeoff) + flight[0] + flight[1]
+                        + _lowest_first(self.buffer) + (k.stand_height, 0.0, 0.0, 0.0))
+        knots = (self.t_start, self.liftoff_time, self.apex_time, self.touchdown_time,
+                 self.end_time)
+        return PiecewiseCubic(knots, coefficients)
+
+    def wheel_z_pieces(self) -> PiecewiseCubic:
+        """The wheel reference relative to the torso from t_start on [m]: minus the torso
+        height on the ground, the retract and extend cubics in flight, then -H0."""
+        negated = tuple(-c for c in _lowest_first(self.takeoff))
+        coefficients = (negated + _lowest_first(self.retract) + _lowest_first(self.extend)
+                        + tuple(-c for c in _lowest_first(self.buffer))
+                        + (-self.keys.stand_height, 0.0, 0.0, 0.0))
+        knots = (self.t_start, self.liftoff_time, self.apex_time, self.touchdown_time,
+                 self.end_time)
+        return PiecewiseCubic(knots, coefficients)
+
     def _grounded(
         self, phase: Phase, elapsed: float, z: float, dz: float, ddz: float
     ) -> JumpSample:
         """A sample with the wheel on the ground: wheel = −torso height."""
         return JumpSample(phase, elapsed, z, dz, ddz, self.wheel_x, -z, 0.0, -dz)
+
+
+def _lowest_first(segment: CubicSegment) -> tuple[float, float, float, float]:
+    """Eq. 9's (a, b, c, d) of ``segment`` as (c0, c1, c2, c3) = (d, c, b, a)."""
+    a, b, c, d = segment.coefficients
+    return d, c, b, a

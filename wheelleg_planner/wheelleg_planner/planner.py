@@ -4,9 +4,15 @@ Driven by the caller's clock (sim time, s); no wall clock, no threads, so the sa
 calls give the same reference. Frames as in wheelleg_msgs/BodyReference: natural frame,
 heights above the ground, the wheel reference relative to the torso CoM.
 
+The references are kept as what they are, a :class:`wheelleg_common.plan.ReferencePlan`
+of piecewise cubics (:attr:`JumpPlanner.reference`): every accepted command splices its
+change into it at the time it takes effect, and :meth:`JumpPlanner.sample` samples it.
+The node graph publishes that plan (wheelleg_msgs/BodyPlan) whenever it changes; the
+controller samples its copy each control period.
+
 While a jump is planned or under way the forward-speed ramp and the yaw rate are
-held: velocity commands are stored and applied when the jump ends (the takeoff
-timing assumes a constant speed, and in flight the wheels cannot drive).
+held: velocity commands take effect when the jump ends (the takeoff timing assumes a
+constant speed, and in flight the wheels cannot drive).
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
 from wheelleg_common.reference import BodyReferenceSample
 
 from .config import PlannerConfig, PlannerRobot
@@ -83,12 +90,14 @@ class JumpPlanner:
             config.max_forward_acceleration, config.max_forward_jerk, start_time, 0.0
         )
         self._yaw_rate = 0.0
-        self._deferred: tuple[float, float] | None = None
         self._plan: JumpPlan | None = None
         self._jump_id = 0
         self._phase = Phase.STANCE
-        self._stance_since = start_time
         self._events: list[PhaseChange] = []
+        self._reference = ReferencePlan.standing(
+            start_time, config.stand_height, config.wheel_x, config.pitch_reference)
+        self._revision = 1
+        self._changed_from = start_time
 
     @property
     def phase(self) -> Phase:
@@ -99,6 +108,21 @@ class JumpPlanner:
     def plan(self) -> JumpPlan | None:
         """The jump planned or under way, if any."""
         return self._plan
+
+    @property
+    def reference(self) -> ReferencePlan:
+        """The references of every time from the start on, as piecewise cubics."""
+        return self._reference
+
+    @property
+    def revision(self) -> int:
+        """Counts the changes of :attr:`reference` (1 = the initial stance)."""
+        return self._revision
+
+    @property
+    def changed_from(self) -> float:
+        """Earliest time [s] that the last change of :attr:`reference` affects."""
+        return self._changed_from
 
     def set_velocity_command(
         self, forward_speed: float, yaw_rate: float, t: float
@@ -117,10 +141,9 @@ class JumpPlanner:
         if yaw != yaw_rate:
             notes.append(f"yaw rate {yaw_rate} clamped to {yaw} rad/s")
         if self._plan is not None:
-            self._deferred = (speed, yaw)
             notes.append(f"deferred until jump {self._jump_id} ends")
-        else:
-            self._apply_velocity(speed, yaw, t)
+            t = self._plan.end_time
+        self._apply_velocity(speed, yaw, t)
         return VelocityDecision(True, "; ".join(notes))
 
     def request_jump(self, command: JumpRequest, t: float) -> JumpDecision:
@@ -132,6 +155,14 @@ class JumpPlanner:
         plan, timing = outcome
         self._jump_id += 1
         self._plan = plan
+        takeoff, liftoff, touchdown, end = plan.boundaries()
+        reference = self._reference.with_channel(
+            "torso_height", takeoff, plan.torso_height_pieces())
+        reference = reference.with_channel("wheel_z", takeoff, plan.wheel_z_pieces())
+        ids = (self._jump_id,) * 3 + (0,)
+        self._changed(reference.with_phases(
+            takeoff, (takeoff, liftoff, touchdown, end),
+            (Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER, Phase.STANCE), ids), takeoff)
         self._advance(t)
         return JumpDecision(True, self._summary(plan) + timing, plan, self._jump_id)
 
@@ -152,7 +183,7 @@ class JumpPlanner:
                 f"jump {self._jump_id} is already planned or under way "
                 f"(phase {self._phase.name})"
             )
-        speed, _ = self._ramp.sample(t)
+        speed = self._reference.forward_speed.sample(t)[0]
         problem = speed_problem(speed, self._ramp.target, config)
         if problem is not None:
             return problem
@@ -195,42 +226,11 @@ class JumpPlanner:
     def sample(self, t: float) -> BodyReferenceSample:
         """The body reference at t [s]; also records phase changes up to t."""
         self._advance(t)
-        speed, acceleration = self._ramp.sample(t)
-        config = self._config
-        if self._plan is not None and self._phase is not Phase.STANCE:
-            jump = self._plan.sample(t)
-            return BodyReferenceSample(
-                phase=jump.phase,
-                phase_elapsed=jump.phase_elapsed,
-                torso_height=jump.torso_height,
-                torso_vertical_velocity=jump.torso_velocity,
-                torso_vertical_acceleration=jump.torso_acceleration,
-                forward_speed=speed,
-                forward_acceleration=acceleration,
-                roll=0.0,
-                pitch=config.pitch_reference,
-                yaw_rate=self._yaw_rate,
-                wheel_x=jump.wheel_x,
-                wheel_z=jump.wheel_z,
-                wheel_vx=jump.wheel_vx,
-                wheel_vz=jump.wheel_vz,
-            )
-        return BodyReferenceSample(
-            phase=Phase.STANCE,
-            phase_elapsed=max(t - self._stance_since, 0.0),
-            torso_height=config.stand_height,
-            torso_vertical_velocity=0.0,
-            torso_vertical_acceleration=0.0,
-            forward_speed=speed,
-            forward_acceleration=acceleration,
-            roll=0.0,
-            pitch=config.pitch_reference,
-            yaw_rate=self._yaw_rate,
-            wheel_x=config.wheel_x,
-            wheel_z=-config.stand_height,
-            wheel_vx=0.0,
-            wheel_vz=0.0,
-        )
+        return self._reference.sample(t)
+
+    def prune(self, t: float) -> None:
+        """Forget the references before t [s] (keeps the plan message short)."""
+        self._reference = self._reference.pruned(t)
 
     def poll_phase_changes(self) -> list[PhaseChange]:
         """Phase changes since the last poll, oldest first."""
@@ -254,15 +254,25 @@ class JumpPlanner:
             self._events.append(PhaseChange(self._jump_id, phase, time))
             if phase is Phase.STANCE:
                 self._plan = plan = None
-                self._stance_since = time
-                if self._deferred is not None:
-                    self._apply_velocity(*self._deferred, time)
-                    self._deferred = None
 
     def _apply_velocity(self, speed: float, yaw_rate: float, t: float) -> None:
+        """Re-target the speed ramp and set the yaw rate from t [s] on."""
+        reference = self._reference
         if speed != self._ramp.target:
-            self._ramp.set_target(speed, t)
-        self._yaw_rate = yaw_rate
+            v, a, _ = reference.forward_speed.sample(t)
+            self._ramp.set_target(speed, t, (v, a))
+            reference = reference.with_channel("forward_speed", t, self._ramp.pieces())
+        if yaw_rate != self._yaw_rate:
+            self._yaw_rate = yaw_rate
+            reference = reference.with_channel(
+                "yaw_rate", t, PiecewiseCubic.constant(t, yaw_rate))
+        if reference is not self._reference:
+            self._changed(reference, t)
+
+    def _changed(self, reference: ReferencePlan, t: float) -> None:
+        self._reference = reference
+        self._revision += 1
+        self._changed_from = t
 
     def _summary(self, plan: JumpPlan) -> str:
         keys = plan.keys

@@ -1,19 +1,25 @@
-"""Planner node: jump commands and velocity commands in, body references out.
+"""Planner node: jump commands and velocity commands in, the reference plan out.
 
 Subscribes ``jump_command`` (wheelleg_msgs/JumpCommand), ``cmd_vel``
 (geometry_msgs/Twist, or TwistStamped with ``cmd_vel_stamped``) and
 ``robot_description`` (the URDF: torso mass, link lengths, wheel radius and knee torque
-limit for the planner's torque rule). Publishes ``body_reference``
-(wheelleg_msgs/BodyReference) at ``rate`` in sim time and ``jump_status``
-(wheelleg_msgs/JumpStatus) for every accepted or rejected command and phase change.
+limit for the planner's torque rule). Publishes
 
-With ``use_sim_time`` the references follow ``/clock``: one sample per clock tick (the
-simulator publishes one per control period), stamped with the tick's time, so a
-lockstep controller gets the reference of exactly the state it answers. Commands are
-planned at the latest tick this node has received (not at the node clock, which rclpy
-updates from a second, best-effort /clock subscription in no fixed order with ours), and
-commands that arrive before the first tick are rejected. Without sim time a wall-clock
-timer publishes at ``rate``. Parameters: ``config/planner.yaml``.
+- ``body_plan`` (wheelleg_msgs/BodyPlan, reliable, transient local): the references as
+  piecewise cubics, whenever a command changes them; the controller samples it every
+  control period, so the planner is not in the per-tick loop;
+- ``body_reference`` (wheelleg_msgs/BodyReference): the plan sampled at
+  ``reference_rate`` (sim time), for people and plots;
+- ``jump_status`` (wheelleg_msgs/JumpStatus): every accepted or rejected command, and
+  each phase change once the clock has passed it (stamped with the plan's time).
+
+A command takes effect ``command_lead`` s after the planner's clock (the latest
+``/clock`` with ``use_sim_time``), so that the new plan reaches the controller before
+it matters; commands that come before sim time has started (the clock has not moved
+yet) take effect at once, and a jump stamped in the future (at most
+``max_schedule_ahead`` s) is planned at once for its stamp: both are what makes a
+lockstep run repeatable. Without sim time the node runs on the wall clock, the plan's
+time origin is the node's start. Parameters: ``config/planner.yaml``.
 """
 
 from __future__ import annotations
@@ -28,14 +34,15 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
-from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
+from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus
 
 from wheelleg_common.description import RobotGeometry
 from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import dataclass_from_params, node_parameters
+from wheelleg_common.plan_message import plan_to_message, reference_message
 from wheelleg_planner.config import PlannerConfig, PlannerRobot
 from wheelleg_planner.jump_plan import Phase
-from wheelleg_planner.planner import BodyReferenceSample, JumpDecision, JumpPlanner, JumpRequest
+from wheelleg_planner.planner import JumpDecision, JumpPlanner, JumpRequest, PhaseChange
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
@@ -47,42 +54,30 @@ LATCHED = QoSProfile(
 class PlannerNodeConfig:
     """Parameters of the planner node (``config/planner.yaml``).
 
-    rate: body_reference rate without sim time [Hz]; with sim time, one per /clock tick.
+    reference_rate: body_reference rate [Hz] (of sim time with use_sim_time: one sample
+        per /clock that crosses a multiple of 1 / reference_rate).
+    command_lead: a command takes effect this long after the node's clock [s].
+    max_schedule_ahead: a jump stamped further ahead of the clock is rejected [s].
+    plan_history: the published plan keeps this much of the past [s].
     cmd_vel_stamped: take geometry_msgs/TwistStamped on cmd_vel instead of Twist.
     frame_id: frame_id of the references (the natural frame's name).
     planner: the planner core's parameters, see PlannerConfig.
     """
 
-    rate: float
+    reference_rate: float
+    command_lead: float
+    max_schedule_ahead: float
+    plan_history: float
     cmd_vel_stamped: bool
     frame_id: str
     planner: PlannerConfig
 
     def __post_init__(self) -> None:
-        if not self.rate > 0:
-            raise ValueError(f"rate must be > 0 Hz, got {self.rate}")
-
-
-def reference_message(sample: BodyReferenceSample, stamp_ns: int, frame_id: str) -> BodyReference:
-    """A BodyReference message of a planner sample."""
-    msg = BodyReference()
-    msg.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
-    msg.header.frame_id = frame_id
-    msg.phase = int(sample.phase)
-    msg.phase_elapsed = sample.phase_elapsed
-    msg.torso_height = sample.torso_height
-    msg.torso_vertical_velocity = sample.torso_vertical_velocity
-    msg.torso_vertical_acceleration = sample.torso_vertical_acceleration
-    msg.forward_speed = sample.forward_speed
-    msg.forward_acceleration = sample.forward_acceleration
-    msg.roll = sample.roll
-    msg.pitch = sample.pitch
-    msg.yaw_rate = sample.yaw_rate
-    msg.wheel_position.x = sample.wheel_x
-    msg.wheel_position.z = sample.wheel_z
-    msg.wheel_velocity.x = sample.wheel_vx
-    msg.wheel_velocity.z = sample.wheel_vz
-    return msg
+        if not self.reference_rate > 0:
+            raise ValueError(f"reference_rate must be > 0 Hz, got {self.reference_rate}")
+        for name in ("command_lead", "max_schedule_ahead", "plan_history"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name} must be >= 0 s, got {getattr(self, name)}")
 
 
 class PlannerNode(Node):
@@ -94,34 +89,49 @@ class PlannerNode(Node):
             PlannerNodeConfig, node_parameters(self), source="planner parameters"
         )
         self.planner: JumpPlanner | None = None
-        self.last_sample_ns: int | None = None
-        self.scheduled: list[tuple[int, JumpCommand]] = []  # future-stamped jumps, by stamp
         self.pending_twist: Twist | None = None  # cmd_vel that came before the first tick
-        self.last_reference: BodyReference | None = None
-        self.clock_ns: int | None = None  # latest /clock tick (use_sim_time)
+        self.published_revision = 0
+        self.phase_events: list[PhaseChange] = []  # planned, published once the clock is there
         self.jump_heights: dict[int, float] = {}  # H_pt of accepted jumps not yet over
+        self.sim_time = bool(self.get_parameter("use_sim_time").value)
+        # Plan times are seconds from this origin: 0 on sim time, the start on wall time.
+        self.origin_ns = 0 if self.sim_time else self.get_clock().now().nanoseconds
+        self.clock_ns: int | None = None  # latest /clock (use_sim_time)
+        self.first_clock_ns: int | None = None
+        self.next_reference_ns = 0
+        self.reference_period_ns = round(1e9 / self.config.reference_rate)
+        self.pub_plan = self.create_publisher(BodyPlan, "body_plan", LATCHED)
         self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
         self.pub_status = self.create_publisher(JumpStatus, "jump_status", RELIABLE)
         self.create_subscription(String, "robot_description", self._on_description, LATCHED)
         self.create_subscription(JumpCommand, "jump_command", self._on_jump, RELIABLE)
         twist_type = TwistStamped if self.config.cmd_vel_stamped else Twist
         self.create_subscription(twist_type, "cmd_vel", self._on_cmd_vel, RELIABLE)
-        self.sim_time = bool(self.get_parameter("use_sim_time").value)
         if self.sim_time:
             self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
         else:
-            self.create_timer(1.0 / self.config.rate, self._on_timer)
+            self.create_timer(1.0 / self.config.reference_rate, self._on_timer)
         self.get_logger().info("waiting for robot_description")
 
+    # -- time -----------------------------------------------------------------------
+
     def now_ns(self) -> int:
-        """Current time [ns]: the latest /clock tick with sim time (0 before the first)."""
+        """Current time [ns]: the latest /clock with sim time (0 before the first)."""
         if self.sim_time:
             return self.clock_ns if self.clock_ns is not None else 0
         return self.get_clock().now().nanoseconds
 
-    def now_s(self) -> float:
-        """Current (sim) time [s]."""
-        return self.now_ns() * 1e-9
+    def plan_time(self, t_ns: int) -> float:
+        """Planner-core time [s] of the ROS time ``t_ns``."""
+        return (t_ns - self.origin_ns) * 1e-9
+
+    def effective_time(self) -> float:
+        """When a command received now takes effect [s, core time]: the clock plus
+        command_lead, or the clock itself while sim time has not started."""
+        now = self.plan_time(self.now_ns())
+        if self.sim_time and self.clock_ns == self.first_clock_ns:
+            return now
+        return now + self.config.command_lead
 
     def not_ready(self) -> str | None:
         """Why commands cannot be planned yet, if so."""
@@ -134,7 +144,8 @@ class PlannerNode(Node):
     def _on_description(self, msg: String) -> None:
         try:
             robot = PlannerRobot.from_geometry(RobotGeometry.from_urdf(msg.data))
-            planner = JumpPlanner(self.config.planner, robot, start_time=self.now_s())
+            planner = JumpPlanner(self.config.planner, robot,
+                                  start_time=self.plan_time(self.now_ns()))
         except (ValueError, KeyError) as exc:
             self.get_logger().error(f"cannot use robot_description: {exc}")
             return
@@ -145,71 +156,91 @@ class PlannerNode(Node):
                 f"{self.config.planner.max_jump_height:g} m"
             )
             self.planner = planner
+            if not self.sim_time:
+                self._publish_plan()
 
-    # -- references -----------------------------------------------------------------
+    # -- clock: plan start, body_reference, phase changes -------------------------------
 
     def _on_clock(self, msg: Clock) -> None:
-        t_ns = Time.from_msg(msg.clock).nanoseconds
-        self.clock_ns = t_ns if self.clock_ns is None else max(self.clock_ns, t_ns)
-        self._publish_at(t_ns)
+        t_ns = _stamp_ns(msg.clock)
+        if self.clock_ns is not None and t_ns <= self.clock_ns:
+            return  # a repeated (or older) tick: nothing new to say
+        self.clock_ns = t_ns
+        if self.first_clock_ns is None:
+            self.first_clock_ns = t_ns
+        self._tick(t_ns)
 
     def _on_timer(self) -> None:
-        self._publish_at(self.get_clock().now().nanoseconds)
+        self._tick(self.get_clock().now().nanoseconds)
 
-    def _publish_at(self, t_ns: int) -> None:
+    def _tick(self, t_ns: int) -> None:
         if self.planner is None:
             return
-        if self.last_sample_ns is not None and t_ns <= self.last_sample_ns:
-            # A repeated tick (the simulator republishes its start state until a
-            # controller answers): repeat the reference, for late subscribers.
-            if t_ns == self.last_sample_ns and self.last_reference is not None:
-                self.pub_reference.publish(self.last_reference)
-            return
-        self.last_sample_ns = t_ns
         if self.pending_twist is not None:
-            self._apply_twist(self.pending_twist, t_ns * 1e-9)
+            self._apply_twist(self.pending_twist)
             self.pending_twist = None
-        while self.scheduled and self.scheduled[0][0] <= t_ns:
-            self._handle_jump(self.scheduled.pop(0)[1], t_ns * 1e-9)
-        sample = self.planner.sample(t_ns * 1e-9)
-        for change in self.planner.poll_phase_changes():
+        if self.published_revision == 0:
+            self._publish_plan()  # the first plan: stance, from the first tick on
+        t = self.plan_time(t_ns)
+        sample = self.planner.sample(t)
+        self.phase_events += self.planner.poll_phase_changes()
+        while self.phase_events and self.phase_events[0].time <= t:
+            change = self.phase_events.pop(0)
             self._publish_phase_change(change.jump_id, int(change.phase), change.time)
-        self.last_reference = reference_message(sample, t_ns, self.config.frame_id)
-        self.pub_reference.publish(self.last_reference)
+        if not self.sim_time or t_ns >= self.next_reference_ns:
+            self.next_reference_ns = (t_ns // self.reference_period_ns + 1) * self.reference_period_ns
+            self.pub_reference.publish(reference_message(sample, t_ns, self.config.frame_id))
+
+    def _publish_plan(self) -> None:
+        """Publish the planner's reference plan if it changed since the last one."""
+        planner = self.planner
+        if planner.revision == self.published_revision:
+            return
+        self.published_revision = planner.revision
+        since = min(self.plan_time(self.now_ns()) - self.config.plan_history,
+                    planner.changed_from)
+        planner.prune(since)
+        self.pub_plan.publish(plan_to_message(planner.reference, planner.revision,
+                                              planner.changed_from, self.origin_ns,
+                                              self.config.frame_id))
 
     # -- commands -------------------------------------------------------------------
 
     def _on_jump(self, msg: JumpCommand) -> None:
-        stamp_ns = Time.from_msg(msg.header.stamp).nanoseconds
-        if self.planner is not None and stamp_ns > self.now_ns():
-            # Stamped in the future: a scheduled jump, planned on the tick it is due.
-            self.scheduled.append((stamp_ns, msg))
-            self.scheduled.sort(key=lambda item: item[0])
-            return
-        self._handle_jump(msg, self.now_s())
-
-    def _handle_jump(self, msg: JumpCommand, now: float) -> None:
         problem = self.not_ready()
+        stamp_ns = _stamp_ns(msg.header.stamp)
+        ahead = (stamp_ns - self.now_ns()) * 1e-9 if stamp_ns > 0 else 0.0
+        if problem is None and ahead > self.config.max_schedule_ahead:
+            problem = (f"stamped {ahead:.3f} s ahead of the clock (more than "
+                       f"max_schedule_ahead {self.config.max_schedule_ahead:g} s); a command "
+                       "for now has a zero stamp or the clock's time")
         if problem is not None:
             self.get_logger().warning(f"jump {msg.obstacle_height:g} m rejected: {problem}")
             self._publish_decision(msg, JumpDecision(False, problem, None, 0))
             return
+        # Stamped in the future: planned now for its stamp (the plan reaches the
+        # controller ahead of time); otherwise it takes effect after command_lead.
+        self._handle_jump(msg, self.plan_time(stamp_ns) if ahead > 0.0 else self.effective_time())
+
+    def _handle_jump(self, msg: JumpCommand, t: float) -> None:
         distance = msg.distance_to_obstacle
-        stamp = Time.from_msg(msg.header.stamp).nanoseconds * 1e-9
-        if msg.has_distance and 0.0 < stamp < now and math.isfinite(distance):
-            # The distance was measured at the stamp: the robot has driven on since.
-            distance -= self.planner.sample(now).forward_speed * (now - stamp)
+        stamp_ns = _stamp_ns(msg.header.stamp)
+        stamp = self.plan_time(stamp_ns)
+        if msg.has_distance and stamp_ns > 0 and stamp < t and math.isfinite(distance):
+            # The distance was measured at the stamp: the robot drives on until t.
+            distance -= self.planner.sample(t).forward_speed * (t - stamp)
         request = JumpRequest(
             obstacle_height=msg.obstacle_height,
             has_distance=msg.has_distance,
             distance_to_obstacle=distance,
             obstacle_depth=msg.obstacle_depth,
         )
-        decision = self.planner.request_jump(request, now)
+        decision = self.planner.request_jump(request, t)
         # One call site per severity: rclpy refuses a call site whose severity changes.
         if decision.accepted:
             self.get_logger().info(f"jump {msg.obstacle_height:g} m accepted: {decision.reason}")
             self.jump_heights[decision.jump_id] = msg.obstacle_height
+            self._publish_plan()
         else:
             self.get_logger().warning(
                 f"jump {msg.obstacle_height:g} m rejected: {decision.reason}"
@@ -228,7 +259,7 @@ class PlannerNode(Node):
         plan = decision.plan
         if plan is not None:
             keys = plan.keys
-            status.takeoff_time = Time(nanoseconds=round(plan.t_start * 1e9)).to_msg()
+            status.takeoff_time = Time(nanoseconds=self._ros_ns(plan.t_start)).to_msg()
             status.takeoff_duration = keys.takeoff_duration
             status.rise_duration = keys.rise_duration
             status.fall_duration = keys.fall_duration
@@ -238,9 +269,13 @@ class PlannerNode(Node):
             status.apex_height = keys.apex_height
         self.pub_status.publish(status)
 
+    def _ros_ns(self, t: float) -> int:
+        """ROS time [ns] of the planner-core time ``t`` [s]."""
+        return self.origin_ns + round(t * 1e9)
+
     def _publish_phase_change(self, jump_id: int, phase: int, time_s: float) -> None:
         status = JumpStatus()
-        status.header.stamp = Time(nanoseconds=round(time_s * 1e9)).to_msg()
+        status.header.stamp = Time(nanoseconds=self._ros_ns(time_s)).to_msg()
         status.event = JumpStatus.EVENT_PHASE_CHANGE
         status.accepted = True
         status.jump_id = jump_id
@@ -261,14 +296,22 @@ class PlannerNode(Node):
             self.get_logger().info(f"cmd_vel held until the first tick: {problem}")
             self.pending_twist = twist
             return
-        self._apply_twist(twist, self.now_s())
+        self._apply_twist(twist)
 
-    def _apply_twist(self, twist: Twist, now: float) -> None:
-        decision = self.planner.set_velocity_command(twist.linear.x, twist.angular.z, now)
+    def _apply_twist(self, twist: Twist) -> None:
+        decision = self.planner.set_velocity_command(
+            twist.linear.x, twist.angular.z, self.effective_time())
         if not decision.accepted:
             self.get_logger().warning(f"cmd_vel rejected: {decision.reason}")
-        elif decision.reason:
+            return
+        if decision.reason:
             self.get_logger().info(f"cmd_vel: {decision.reason}")
+        self._publish_plan()
+
+
+def _stamp_ns(stamp) -> int:
+    """builtin_interfaces/Time as integer ns (negative seconds allowed: never raises)."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 def main(args: list[str] | None = None) -> int:

@@ -5,8 +5,8 @@ Publishes each ``cmd_vel`` (geometry_msgs/Twist) and ``jump_command``
 commands go out ``lead_time`` s early, stamped with their due time: the planner holds a
 command stamped in the future until its clock gets there, so the jump starts on the
 same control tick as in the in-process loop, whatever the DDS latency. Commands wait
-until the planner's subscriptions are matched and it runs (it has published a
-body_reference; a command sent while it starts up can be lost) and /clock flows; the node logs "ready: planner matched, clock at T s" then, so
+until the planner's subscriptions are matched and it runs (its body_plan, transient
+local, has come; a command sent while it starts up can be lost) and /clock flows; the node logs "ready: planner matched, clock at T s" then, so
 that a launcher can start the controller (and with it sim time) after it. Exits once the scenario's duration has passed.
 """
 
@@ -17,16 +17,19 @@ from dataclasses import dataclass
 
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
-from wheelleg_msgs.msg import BodyReference, JumpCommand
+from wheelleg_msgs.msg import BodyPlan, JumpCommand
 
 from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.scenario import Scenario
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 
 
 @dataclass(frozen=True)
@@ -52,15 +55,15 @@ class ScenarioNode(Node):
         self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
         self.matched = False
         self.planner_running = False
-        self.create_subscription(BodyReference, "body_reference", self._on_reference, RELIABLE)
+        self.create_subscription(BodyPlan, "body_plan", self._on_plan, LATCHED)
 
     def _planner_matched(self) -> bool:
-        """The planner listens (both subscriptions matched) and runs: a body_reference came
+        """The planner listens (both subscriptions matched) and runs: its body_plan came
         (a command sent while the planner is still starting up can be lost)."""
         return (self.planner_running and self.pub_twist.get_subscription_count() > 0
                 and self.pub_jump.get_subscription_count() > 0)
 
-    def _on_reference(self, _msg: BodyReference) -> None:
+    def _on_plan(self, _msg: BodyPlan) -> None:
         self.planner_running = True
 
     def _on_clock(self, msg: Clock) -> None:

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.plan import PiecewiseCubic
+
 
 @dataclass(frozen=True)
 class _Profile:
@@ -24,6 +26,21 @@ class _Profile:
     @property
     def end_time(self) -> float:
         return self.t0 + sum(duration for duration, _ in self.segments)
+
+    def pieces(self) -> PiecewiseCubic:
+        """The speed [m/s] from t0 on as a piecewise cubic: v + a tau + j tau^2 / 2 per
+        constant-jerk segment, then the final speed for ever."""
+        knots, coefficients = [], []
+        t, v, a = self.t0, self.v0, self.a0
+        for duration, jerk in self.segments:
+            knots.append(t)
+            coefficients += [v, a, 0.5 * jerk, 0.0]
+            v += a * duration + 0.5 * jerk * duration**2
+            a += jerk * duration
+            t += duration
+        knots.append(t)
+        coefficients += [v, 0.0, 0.0, 0.0]
+        return PiecewiseCubic(tuple(knots), tuple(coefficients))
 
     def sample(self, t: float) -> tuple[float, float]:
         v, a = self.v0, self.a0
@@ -65,9 +82,15 @@ class SpeedRamp:
         """(v [m/s], a [m/s²]) at t [s]; times before the last re-target clamp to it."""
         return self._profile.sample(t)
 
-    def set_target(self, target: float, t: float) -> None:
-        """Ramp from the reference's state at t [s] to ``target`` [m/s]."""
-        v, a = self.sample(t)
+    def pieces(self) -> PiecewiseCubic:
+        """The speed reference from the last re-target on (see _Profile.pieces)."""
+        return self._profile.pieces()
+
+    def set_target(self, target: float, t: float, state: tuple[float, float] | None = None
+                   ) -> None:
+        """Ramp to ``target`` [m/s] from the reference's state at t [s] (or from
+        ``state`` = (v [m/s], a [m/s^2]) when given)."""
+        v, a = self.sample(t) if state is None else state
         J = self._j_max
         # Direction: where the speed would end if a were brought to 0 at once.
         v_stop = v + a * abs(a) / (2.0 * J)
