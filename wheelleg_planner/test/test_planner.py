@@ -183,3 +183,50 @@ def test_deterministic(config, robot):
         return run(planner, 3.5, 6.0)
 
     assert script() == script()
+
+
+@pytest.mark.parametrize("kappa", [0.0, 0.142])
+@pytest.mark.parametrize("H_pt", [0.25, 0.35, 0.45])
+def test_plan_pieces_equal_the_jump_plans_own_sampling(config, H_pt, kappa):
+    """The jump as piecewise cubics (what body_plan carries: takeoff cubic, ballistic
+    flight as two cubics split at the apex, buffer cubic, then H0) gives the torso and
+    wheel references of JumpPlan.sample (Eq. 8/9 and the ballistic torso) to 1e-12, with
+    the rates, on a fine grid over every phase."""
+    from wheelleg_planner.jump_plan import JumpPlan
+
+    plan = JumpPlan.create(config.stand_height, config.liftoff_height, config.retracted_height,
+                           H_pt, config.gravity, config.buffer_duration, 1.0, 0.0, kappa)
+    torso, wheel = plan.torso_height_pieces(), plan.wheel_z_pieces()
+    for t in np.arange(1.0, plan.end_time + 0.1, 1e-3):
+        expected = plan.sample(t)
+        z, dz, ddz = torso.sample(t)
+        wz, wvz, _ = wheel.sample(t)
+        assert (z, dz, ddz) == pytest.approx(
+            (expected.torso_height, expected.torso_velocity, expected.torso_acceleration),
+            abs=1e-12), t
+        assert (wz, wvz) == pytest.approx((expected.wheel_z, expected.wheel_vz), abs=1e-12), t
+
+
+def test_reference_plan_is_what_sample_gives_and_a_change_only_moves_the_future(config, robot):
+    """JumpPlanner.reference (the plan the node publishes) samples to exactly what
+    JumpPlanner.sample gives; each accepted command bumps the revision and changes the
+    plan only from its effective time (changed_from) on; a speed command during a jump
+    takes effect at the jump's end."""
+    planner = JumpPlanner(config, robot, start_time=0.0)
+    assert planner.revision == 1
+    before = planner.reference
+    planner.set_velocity_command(2.0, 0.0, 0.5)
+    assert planner.revision == 2 and planner.changed_from == 0.5
+    assert all(planner.reference.sample(t) == before.sample(t) for t in (0.0, 0.25, 0.499))
+    assert planner.reference.sample(1.0).forward_speed > 0.0
+    ramped = planner.reference
+    decision = planner.request_jump(jump(0.45), 4.0)
+    assert decision.accepted and planner.revision == 3 and planner.changed_from == 4.0
+    assert all(planner.reference.sample(t) == ramped.sample(t) for t in np.arange(0.0, 4.0, 0.01))
+    deferred = planner.set_velocity_command(1.0, 0.3, 4.1)
+    assert "deferred" in deferred.reason
+    assert planner.changed_from == pytest.approx(decision.plan.end_time)
+    for t in np.arange(4.0, 8.0, DT):
+        assert planner.reference.sample(t) == planner.sample(t)
+    assert planner.sample(decision.plan.end_time - 1e-6).yaw_rate == 0.0
+    assert planner.sample(decision.plan.end_time).yaw_rate == 0.3

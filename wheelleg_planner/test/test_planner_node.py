@@ -424,3 +424,46 @@ def test_future_stamped_jump_starts_on_its_tick(planner):
     far = planner.t_ns + 1_800_000_000 * 1_000_000_000
     late = planner.jump(0.35, header=Header(stamp=Time(nanoseconds=far).to_msg()))
     assert late.event == late.EVENT_REJECTED and "ahead of the clock" in late.reason
+
+
+def test_body_plan_is_published_on_change_and_takes_effect_after_the_lead(launch, ros_client):
+    """The planner publishes body_plan (transient local: a late subscriber gets it) once
+    it runs and again on every change, revision + 1 each; a cmd_vel takes effect
+    command_lead (30 ms) after the planner's clock (changed_from), so the plan arrives
+    before it matters; body_reference is that plan sampled at its stamps."""
+    from geometry_msgs.msg import Vector3
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from wheelleg_msgs.msg import BodyPlan
+
+    from wheelleg_common.plan_message import plan_from_message
+
+    node = launch("wheelleg_planner.planner_node",
+                  "--params-file", str(config_dir() / "planner.yaml"),
+                  "-p", "use_sim_time:=true", "-p", "reference_rate:=500.0")
+    harness = PlannerHarness(ros_client)
+    harness.connect()
+    for _ in range(5):
+        harness.tick()  # the clock has moved: sim time runs
+    plans: list = []
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    ros_client.node.create_subscription(BodyPlan, "body_plan", plans.append, latched)
+    ros_client.spin_until(lambda: bool(plans), 10.0, "the latched body_plan")
+    first = plans[-1]
+    assert first.revision >= 1 and first.header.stamp.sec == 0 and first.header.stamp.nanosec == 0
+    now = harness.t_ns * 1e-9
+    harness.pub_cmd_vel.publish(harness.Twist(linear=Vector3(x=1.0)))
+    ros_client.spin_until(lambda: plans[-1].revision == first.revision + 1, 10.0,
+                          "the plan of the speed command")
+    changed = plans[-1]
+    assert changed.changed_from == pytest.approx(now + 0.03, abs=1e-9)
+    plan = plan_from_message(changed)
+    harness.references.clear()
+    harness.tick_until(lambda: harness.references and harness.references[-1].forward_speed > 0.1,
+                       400, "the ramp")
+    for ref in harness.references:
+        sample = plan.sample(stamp_ns(ref.header.stamp) * 1e-9)
+        assert ref.forward_speed == sample.forward_speed
+        assert ref.forward_acceleration == sample.forward_acceleration
+        assert ref.torso_height == sample.torso_height
+    stop_cleanly(node)
