@@ -75,9 +75,53 @@ esac
 planner_args=("${common[@]}" --params-file "$root/config/planner.yaml" "${sim_time[@]}")
 scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml" "${sim_time[@]}")
 
+# --- stopping: SIGINT to every node, SIGKILL after 5 s; no node outlives this script ---
+pids=() ; names=()
+stop_one() {  # pid name: SIGINT, then SIGKILL after 5 s, saying so
+  local pid="$1" name="$2"
+  kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
+  kill -INT "$pid" 2>/dev/null || true
+  for _ in $(seq 50); do
+    kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
+    sleep 0.1
+  done
+  echo "[start] the $name (pid $pid) ignored SIGINT for 5 s: killed (SIGKILL)" >&2
+  kill -KILL "$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
+}
+stop_all() {  # in parallel: SIGINT to all at once, then wait for each to end
+  local i waiters=()
+  for i in "${!pids[@]}"; do
+    stop_one "${pids[$i]}" "${names[$i]}" &
+    waiters+=($!)
+  done
+  for i in "${waiters[@]}"; do wait "$i" 2>/dev/null || true; done
+  pids=() ; names=()
+}
+stopping=false
+cleanup() {  # on exit, Ctrl-C, kill, or a closed terminal / dropped ssh session
+  $stopping && return 0
+  stopping=true
+  stop_all
+  if [ -n "${rec_pid:-}" ]; then  # recorder (wheelleg_bag): last, after every other node
+    stop_one "$rec_pid" recorder
+    grep "closed " "$run_dir/recorder.log" | sed 's/^.*\]: /[start] recorder: /' || true
+    echo "[start] bag: $bag_dir"
+    rec_pid=""
+  fi
+}
+rec_pid="" ; bag_dir=""
+trap 'cleanup' EXIT
+trap 'echo "[start] interrupted: stopping the nodes" >&2; cleanup; exit 130' INT TERM
+trap 'cleanup; exit 129' HUP
+start_node() {  # name log module args...: start a node, remember it for stopping
+  local name="$1" log="$2"; shift 2
+  python -m "$@" >"$log" 2>&1 &
+  pids+=($!) ; names+=("$name")
+}
+
 # --- recorder (wheelleg_bag): started first, stopped last so that the bag is complete ---
 bag_dir="$root/bags/$(basename "$run_dir")"
-rec_pid=""
 start_recorder() {
   python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
     -p "output:=$bag_dir" >"$run_dir/recorder.log" 2>&1 &
@@ -91,32 +135,15 @@ start_recorder() {
   tail -n 5 "$run_dir/recorder.log" >&2
   return 1
 }
-stop_recorder() {
-  [ -n "$rec_pid" ] || return 0
-  kill -INT "$rec_pid" 2>/dev/null || true
-  wait "$rec_pid" 2>/dev/null || true
-  grep "closed " "$run_dir/recorder.log" | sed 's/^.*\]: /[start] recorder: /' || true
-  echo "[start] bag: $bag_dir"
-  rec_pid=""
-}
 if $record; then start_recorder; fi
 # --- end recorder ---
 
-pids=()
-stop_all() {
-  for pid in "${pids[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
-  for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-}
-trap 'stop_all; stop_recorder; exit 130' INT TERM
-
 echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
-python -m wheelleg_planner.planner_node "${planner_args[@]}" >"$run_dir/planner.log" 2>&1 &
-pids+=($!)
+start_node planner "$run_dir/planner.log" wheelleg_planner.planner_node "${planner_args[@]}"
 python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(tee "$run_dir/simulator.log") 2>&1 &
 sim_pid=$!
-pids+=($sim_pid)
-python -m wheelleg_planner.scenario_node "${scenario_args[@]}" >"$run_dir/scenario.log" 2>&1 &
-pids+=($!)
+pids+=($sim_pid) ; names+=(simulator)
+start_node "scenario player" "$run_dir/scenario.log" wheelleg_planner.scenario_node "${scenario_args[@]}"
 # Sim time starts with the controller's first command. Before that the scenario player
 # must reach the planner and see /clock, or its first commands would be lost.
 for _ in $(seq 300); do
@@ -124,14 +151,12 @@ for _ in $(seq 300); do
   kill -0 "$sim_pid" 2>/dev/null || break
   sleep 0.1
 done
-python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &
-pids+=($!)
+start_node controller "$run_dir/controller.log" "$ctl_module" "${ctl_args[@]}"
 
 status=0
 wait "$sim_pid" || status=$?
-stop_all
-stop_recorder  # recorder (wheelleg_bag): last, after every other node
-trap - INT TERM
+cleanup  # every node, then the recorder
+grep -h "deadline summary" "$run_dir/simulator.log" | sed 's/^.*\]: /[start] simulator /' || true
 if [ "$status" -ne 0 ]; then
   echo "[start] simulator exited with status $status; see $run_dir" >&2
   exit "$status"

@@ -3,13 +3,18 @@
     python -m wheelleg_bag.metrics_report BAG [--json OUT.json]
 
 Uses ground_truth/odom (torso height, pitch, forward speed), joint_states (applied
-efforts, wheel heights), body_reference, wbc/status and jump_status; prints the table of
+efforts, wheel heights), wbc/status (the controller's tick and, in its ``reference``
+field, the reference it tracked at that tick: phase, torso height, forward speed; bags
+recorded before that field existed fall back to the body_reference topic), jump_status
+and the simulator's last diagnostics message (deadline totals); prints the table of
 :func:`wheelleg_control.metrics.format_table` and optionally writes the JSON.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import math
 import sys
 from pathlib import Path
 
@@ -38,18 +43,63 @@ def accepted_jump_heights(bag: Bag) -> list[float]:
     return [m.obstacle_height for _, _, m in bag.decoded([topic]) if m.event == 0 and m.accepted]
 
 
+def tracked_reference(bag: Bag) -> series.Series | None:
+    """The reference each controller tick tracked (``wbc/status`` ``reference``, stamped
+    with the tick): phase, torso_height [m], forward_speed [m/s]. For a bag recorded
+    before WbcStatus had that field: the ``body_reference`` topic."""
+    try:
+        return series._load(bag, series.WBC, lambda m: {
+            "phase": m.reference.phase, "torso_height": m.reference.torso_height,
+            "forward_speed": m.reference.forward_speed,
+        })
+    except AttributeError:  # an older WbcStatus without `reference`
+        return series.body_reference(bag)
+
+
+#: Deadline totals of the simulator's diagnostics that go into the metrics.
+DEADLINE_KEYS = ("periods", "fresh", "late", "safe", "fresh_ratio", "command_age_median",
+                 "command_age_max", "overruns", "real_time_factor")
+
+
+def deadline_totals(bag: Bag) -> dict[str, float] | None:
+    """The deadline totals of the simulator's last diagnostics message, None if the bag
+    has none (or the simulator predates the deadline accounting)."""
+    topic = series.find_topic(bag, "diagnostics")
+    if topic is None:
+        return None
+    last = None
+    for _, _, msg in bag.decoded([topic]):
+        for status in msg.status:
+            if status.hardware_id == "wheelleg_sim":
+                values = {kv.key: kv.value for kv in status.values}
+                if "periods" in values:
+                    last = values
+    if last is None:
+        return None
+    out: dict[str, float] = {}
+    for key in DEADLINE_KEYS:
+        try:
+            value = float(last[key])
+        except (KeyError, ValueError):
+            continue
+        out[key] = int(value) if value.is_integer() and key not in (
+            "fresh_ratio", "real_time_factor") else (None if math.isnan(value) else value)
+    return out
+
+
 def bag_metrics(path: Path) -> Metrics:
     """Metrics of the bag at ``path``; BagError if a needed topic is missing."""
     with Bag(path) as bag:
         odom, joints = series.odometry(bag), series.joint_states(bag)
-        ref, wbc = series.body_reference(bag), series.wbc_status(bag)
+        ref, wbc = tracked_reference(bag), series.wbc_status(bag)
         urdf = series.robot_description(bag)
         missing = [name for name, s in (("ground_truth/odom", odom), ("joint_states", joints),
-                                        ("body_reference", ref), ("wbc/status", wbc),
+                                        ("wbc/status", wbc), ("wbc/status reference", ref),
                                         ("robot_description", urdf)) if s is None]
         if missing:
             raise BagError(f"{path}: no {', '.join(missing)} in the bag: cannot score the run")
         heights = accepted_jump_heights(bag)
+        deadline = deadline_totals(bag)
     geometry = RobotGeometry.from_urdf(urdf)
     wheels = series.wheel_heights(odom, joints, geometry)
     t = np.unique(wheels.t)  # stamps with odometry and a joint state: one per tick
@@ -67,7 +117,8 @@ def bag_metrics(path: Path) -> Metrics:
     )
     keep = (run.mode >= 0) & (run.ref_phase >= 0)  # ticks the controller and planner saw
     run = RunSeries(**{k: v[keep] for k, v in run.__dict__.items()})
-    return compute_metrics(run, heights, np.asarray(geometry.effort_limits))
+    metrics = compute_metrics(run, heights, np.asarray(geometry.effort_limits))
+    return dataclasses.replace(metrics, deadline=deadline)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -7,7 +7,7 @@ controller status), so the same code scores an in-process run and a recorded bag
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -52,6 +52,7 @@ class Metrics:
 
     duration: float
     fell: bool
+    fall_time: float | None  # first sample of the fall [s]; the rest scores up to it
     speed_error_ramp: float  # max |v - v_ref| in stance during the speed ramp [m/s]
     speed_error_stance: float  # ... in stance away from jumps (no recovery window) [m/s]
     speed_error_recovery: float  # ... in stance within RECOVERY_WINDOW after touchdown
@@ -67,6 +68,9 @@ class Metrics:
     qp_time_median: float  # [s]
     qp_time_p99: float  # [s]
     qp_failures: int
+    # The simulator's deadline totals (diagnostics), when known: periods, fresh, late,
+    # safe, fresh_ratio, command_age_median, command_age_max [periods], overruns, ...
+    deadline: dict[str, float] | None = None
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2)
@@ -82,9 +86,28 @@ def _max_abs(values: np.ndarray) -> float:
     return float(np.max(np.abs(values))) if values.size else float("nan")
 
 
+def fall_index(s: RunSeries) -> int | None:
+    """Index of the first sample with the torso below FALL_HEIGHT or |pitch| above
+    FALL_PITCH, None if the robot never fell."""
+    fallen = np.flatnonzero((s.z < FALL_HEIGHT) | (np.abs(s.pitch) > FALL_PITCH))
+    return int(fallen[0]) if fallen.size else None
+
+
+def truncate(s: RunSeries, end: int) -> RunSeries:
+    """The first ``end`` samples of ``s`` (at least one)."""
+    end = max(end, 1)
+    return RunSeries(**{f.name: getattr(s, f.name)[:end] for f in fields(RunSeries)})
+
+
 def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.ndarray) -> Metrics:
     """Metrics of one run. The speed ramp ends when the reference first reaches its
-    largest value."""
+    largest value. A fallen run is scored only up to the fall (what follows, a robot
+    tumbling on the ground, says nothing about the controller)."""
+    fall = fall_index(s)
+    fall_time = None if fall is None else float(s.t[fall])
+    full_duration = float(s.t[-1] - s.t[0])
+    if fall is not None:
+        s = truncate(s, fall)
     ramp_end = float(s.t[np.argmax(s.ref_speed >= np.max(s.ref_speed) - 1e-9)])
     flight = s.mode == Phase.FLIGHT
     stance = (s.mode == Phase.STANCE) & (s.ref_phase == Phase.STANCE)
@@ -100,11 +123,14 @@ def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.n
     height_error = s.z - s.ref_height
     takeoff = s.ref_phase == Phase.TAKEOFF
     settled = steady & (s.t > 0.5)  # after the first half second of settling
-    constant_height = settled & (np.abs(np.gradient(s.ref_height, s.t)) < 1e-9)
+    constant_height = settled & (np.abs(np.gradient(s.ref_height, s.t)) < 1e-9
+                                 if len(s.t) > 1 else False)
     flights = _segments(flight)
+    qp_any = bool(np.any(np.isfinite(s.qp_time)))
     return Metrics(
-        duration=float(s.t[-1] - s.t[0]),
-        fell=bool(np.any(s.z < FALL_HEIGHT) or np.any(np.abs(s.pitch) > FALL_PITCH)),
+        duration=full_duration,
+        fell=fall is not None,
+        fall_time=fall_time,
         speed_error_ramp=_max_abs(speed_error[ramp]),
         speed_error_stance=_max_abs(speed_error[cruise]),
         speed_error_recovery=_max_abs(speed_error[stance & recovering]),
@@ -119,8 +145,8 @@ def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.n
         if settled.any() else [float("nan")] * 2,
         peak_torques={n: float(np.max(np.abs(s.efforts[:, i]))) for i, n in enumerate(JOINT_NAMES)},
         torque_limits={n: float(v) for n, v in zip(JOINT_NAMES, torque_limits)},
-        qp_time_median=float(np.nanmedian(s.qp_time)),
-        qp_time_p99=float(np.nanpercentile(s.qp_time, 99)),
+        qp_time_median=float(np.nanmedian(s.qp_time)) if qp_any else float("nan"),
+        qp_time_p99=float(np.nanpercentile(s.qp_time, 99)) if qp_any else float("nan"),
         qp_failures=int(np.sum(~s.qp_ok.astype(bool))),
     )
 
@@ -130,8 +156,10 @@ def format_table(m: Metrics) -> str:
     def mm(v: float) -> str:
         return f"{v * 1e3:.1f} mm"
 
+    fell = "no" if not m.fell else (
+        "yes" if m.fall_time is None else f"yes, at t = {m.fall_time:.2f} s")
     rows = [
-        ("fell", "yes" if m.fell else "no", "no"),
+        ("fell", fell, "no"),
         ("speed error, stance, ramp 0-3 s", f"{m.speed_error_ramp:.3f} m/s", "0.06 m/s"),
         ("speed error, stance, cruising", f"{m.speed_error_stance:.3f} m/s", "< 0.04 m/s"),
         ("speed error, stance, 1 s after landing", f"{m.speed_error_recovery:.3f} m/s", "-"),
@@ -156,7 +184,20 @@ def format_table(m: Metrics) -> str:
     width = max(len(r[0]) for r in rows)
     lines = [f"{'metric':<{width}}  {'this run':<28}  paper", "-" * (width + 44)]
     lines += [f"{a:<{width}}  {b:<28}  {c}" for a, b, c in rows]
+    if m.fell and m.fall_time is not None:
+        lines.append(f"(scored up to the fall at t = {m.fall_time:.2f} s)")
+    if m.deadline:
+        lines.append(format_deadline(m.deadline))
     return "\n".join(lines)
+
+
+def format_deadline(d: dict[str, float]) -> str:
+    """One line of the simulator's deadline totals."""
+    ratio = d.get("fresh_ratio", float("nan"))
+    pct = "-" if ratio != ratio else f"{100 * ratio:.1f} %"
+    return (f"deadline: fresh {pct} of {int(d.get('periods', 0))} periods, "
+            f"late {int(d.get('late', 0))}, safe {int(d.get('safe', 0))}, "
+            f"command age max {int(d.get('command_age_max', 0))} periods")
 
 
 def series_from_trace(arrays: dict[str, np.ndarray], torso_mass: float, gravity: float,
