@@ -190,7 +190,10 @@ def main(argv: list[str] | None = None) -> int:
     log = tempfile.NamedTemporaryFile("w+", prefix="planner_", suffix=".log", delete=False)
     planner = subprocess.Popen(
         [sys.executable, "-m", "wheelleg_planner.planner_node", "--ros-args",
-         "--params-file", str(args.params_file), "-p", "use_sim_time:=true"],
+         "--params-file", str(args.params_file), "-p", "use_sim_time:=true",
+         # one body_reference per control period of this script's /clock, and jumps
+         # planned at the tick they are sent in
+         "-p", f"reference_rate:={1e9 / PERIOD_NS:g}", "-p", "command_lead:=0.0"],
         stdout=log, stderr=subprocess.STDOUT, cwd=ROOT, env=dict(os.environ),
     )
     recorder = None
