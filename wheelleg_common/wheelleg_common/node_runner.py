@@ -6,6 +6,7 @@ The one module of wheelleg_common that uses rclpy (imported when a node runs).
 
 from __future__ import annotations
 
+import gc
 import sys
 from typing import Callable, TypeVar
 
@@ -37,6 +38,12 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
         print(f"{name}: configuration error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    # Everything made so far (modules, the node, models) lives as long as the process:
+    # take it out of the cyclic garbage collector's reach, so that a collection scans
+    # only what a callback allocates (a full collection of the start-up heap costs
+    # milliseconds, a missed control period).
+    gc.collect()
+    gc.freeze()
     # EventsExecutor.spin() can hang and ignore signals: spin_once in a loop instead.
     executor = EventsExecutor()
     executor.add_node(node)
