@@ -12,6 +12,8 @@
     # Topics subscribed at start, before any publisher exists, so that the first messages
     # of a run are not lost while DDS discovery runs (DESIGN.md §5 topic table). Relative
     # names resolve in the recorder's namespace. Other topics are found by polling.
+    # "transient_local" (third word): latched topics, subscribed reliable/transient local
+    # from the start, so their last message comes even if sent before the recorder matched.
     declared_topics:
       - "/clock rosgraph_msgs/msg/Clock"
       - "joint_states sensor_msgs/msg/JointState"
@@ -19,12 +21,13 @@
       - "joint_commands sensor_msgs/msg/JointState"
       - "ground_truth/odom nav_msgs/msg/Odometry"
       - "diagnostics diagnostic_msgs/msg/DiagnosticArray"
-      - "robot_description std_msgs/msg/String"
+      - "robot_description std_msgs/msg/String transient_local"
       - "cmd_vel geometry_msgs/msg/Twist"
       - "jump_command wheelleg_msgs/msg/JumpCommand"
       - "body_reference wheelleg_msgs/msg/BodyReference"
       - "jump_status wheelleg_msgs/msg/JumpStatus"
       - "wbc/status wheelleg_msgs/msg/WbcStatus"
+      - "body_plan wheelleg_msgs/msg/BodyPlan transient_local"
     # MCAP chunk compression: none | zstd. zstd costs ~1 % CPU at the default rate and
     # shrinks the sim's messages ~3x.
     compression: "zstd"

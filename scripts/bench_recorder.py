@@ -8,12 +8,19 @@ JointState messages (6 joints, as the simulator's joint_states) round-robin on
 ``--topics`` reliable topics with keep-last depth ``--depth`` (the simulator's: 4 state
 topics at depth 10, so the recorder may fall 10 messages per topic behind). A run's
 loss is published minus recorded; its throughput is the recorded messages over the
-span of their receive times. Printed: per rate the median throughput and the losses;
-then the highest rate recorded without loss in every run.
+span of their receive times; its recorder CPU is the recorder process's user + system
+time from "go" to the stop signal per recorded message (what recording costs the
+graph's 2 cores). Printed: per rate the median throughput, the losses and the median
+CPU per message; then the highest rate recorded without loss in every run. Figures
+only, nothing is checked (the tests do: wheelleg_bag/test/test_record_burst.py).
 
-Usage: scripts/bench_recorder.py [--rates 2000,5000,10000,20000] [--runs 3]
+Usage: scripts/bench_recorder.py [--rates 5000,10000,15000,20000] [--runs 3]
                                  [--seconds 2] [--topics 4] [--depth 10]
-                                 [-p compression:=none ...] [--keep DIR]
+                                 [--load N] [-p compression:=none ...] [--keep DIR]
+
+--load N runs N busy Python processes (pure-Python loops, as the simulator's and the
+controller's GIL-bound work) during each run, so that recorder and publisher share the
+machine's cores with the graph.
 """
 
 from __future__ import annotations
@@ -68,8 +75,24 @@ def publish(rate: float, seconds: float, topics: int, depth: int) -> None:
     rclpy.try_shutdown()
 
 
-def run_once(rate: float, args: argparse.Namespace, workdir: Path, index: int) -> tuple[float, int]:
-    """One recorder + publisher run: (recorded msgs/s, messages lost)."""
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a live process so far [s] (Linux /proc)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _busy() -> None:
+    """A --load process: a pure-Python loop until killed."""
+    x = 0
+    while True:
+        x = (x * 1103515245 + 12345) % 2147483648
+
+
+def run_once(
+    rate: float, args: argparse.Namespace, workdir: Path, index: int
+) -> tuple[float, int, float]:
+    """One recorder + publisher run: (recorded msgs/s, messages lost, recorder CPU
+    seconds while recording)."""
     from wheelleg_bag.reader import Bag
 
     env = dict(os.environ, ROS_DOMAIN_ID=str(random.randint(100, 200)),
@@ -93,7 +116,14 @@ def run_once(rate: float, args: argparse.Namespace, workdir: Path, index: int) -
                 stderr=subprocess.PIPE, text=True,
             )
             _wait_for_matches(workdir / f"recorder{index}.log", args.topics)
+            load = [subprocess.Popen([sys.executable, __file__, "--busy"])
+                    for _ in range(args.load)]
+            cpu_start = _cpu_seconds(recorder.pid)
             out, err = publisher.communicate("go\n", timeout=300)
+            cpu = _cpu_seconds(recorder.pid) - cpu_start
+            for p in load:
+                p.kill()
+                p.wait()
             if publisher.returncode != 0:
                 log_tail = (workdir / f"recorder{index}.log").read_text()[-2000:]
                 sys.exit(f"bench: publisher failed: {err.strip()[-500:]}\n"
@@ -105,7 +135,7 @@ def run_once(rate: float, args: argparse.Namespace, workdir: Path, index: int) -
     with Bag(bag) as b:
         times = sorted(m.log_time_ns for m in b.messages())
     span = (times[-1] - times[0]) * 1e-9 if len(times) > 1 else float("nan")
-    return len(times) / span, published - len(times)
+    return len(times) / span, published - len(times), cpu
 
 
 def _wait_for_matches(log: Path, topics: int, timeout: float = 30.0) -> None:
@@ -120,36 +150,51 @@ def _wait_for_matches(log: Path, topics: int, timeout: float = 30.0) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--rates", default="2000,5000,10000,20000",
+    parser.add_argument("--rates", default="5000,10000,15000,20000",
                         help="total publish rates to try [msgs/s], comma-separated")
     parser.add_argument("--runs", type=int, default=3, help="runs per rate (default 3)")
     parser.add_argument("--seconds", type=float, default=2.0, help="publishing time per run [s]")
     parser.add_argument("--topics", type=int, default=4, help="topics, round-robin (default 4)")
     parser.add_argument("--depth", type=int, default=10, help="publisher keep-last depth (10)")
+    parser.add_argument("--load", type=int, default=0,
+                        help="busy Python processes running alongside (default 0)")
     parser.add_argument("--keep", metavar="DIR", help="keep the bags and logs in DIR")
     parser.add_argument("-p", "--param", action="append", default=[], metavar="NAME:=VALUE",
                         help="extra recorder parameter, e.g. -p compression:=none")
     parser.add_argument("--publisher", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--busy", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--rate", type=float, help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.busy:
+        _busy()
     if args.publisher:
         publish(args.rate, args.seconds, args.topics, args.depth)
         return 0
     held = 0.0
+    highest = None
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp:
         if args.keep:
             tmp = args.keep
             Path(tmp).mkdir(parents=True, exist_ok=False)
         for n, rate in enumerate(float(r) for r in args.rates.split(",")):
             results = [run_once(rate, args, Path(tmp), n * args.runs + i) for i in range(args.runs)]
-            throughput = statistics.median(r for r, _ in results)
-            losses = [lost for _, lost in results]
+            throughput = statistics.median(r for r, _, _ in results)
+            losses = [lost for _, lost, _ in results]
+            cpu_us = statistics.median(
+                1e6 * cpu / max(1, rate * args.seconds - lost) for _, lost, cpu in results
+            )
             print(f"publish {rate:.0f} msgs/s: recorded median {throughput:.0f} msgs/s, "
-                  f"lost per run {losses}", flush=True)
-            if not any(losses):
-                held = max(held, throughput)
-    print(f"recorder holds {held:.0f} msgs/s without loss (median of {args.runs} runs at the "
-          f"highest loss-free rate; {args.topics} topics, publisher depth {args.depth})")
+                  f"lost per run {losses}, recorder CPU {cpu_us:.1f} us/msg "
+                  f"({cpu_us * rate * 1e-4:.0f} % of a core)", flush=True)
+            if not any(losses) and (highest is None or rate > highest):
+                highest, held = rate, throughput
+    if highest is None:
+        print(f"no rate recorded without loss in all {args.runs} runs ({args.topics} topics, "
+              f"publisher depth {args.depth}, load {args.load})")
+    else:
+        print(f"highest loss-free rate {highest:.0f} msgs/s: recorder holds {held:.0f} msgs/s "
+              f"without loss (median of {args.runs} runs; {args.topics} topics, publisher "
+              f"depth {args.depth}, load {args.load})")
     return 0
 
 

@@ -2,7 +2,8 @@
 500 Hz): the recorder, stopped with SIGTERM, leaves a complete bag that rosbags'
 AnyReader and mcap's reader + mcap_ros2 decode entirely, with no message dropped.
 
-Counting: the simulator publishes one message per topic and control step k (stamp
+Counting: the simulator (clock_rate 0: /clock every step too) publishes one message
+per topic and control step k (stamp
 k * 2 ms, k = 0..1000); it may republish step 0 while it waits for the controller.
 Zero drops = every stamp of every step is in the bag on /clock, joint_states,
 imu/data and ground_truth/odom, joint_commands answers every state, and the
@@ -45,7 +46,7 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
            str(config_dir() / "joint_hold.yaml"), "-p", "use_sim_time:=true")
     wait_for_output(ros_client, recorder, "/joint_commands: 1 publisher(s) matched", 30.0)
     sim = launch("wheelleg_sim.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
-                 "-p", "duration:=2.0")
+                 "-p", "duration:=2.0", "-p", "clock_rate:=0.0")  # /clock every step
     assert sim.proc.wait(timeout=60) == 0, sim.output()[-2000:]
     wait_for_output(ros_client, recorder, "/joint_states: 0 publisher(s) matched", 10.0)
     recorder.proc.send_signal(signal.SIGTERM)

@@ -4,11 +4,23 @@ Subscribes to the ``declared_topics`` at start, then polls the graph every
 ``discovery_period`` and subscribes to each new topic that the include/exclude regexes
 select, with raw (serialized CDR) subscriptions whose QoS matches the publishers:
 reliable if all offer reliable, transient local if all offer it, else best effort /
-volatile (rosbag2's rule). Each message is stored with log_time = publish_time = its
-receive time (wall clock, ns since the Unix epoch): rclpy hands raw messages over
-without their source timestamp. The file is flushed (chunk closed) every
-``flush_period``. SIGINT or SIGTERM: take what DDS already delivered (at most 1 s),
-close the bag (MCAP summary + metadata.yaml) and print a summary line.
+volatile (rosbag2's rule). Each message is stored with log_time = publish_time = the
+time it was taken (wall clock, ns since the Unix epoch). The file is flushed (chunk
+closed) every ``flush_period``. SIGINT or SIGTERM: take what DDS already delivered (at
+most 1 s), close the bag (MCAP summary + metadata.yaml) and print a summary line.
+
+How it keeps up (scripts/bench_recorder.py; 2 cores, Python holds the GIL): no
+executor and no per-message callback. One loop, in one thread, takes every message
+each subscription holds (``take_message`` on the rcl handle, raw bytes) and hands the
+batch to :meth:`BagWriter.write_many`, which appends it to the current MCAP chunk with
+one ``struct.pack`` per message; then it sleeps ``POLL_PERIOD`` (DDS keeps receiving
+into each subscription's keep-last history of ``subscription_depth`` meanwhile, and
+acknowledges, so publishers' histories never wait on the recorder). Measured: the
+EventsExecutor's per-message dispatch and the mcap library's per-message records were
+~2/3 of the recorder's CPU. Subscriptions are only ever created, drained and destroyed
+by that loop, so a topic is added to the bag exactly once (a re-subscription first
+takes what the old subscription holds). The node offers no parameter services (no
+executor spins them).
 
 Parameters: ``config/recorder.yaml`` (see :class:`RecorderConfig`); ``--help``.
 """
@@ -25,14 +37,13 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from wheelleg_bag import msgdefs
 from wheelleg_bag.qos import QosChoice, QosProfile, policy_name, request_for_offers
-from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared
+from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared_entries
 from wheelleg_bag.writer import BagWriter
 from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
 
@@ -60,6 +71,7 @@ Parameters (all in config/recorder.yaml):
 """
 
 MAX_DRAIN = 1.0  # [s] taking already delivered messages after a stop signal
+POLL_PERIOD = 0.002  # [s] sleep between two rounds of taking; 10 messages of a 5 kHz topic
 FASTDDS_PROFILE = Path(__file__).with_name("fastdds_recorder.xml")  # fast announcements
 
 
@@ -71,6 +83,8 @@ class _Topic:
     type_name: str
     qos: QosChoice
     handle: Any = None
+    msg_class: Any = None
+    take: Any = None  # the rcl subscription's take_message(msg_class, raw)
     received: int = 0
     matched: int = 0
     in_bag: bool = False
@@ -81,7 +95,11 @@ class RecorderNode(Node):
     """Thin ROS glue around :class:`wheelleg_bag.writer.BagWriter`."""
 
     def __init__(self) -> None:
-        super().__init__("recorder", automatically_declare_parameters_from_overrides=True)
+        super().__init__(
+            "recorder",
+            automatically_declare_parameters_from_overrides=True,
+            start_parameter_services=False,
+        )
         self.config = dataclass_from_params(
             RecorderConfig, node_parameters(self), source="recorder parameters"
         )
@@ -93,10 +111,10 @@ class RecorderNode(Node):
         )
         self.topics: dict[str, _Topic] = {}
         self._warned: set[str] = set()
-        for name, type_name in declared(self.config.declared_topics):
+        for name, type_name, transient_local in declared_entries(self.config.declared_topics):
             topic = self.resolve_topic_name(name)
-            if self.selector.matches(topic):
-                self._subscribe(topic, type_name, QosChoice(reliable=True, transient_local=False), [])
+            if self.selector.matches(topic) and topic not in self.topics:
+                self._subscribe(topic, type_name, QosChoice(True, transient_local), [])
         self.get_logger().info(
             f"ready: recording to {self.writer.folder} ({len(self.topics)} declared topics "
             f"subscribed; compression {self.config.compression}, flush every "
@@ -115,7 +133,7 @@ class RecorderNode(Node):
                 self.get_logger().info(f"{topic.name}: {matched} publisher(s) matched")
         for name, types in self.get_topic_names_and_types():
             topic = self.topics.get(name)
-            if topic is not None and topic.received and topic.offers:
+            if topic is not None and name in self.writer and topic.offers:
                 continue
             if not self.selector.matches(name):
                 continue
@@ -130,10 +148,13 @@ class RecorderNode(Node):
                 continue
             if not topic.offers:
                 topic.offers = offers
-                if topic.in_bag:
+                if name in self.writer:
                     self.writer.set_offered_qos(name, offers)
             wanted = request_for_offers(offers)
-            if topic.received == 0 and (wanted != topic.qos or types[0] != topic.type_name):
+            if wanted != topic.qos or types[0] != topic.type_name:
+                self._drain(topic)  # what the old subscription holds is recorded first
+                if name in self.writer:
+                    continue  # recording already: keep the subscription and its type
                 self.destroy_subscription(topic.handle)
                 del self.topics[name]
                 self._subscribe(name, types[0], wanted, offers)
@@ -163,31 +184,50 @@ class RecorderNode(Node):
             else DurabilityPolicy.VOLATILE,
         )
         topic.handle = self.create_subscription(
-            msg_class, name, lambda data: self._on_message(topic, data), profile, raw=True
+            msg_class, name, _never_called, profile, raw=True
         )
+        topic.msg_class = msg_class
+        topic.take = topic.handle.handle.take_message
         self.topics[name] = topic
         self.get_logger().info(f"subscribed to {name} [{type_name}] {qos.describe()}")
 
     def _offers(self, name: str) -> list[QosProfile]:
         return [_profile(info.qos_profile) for info in self.get_publishers_info_by_topic(name)]
 
-    # -- callbacks --------------------------------------------------------------------
+    # -- taking -----------------------------------------------------------------------
 
-    def _on_message(self, topic: _Topic, data: bytes) -> None:
-        now = time.time_ns()
+    def _drain(self, topic: _Topic) -> int:
+        """Take every message ``topic``'s subscription holds and write them; how many."""
+        take = topic.take
+        msg_class = topic.msg_class
+        now = time.time_ns
+        batch = []
+        while True:
+            got = take(msg_class, True)
+            if got is None:
+                break
+            batch.append((now(), got[0]))
+        if not batch:
+            return 0
         if not topic.in_bag:
-            if not topic.offers:
-                topic.offers = self._offers(topic.name)
-            self.writer.add_topic(
-                topic.name,
-                topic.type_name,
-                topic.offers,
-                msgdefs.type_hash(topic.type_name),
-                msgdefs.full_definition(topic.type_name),
-            )
+            if topic.name not in self.writer:
+                if not topic.offers:
+                    topic.offers = self._offers(topic.name)
+                self.writer.add_topic(
+                    topic.name,
+                    topic.type_name,
+                    topic.offers,
+                    msgdefs.type_hash(topic.type_name),
+                    msgdefs.full_definition(topic.type_name),
+                )
             topic.in_bag = True
-        self.writer.write(topic.name, now, data, now)
-        topic.received += 1
+        self.writer.write_many(topic.name, batch)
+        topic.received += len(batch)
+        return len(batch)
+
+    def take_all(self) -> int:
+        """One round: take what every subscription holds; how many messages."""
+        return sum(self._drain(topic) for topic in list(self.topics.values()))
 
     def _warn_once(self, key: str, text: str) -> None:
         if key not in self._warned:
@@ -200,12 +240,12 @@ class RecorderNode(Node):
         """Messages received so far, all topics."""
         return sum(t.received for t in self.topics.values())
 
-    def run(self, executor: EventsExecutor, stop: list[bool]) -> None:
+    def run(self, stop: list[bool]) -> None:
         """Record until ``stop[0]`` is set, then take what DDS already delivered."""
         next_discovery = 0.0
         next_flush = time.monotonic() + self.config.flush_period
         while not stop[0]:
-            executor.spin_once(timeout_sec=0.02)
+            self.take_all()
             now = time.monotonic()
             if now >= next_discovery:
                 self.discover()
@@ -213,12 +253,13 @@ class RecorderNode(Node):
             if now >= next_flush:
                 self.writer.flush()
                 next_flush = now + self.config.flush_period
+            time.sleep(POLL_PERIOD)
         deadline = time.monotonic() + MAX_DRAIN
         while time.monotonic() < deadline:
-            before = self.received_total()
-            executor.spin_once(timeout_sec=0.05)
-            if self.received_total() == before:
-                break
+            if self.take_all() == 0:
+                time.sleep(0.05)
+                if self.take_all() == 0:
+                    break
 
     def close(self) -> str:
         """Close the bag; return the summary line."""
@@ -228,6 +269,10 @@ class RecorderNode(Node):
             f"{len(summary.topics)} topics over {summary.duration_ns * 1e-9:.2f} s; "
             "metadata.yaml written"
         )
+
+
+def _never_called(_msg: Any) -> None:
+    """The subscriptions' callback: no executor spins them, the recorder takes."""
 
 
 def _profile(qos: QoSProfile) -> QosProfile:
@@ -268,14 +313,11 @@ def main(args: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    executor = EventsExecutor()
-    executor.add_node(node)
     try:
-        node.run(executor, stop)
+        node.run(stop)
     finally:
         line = node.close()
         node.get_logger().info(line)
-        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0

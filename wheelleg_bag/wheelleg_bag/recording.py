@@ -16,10 +16,12 @@ class RecorderConfig:
     include_regex: record the topics whose full name matches (``re.fullmatch``, as
         rosbag2's ``--regex``); ``""`` records every topic.
     exclude_regex: never record the topics whose full name matches; ``""`` = none.
-    declared_topics: ``"<topic> <pkg/msg/Type>"`` entries subscribed at start, before
-        any publisher exists, so that the first messages of a run are not lost while
-        discovery runs; relative names resolve in the recorder's namespace. The QoS is
-        reliable/volatile until publishers show up (then as for discovered topics).
+    declared_topics: ``"<topic> <pkg/msg/Type> [transient_local]"`` entries subscribed
+        at start, before any publisher exists, so that the first messages of a run are
+        not lost while discovery runs; relative names resolve in the recorder's
+        namespace. The QoS is reliable/volatile (reliable/transient local with the third
+        word: for latched topics, whose last message then comes whenever the publisher
+        matches) until publishers show up, then as for discovered topics.
     compression: ``none`` or ``zstd``, per MCAP chunk.
     chunk_size: a chunk is closed once it holds this many bytes [B].
     flush_period: a chunk is closed and the file flushed at least this often [s]:
@@ -74,12 +76,23 @@ class TopicSelector:
 
 def declared(entries: tuple[str, ...]) -> list[tuple[str, str]]:
     """(topic, type) pairs of ``declared_topics`` entries (ValueError names a bad one)."""
-    pairs = []
+    return [(topic, type_name) for topic, type_name, _ in declared_entries(entries)]
+
+
+def declared_entries(entries: tuple[str, ...]) -> list[tuple[str, str, bool]]:
+    """(topic, type, transient_local) of ``declared_topics`` entries (ValueError names
+    a bad one)."""
+    result = []
     for entry in entries:
         parts = entry.split()
-        if len(parts) != 2 or parts[1].count("/") != 2:
+        if (
+            len(parts) not in (2, 3)
+            or parts[1].count("/") != 2
+            or (len(parts) == 3 and parts[2] != "transient_local")
+        ):
             raise ValueError(
-                f"declared_topics entry '{entry}' is not '<topic> <pkg/msg/Type>'"
+                f"declared_topics entry '{entry}' is not '<topic> <pkg/msg/Type> "
+                "[transient_local]'"
             )
-        pairs.append((parts[0], parts[1]))
-    return pairs
+        result.append((parts[0], parts[1], len(parts) == 3))
+    return result

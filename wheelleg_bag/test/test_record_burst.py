@@ -1,0 +1,104 @@
+"""The recorder keeps up with bursts and gets latched messages sent before it matched.
+
+Burst: 2 s at 4000 msgs/s (8000 sensor_msgs/JointState, the simulator's 6 joints),
+round-robin on 4 reliable keep-last depth-100 topics (the simulator's QoS: 25 ms of
+slack per topic at this rate), published by the test while a recorder records. Every
+message must be in the bag, each topic's stamps complete and in order. It fails if the
+recorder falls behind (its subscriptions' histories overflow while it writes, flushes
+or polls discovery) or stalls long enough for the publishers' histories to overflow.
+
+Latched: a reliable transient-local depth-1 ``body_plan`` publisher (the planner's)
+sends its only message before the recorder starts; the recorder, with
+config/recorder.yaml's declared topics, must record that message exactly once.
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from dds_helpers import RECORDER, recorder_args, wait_for_output
+from wheelleg_bag.reader import Bag
+
+pytestmark = pytest.mark.dds
+
+PREFIX = "/burst/joint_states_"
+TOPICS = 4
+RATE = 4000.0  # [msgs/s], all topics
+SECONDS = 2.0
+
+
+def _stop(recorder) -> str:
+    recorder.proc.send_signal(signal.SIGINT)
+    assert recorder.proc.wait(timeout=30) == 0
+    out = recorder.output()
+    assert "closed " in out and "metadata.yaml written" in out
+    return out
+
+
+def test_burst_is_recorded_completely(launch, ros_client, tmp_path: Path):
+    """See the module docstring (burst)."""
+    from rclpy.duration import Duration
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from sensor_msgs.msg import JointState
+
+    bag = tmp_path / "burst"
+    declared = ",".join(f"'{PREFIX}{i} sensor_msgs/msg/JointState'" for i in range(TOPICS))
+    recorder = launch(RECORDER, *recorder_args(
+        bag, "-p", f"include_regex:={PREFIX}.*", "-p", f"declared_topics:=[{declared}]"))
+    wait_for_output(ros_client, recorder, "ready: recording", 30.0)
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = [ros_client.node.create_publisher(JointState, f"{PREFIX}{i}", qos)
+            for i in range(TOPICS)]
+    for i in range(TOPICS):
+        wait_for_output(ros_client, recorder, f"{PREFIX}{i}: 1 publisher(s) matched", 30.0)
+    ros_client.spin_until(lambda: all(p.get_subscription_count() for p in pubs), 10.0,
+                          "the recorder's subscriptions")
+
+    msg = JointState(name=[f"j{i}" for i in range(6)], position=[0.1] * 6,
+                     velocity=[0.2] * 6, effort=[0.3] * 6)
+    count = int(RATE * SECONDS)
+    start = time.monotonic()
+    for k in range(count):
+        ahead = start + k / RATE - time.monotonic()
+        if ahead > 0.001:
+            time.sleep(ahead)  # pacing, not syncing
+        msg.header.stamp.nanosec = k
+        pubs[k % TOPICS].publish(msg)
+    for p in pubs:
+        assert p.wait_for_all_acked(Duration(seconds=10))
+    _stop(recorder)
+
+    with Bag(bag) as b:
+        stamps = {f"{PREFIX}{i}": [] for i in range(TOPICS)}
+        for topic, _, m in b.decoded():
+            stamps[topic].append(m.header.stamp.nanosec)
+    for i in range(TOPICS):
+        expected = list(range(i, count, TOPICS))
+        got = stamps[f"{PREFIX}{i}"]
+        assert got == expected, (
+            f"{PREFIX}{i}: {len(set(expected) - set(got))} of {len(expected)} messages lost")
+
+
+def test_latched_message_sent_before_start_is_recorded(launch, ros_client, tmp_path: Path):
+    """See the module docstring (latched)."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from wheelleg_msgs.msg import BodyPlan
+
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pub = ros_client.node.create_publisher(BodyPlan, "/body_plan", latched)
+    pub.publish(BodyPlan())
+    bag = tmp_path / "latched"
+    recorder = launch(RECORDER, *recorder_args(bag, "-p", "include_regex:=/body_plan"))
+    wait_for_output(ros_client, recorder, "/body_plan: 1 publisher(s) matched", 30.0)
+    deadline = time.monotonic() + 2.0  # a few discovery periods: no re-subscription
+    ros_client.spin_until(lambda: time.monotonic() > deadline, 5.0, "2 s")
+    out = _stop(recorder)
+    assert "subscribed again" not in out
+    with Bag(bag) as b:
+        assert b.topics["/body_plan"].message_count == 1
+        assert b.topics["/body_plan"].offered_qos_profiles[0].durability == "transient_local"
