@@ -8,7 +8,8 @@
     (``--replays`` times, interleaved with the loop runs of (b); the torques must equal
     the run's) with its pieces timed by
     perf_counter wrappers on the instance: ``estimator.update`` (and inside it
-    ``body_model.update``, the Pinocchio kinematics/rnea/crba), ``wrench_law.wrench``
+    ``body_model.update``, the Pinocchio kinematics, Jacobians, rnea and CoM; the mass
+    matrix is not needed per tick), ``wrench_law.wrench``
     (Eq. 12), ``qp.solve`` (Eqs. 13-14; ``QPResult.solve_time`` is the proxqp
     update+solve inside it), ``leg_model.torques`` (Eq. 15, both legs summed) and the
     whole ``update``. The rest of ``update`` is the whole minus the pieces. The

@@ -1,34 +1,56 @@
 """Small rotation helpers on (x, y, z, w) quaternions, the order of ROS, PyBullet and
-Pinocchio's coefficients. Angles in rad; REP-103 roll-pitch-yaw (about x, y, z)."""
+Pinocchio's coefficients. Angles in rad; REP-103 roll-pitch-yaw (about x, y, z).
+
+The ``*_rows`` variants work on plain floats (row-major tuples of 9): per control tick
+they cost a fraction of the numpy versions, whose small-array overhead dominates."""
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+
+Rows = tuple[float, float, float, float, float, float, float, float, float]
+
+
+def quat_to_rows(q_xyzw) -> Rows:
+    """R of a quaternion (normalized here) as (r00, r01, r02, r10, ..., r22):
+    v_parent = R @ v_child."""
+    x, y, z, w = np.asarray(q_xyzw, dtype=float).tolist()
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if norm == 0.0:  # as numpy's 0 / 0: NaN, no exception
+        x = y = z = w = math.nan
+    else:
+        x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return (
+        1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+        2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+        2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y),
+    )
 
 
 def quat_to_matrix(q_xyzw: np.ndarray) -> np.ndarray:
     """Rotation matrix R (3x3) of a unit quaternion: v_parent = R @ v_child."""
-    x, y, z, w = np.asarray(q_xyzw, dtype=float) / np.linalg.norm(q_xyzw)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return np.array(quat_to_rows(q_xyzw)).reshape(3, 3)
 
 
 def quat_to_rpy(q_xyzw: np.ndarray) -> tuple[float, float, float]:
     """Roll, pitch, yaw [rad] with R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    return matrix_to_rpy(quat_to_matrix(q_xyzw))
+    return rows_to_rpy(quat_to_rows(q_xyzw))
+
+
+def rows_to_rpy(r: Rows) -> tuple[float, float, float]:
+    """Roll, pitch, yaw [rad] of R = Rz(yaw) Ry(pitch) Rx(roll) given as
+    :func:`quat_to_rows` returns it."""
+    pitch = math.asin(min(max(-r[6], -1.0), 1.0))
+    roll = math.atan2(r[7], r[8])
+    yaw = math.atan2(r[3], r[0])
+    return roll, pitch, yaw
 
 
 def matrix_to_rpy(r: np.ndarray) -> tuple[float, float, float]:
     """Roll, pitch, yaw [rad] of a rotation matrix R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    pitch = float(np.arcsin(np.clip(-r[2, 0], -1.0, 1.0)))
-    roll = float(np.arctan2(r[2, 1], r[2, 2]))
-    yaw = float(np.arctan2(r[1, 0], r[0, 0]))
-    return roll, pitch, yaw
+    return rows_to_rpy(tuple(np.asarray(r, dtype=float).ravel().tolist()))
 
 
 def rpy_to_quat(roll: float, pitch: float, yaw: float) -> np.ndarray:

@@ -17,6 +17,7 @@ is too) and warm-started from the previous solution each tick.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -86,6 +87,14 @@ def wrench_map(hip_right: np.ndarray, hip_left: np.ndarray) -> np.ndarray:
     return a
 
 
+_SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+
+
+def _all_finite(v: np.ndarray) -> bool:
+    """All entries finite (math on a short list beats np.all(np.isfinite(...)) here)."""
+    return all(map(math.isfinite, v.tolist()))
+
+
 class ForceDistributionQP:
     """Eq. 14 with ProxSuite; one QP object for the whole run."""
 
@@ -96,6 +105,8 @@ class ForceDistributionQP:
         self._p = np.diag(config.regularization)
         self._j = np.diag(config.smoothness)
         self._atq = self.a.T @ q
+        self._m2_atq = -2.0 * self._atq  # the linear term's factors, see solve
+        self._m2_j = -2.0 * np.diag(self._j)
         hessian = 2.0 * (self._atq @ self.a + self._p + self._j)
         mu = config.mu
         c = np.zeros((6, 6))
@@ -126,33 +137,38 @@ class ForceDistributionQP:
         these always-feasible QPs (x = 0 is feasible) primal infeasible."""
         b = np.asarray(b, dtype=float)
         start = time.perf_counter()
-        if not np.all(np.isfinite(b)):
+        if not _all_finite(b):
             self.failures += 1
             return QPResult(x=self.x_prev.copy(), achieved=self.a @ self.x_prev, status=-1,
                             iterations=0, solve_time=time.perf_counter() - start, ok=False)
-        g = -2.0 * (self._atq @ b + self._j @ self.x_prev)
-        self.qp.update(g=g)
-        self.qp.solve()
-        iterations = int(self.qp.results.info.iter)
-        if not self._solved():
-            self.qp.solve(self.x_prev, None, None)  # cold for the multipliers
-            iterations += int(self.qp.results.info.iter)
+        # -2 (A^T Q b + J x_prev); J is diagonal; the factor -2 is exact in floating point
+        g = self._m2_atq @ b + self._m2_j * self.x_prev
+        qp = self.qp
+        qp.update(g=g)
+        qp.solve()
+        info = qp.results.info
+        iterations = info.iter
+        ok, x = self._solution()
+        if not ok:
+            qp.solve(self.x_prev, None, None)  # cold for the multipliers
+            info = qp.results.info
+            iterations += info.iter
+            ok, x = self._solution()
         elapsed = time.perf_counter() - start
-        status = int(self.qp.results.info.status.value)
-        x = np.array(self.qp.results.x)
-        ok = self._solved()
+        status = int(info.status.value)
         if ok:
             self.x_prev = x
         else:
             self.failures += 1
             x = self.x_prev.copy()
-        return QPResult(x=x, achieved=self.a @ x, status=status, iterations=iterations,
-                        solve_time=elapsed, ok=bool(ok))
+        return QPResult(x=x, achieved=self.a @ x, status=status, iterations=int(iterations),
+                        solve_time=elapsed, ok=ok)
 
-    def _solved(self) -> bool:
-        info = self.qp.results.info
-        return (info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
-                and bool(np.all(np.isfinite(self.qp.results.x))))
+    def _solution(self) -> tuple[bool, np.ndarray]:
+        """(solved, x) of the last solve: solved = proxqp says so and x is all finite."""
+        results = self.qp.results
+        x = np.array(results.x)
+        return results.info.status == _SOLVED and _all_finite(x), x
 
     def reset(self, x: np.ndarray | None = None) -> None:
         """Forget the previous solution (e.g. at touchdown): x_prev = x or 0."""

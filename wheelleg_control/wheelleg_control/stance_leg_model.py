@@ -22,6 +22,7 @@ import pinocchio as pin
 
 #: Indices in the chain's v: axle x, axle z, shank pitch, knee, hip.
 _AX, _AZ, _SHANK, _KNEE, _HIP = range(5)
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True)
@@ -68,6 +69,8 @@ class StanceLegModel:
         self.model = m
         self.data = m.createData()
         self.gravity = float(-urdf.gravity.linear[2])
+        # rnea's q, v, a: the axle's position and velocity are 0 (the chain is rooted there)
+        self._q, self._v, self._a = np.zeros(m.nq), np.zeros(m.nv), np.zeros(m.nv)
 
     def torques(
         self,
@@ -78,27 +81,33 @@ class StanceLegModel:
         dq_hip: float,
         dq_knee: float,
         axle_acceleration: float,
-        wrench: np.ndarray,
+        wrench,
     ) -> LegTorques:
         """Eq. 15 at torso pitch [rad], joint angles [rad] and rates [rad/s], axle
         acceleration along x [m/s^2] and the wrench (f_x [N], f_z [N], n_y [N m]) the leg
-        must apply on the torso at the hip, world-aligned sagittal axes."""
-        q = np.array([0.0, 0.0, pitch + q_hip + q_knee, q_knee, q_hip])
-        v = np.array([0.0, 0.0, pitch_rate + dq_hip + dq_knee, dq_knee, dq_hip])
-        a = np.array([axle_acceleration, 0.0, 0.0, 0.0, 0.0])
-        tau = pin.rnea(self.model, self.data, q, v, a)
-        jac = self.hip_jacobian(q)
-        tau = tau + jac.T @ np.asarray(wrench, dtype=float)
-        return LegTorques(hip=float(tau[_HIP]), knee=float(tau[_KNEE]), wheel=-float(tau[_SHANK]))
+        must apply on the torso at the hip, world-aligned sagittal axes (a 3-sequence)."""
+        q, v, a = self._q, self._v, self._a
+        q[_SHANK], q[_KNEE], q[_HIP] = pitch + q_hip + q_knee, q_knee, q_hip
+        v[_SHANK], v[_KNEE], v[_HIP] = pitch_rate + dq_hip + dq_knee, dq_knee, dq_hip
+        a[_AX] = axle_acceleration
+        tau = pin.rnea(self.model, self.data, q, v, a).tolist()
+        jx, jz, jp = self._hip_jacobian_rows(q)
+        f_x, f_z, n_y = map(float, wrench)
+        # tau + J^T W on the three joints that matter
+        return LegTorques(
+            hip=tau[_HIP] + (jx[_HIP] * f_x + jz[_HIP] * f_z + jp[_HIP] * n_y),
+            knee=tau[_KNEE] + (jx[_KNEE] * f_x + jz[_KNEE] * f_z + jp[_KNEE] * n_y),
+            wheel=-(tau[_SHANK] + (jx[_SHANK] * f_x + jz[_SHANK] * f_z + jp[_SHANK] * n_y)),
+        )
+
+    def _hip_jacobian_rows(self, q: np.ndarray) -> list[list[float]]:
+        """Rows x, z, pitch of the hip frame's Jacobian (world-aligned) as float lists."""
+        rows = pin.computeFrameJacobian(self.model, self.data, q, self._hip_frame, _LWA).tolist()
+        return [rows[0], rows[2], rows[4]]
 
     def hip_jacobian(self, q: np.ndarray) -> np.ndarray:
         """Rows x, z, pitch of the hip frame's Jacobian (world-aligned), 3 x 5."""
-        pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
-        jac = pin.getFrameJacobian(
-            self.model, self.data, self._hip_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )
-        return jac[[0, 2, 4]]
+        return np.array(self._hip_jacobian_rows(np.asarray(q, dtype=float)))
 
     def hip_position(self, pitch: float, q_hip: float, q_knee: float) -> np.ndarray:
         """Hip point relative to the axle (x, z), world-aligned [m]."""

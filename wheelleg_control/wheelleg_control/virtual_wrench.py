@@ -12,6 +12,7 @@ is added when the wrench is expressed in the torso frame: see :func:`torso_frame
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -89,10 +90,10 @@ class VirtualWrenchLaw:
         de = t.accel_ref - t.accel
         s = de + g.speed_lambda * e
         if adapt:
-            self.switching_gain = float(np.clip(
+            self.switching_gain = _clip(
                 self.switching_gain + g.switching_rate * (abs(s) - g.boundary) * dt,
-                0.0, g.switching_gain_max))
-        f_x = g.speed_gain * s + self.switching_gain * float(np.clip(s / g.boundary, -1.0, 1.0))
+                0.0, g.switching_gain_max)
+        f_x = g.speed_gain * s + self.switching_gain * _clip(s / g.boundary, -1.0, 1.0)
         f_z = (g.height_kp * (t.height_ref - t.height)
                + g.height_kd * (t.height_rate_ref - t.height_rate)
                + self.torso_mass * t.height_accel_ref)
@@ -110,12 +111,13 @@ def torso_frame_b(wrench_natural: np.ndarray, pitch: float, torso_mass: float,
     pitched by ``pitch`` (REP-103: positive nose down): G_b = m_b g (-sin, 0, cos) of
     the pitch, the paper's Eq. 11 term with its pitch sign convention. Moments are
     passed through (small roll)."""
-    f_x, f_y, f_z = wrench_natural[:3]
+    f_x, f_y, f_z, n_x, n_y, n_z = np.asarray(wrench_natural, dtype=float).tolist()
     f_z = f_z + torso_mass * gravity
-    c, s = np.cos(pitch), np.sin(pitch)
+    c, s = math.cos(pitch), math.sin(pitch)
     # v_torso = Ry(pitch)^T v_natural
-    b = np.array(wrench_natural, dtype=float)
-    b[0] = c * f_x - s * f_z
-    b[1] = f_y
-    b[2] = s * f_x + c * f_z
-    return b
+    return np.array([c * f_x - s * f_z, f_y, s * f_x + c * f_z, n_x, n_y, n_z])
+
+
+def _clip(value: float, low: float, high: float) -> float:
+    """value limited to [low, high] (NaN stays NaN, as with np.clip)."""
+    return min(max(float(value), low), high)

@@ -13,6 +13,7 @@ or a late touchdown is handled. Torques are clamped to the URDF's effort limits.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -89,6 +90,8 @@ class WholeBodyController:
         left_hip, right_hip = g.hip_offsets  # LEG_SIDES order: left, right
         self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip))
         self.effort_limits = np.asarray(g.effort_limits)
+        self._low = (-self.effort_limits).tolist()
+        self._high = self.effort_limits.tolist()
         self._last_time: float | None = None
         self._liftoff_time = 0.0
         self._last_ref_phase = Phase.STANCE
@@ -129,10 +132,11 @@ class WholeBodyController:
         else:
             tau, n_y = self._flight(m, est, ref, wrench)
             x, result = np.zeros(6), None
-        clamped = np.clip(tau, -self.effort_limits, self.effort_limits)
+        clamped = [min(max(t, low), high) for t, low, high in zip(tau, self._low, self._high)]
+        saturated = any(c != t for c, t in zip(clamped, tau))  # NaN != NaN: saturated
         return ControlOutput(
-            torques=clamped, mode=mode, estimate=est, virtual_wrench=wrench, leg_wrenches=x,
-            qp=result, saturated=bool(np.any(clamped != tau)), qp_failures=self.qp.failures,
+            torques=np.array(clamped), mode=mode, estimate=est, virtual_wrench=wrench,
+            leg_wrenches=x, qp=result, saturated=saturated, qp_failures=self.qp.failures,
             flight_pitch_moment=n_y,
         )
 
@@ -171,22 +175,20 @@ class WholeBodyController:
         b = torso_frame_b(wrench, est.pitch, self.geometry.torso_mass, self.config.gravity)
         result = self.qp.solve(b)
         x = result.x
-        c, s = np.cos(est.pitch), np.sin(est.pitch)
+        c, s = math.cos(est.pitch), math.sin(est.pitch)
         g = self.geometry
         balance = lean_balance_torque(
             self.config.lean, est.lean, est.lean_rate, est.com_height, axle_acceleration,
             g.total_mass, g.wheel_radius, self.config.gravity)
-        tau = np.zeros(6)
-        for side, w in ((RIGHT, x[0:3]), (LEFT, x[3:6])):
-            # torso frame -> world-aligned sagittal axes: v_nat = Ry(pitch) v_torso
-            fx = c * w[0] + s * w[1]
-            fz = -s * w[0] + c * w[1]
+        q, dq, legs_x = m.q.tolist(), m.dq.tolist(), x.tolist()
+        tau = [0.0] * 6
+        for side, (w_x, w_z, w_n) in ((RIGHT, legs_x[0:3]), (LEFT, legs_x[3:6])):
             hip, knee, wheel = _JOINTS[side]
             legs = self.leg_model.torques(
-                pitch=est.pitch, q_hip=m.q[hip], q_knee=m.q[knee], pitch_rate=est.pitch_rate,
-                dq_hip=m.dq[hip], dq_knee=m.dq[knee],
-                axle_acceleration=axle_acceleration,
-                wrench=np.array([fx, fz, w[2]]),
+                pitch=est.pitch, q_hip=q[hip], q_knee=q[knee], pitch_rate=est.pitch_rate,
+                dq_hip=dq[hip], dq_knee=dq[knee], axle_acceleration=axle_acceleration,
+                # torso frame -> world-aligned sagittal axes: v_nat = Ry(pitch) v_torso
+                wrench=(c * w_x + s * w_z, -s * w_x + c * w_z, w_n),
             )
             tau[hip], tau[knee], tau[wheel] = legs.hip, legs.knee, legs.wheel + balance
         return tau, x, result
@@ -196,14 +198,15 @@ class WholeBodyController:
         """Eq. 16-17 on hips and knees, Eq. 19 on the wheels."""
         f = self.config.flight
         model = self.body_model
-        bias = model.bias_torques()
-        tau = np.zeros(6)
+        bias = model.bias_torques().tolist()
+        tau = [0.0] * 6
         # The foot PD works in the torso frame (the paper's natural frame "always
         # coincides with the body frame"). In a gravity-aligned frame the legs would be
         # held still in the world while the torso pitches, and the hip torques doing so
         # push the torso further: measured, it doubles the flight pitch excursion.
-        feet = [model.axle_position(side) - [0.0, 0.0, model.wheel_radius]
-                for side in (LEFT, RIGHT)]
+        legs = [model.leg_kinematics(side) for side in (LEFT, RIGHT)]
+        # foot: the wheel's lowest point, (x, z) [m] (y unused)
+        feet = [(leg.axle[0], leg.axle[2] - model.wheel_radius) for leg in legs]
         if self._foot_x_offset is None:
             # In stance the wheels stand ahead of the torso CoM by whatever puts the whole
             # CoM over them; a step to the planner's wheel_x at liftoff would kick the
@@ -211,15 +214,16 @@ class WholeBodyController:
             self._foot_x_offset = [foot[0] - ref.wheel_x for foot in feet]
         for side in (LEFT, RIGHT):
             hip, knee, wheel = _JOINTS[side]
-            foot = feet[side]
-            foot_v = model.axle_velocity(side)
+            leg, (foot_x, foot_z) = legs[side], feet[side]
+            foot_v = leg.axle_velocity
             x_ref = ref.wheel_x + self._foot_x_offset[side]
-            force = np.array([
-                f.foot_kp_x * (x_ref - foot[0]) + f.foot_kd_x * (ref.wheel_vx - foot_v[0]),
-                f.foot_kp_z * (ref.wheel_z - foot[2]) + f.foot_kd_z * (ref.wheel_vz - foot_v[2]),
-            ])
-            jac = model.axle_jacobian(side)[[0, 2]][:, [hip, knee]]
-            tau[[hip, knee]] = bias[[hip, knee]] + jac.T @ force
+            force_x = f.foot_kp_x * (x_ref - foot_x) + f.foot_kd_x * (ref.wheel_vx - foot_v[0])
+            force_z = (f.foot_kp_z * (ref.wheel_z - foot_z)
+                       + f.foot_kd_z * (ref.wheel_vz - foot_v[2]))
+            # J^T F over the x, z rows of the axle Jacobian; its columns: hip, knee, wheel
+            jac_x, jac_z = leg.jacobian[0], leg.jacobian[2]
+            for joint, col in ((hip, 0), (knee, 1)):
+                tau[joint] = bias[joint] + (jac_x[col] * force_x + jac_z[col] * force_z)
         n_y = float(wrench[4])
-        tau[[2, 5]] = -f.flywheel_gain * n_y if f.flywheel else 0.0
+        tau[2] = tau[5] = -f.flywheel_gain * n_y if f.flywheel else 0.0
         return tau, n_y
