@@ -76,7 +76,7 @@ planner_args=("${common[@]}" --params-file "$root/config/planner.yaml" "${sim_ti
 scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml" "${sim_time[@]}")
 
 # --- stopping: SIGINT to every node, SIGKILL after 5 s; no node outlives this script ---
-pids=() ; names=()
+pids=() ; names=() ; sim_pid=""
 stop_one() {  # pid name: SIGINT, then SIGKILL after 5 s, saying so
   local pid="$1" name="$2"
   kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
@@ -89,8 +89,9 @@ stop_one() {  # pid name: SIGINT, then SIGKILL after 5 s, saying so
   kill -KILL "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
 }
-stop_all() {  # in parallel: SIGINT to all at once, then wait for each to end
+stop_all() {  # the simulator first (its deadline totals stay clean), then the rest in parallel
   local i waiters=()
+  [ -n "${sim_pid:-}" ] && stop_one "$sim_pid" simulator
   for i in "${!pids[@]}"; do
     stop_one "${pids[$i]}" "${names[$i]}" &
     waiters+=($!)
@@ -103,6 +104,9 @@ cleanup() {  # on exit, Ctrl-C, kill, or a closed terminal / dropped ssh session
   $stopping && return 0
   stopping=true
   stop_all
+  sleep 0.2  # the tee of the simulator's log
+  grep -h "deadline summary" "$run_dir/simulator.log" 2>/dev/null \
+    | sed 's/^.*\]: /[start] simulator /' || true
   if [ -n "${rec_pid:-}" ]; then  # recorder (wheelleg_bag): last, after every other node
     stop_one "$rec_pid" recorder
     grep "closed " "$run_dir/recorder.log" | sed 's/^.*\]: /[start] recorder: /' || true
@@ -155,8 +159,7 @@ start_node controller "$run_dir/controller.log" "$ctl_module" "${ctl_args[@]}"
 
 status=0
 wait "$sim_pid" || status=$?
-cleanup  # every node, then the recorder
-grep -h "deadline summary" "$run_dir/simulator.log" | sed 's/^.*\]: /[start] simulator /' || true
+cleanup  # every node, then the recorder; prints the simulator's deadline summary
 if [ "$status" -ne 0 ]; then
   echo "[start] simulator exited with status $status; see $run_dir" >&2
   exit "$status"

@@ -66,3 +66,41 @@ def test_gate_config_rejects_negative_values():
         GateConfig(hold_time=-1.0, safe_damping=1.0)
     with pytest.raises(ValueError, match="safe_damping"):
         GateConfig(hold_time=0.0, safe_damping=-1.0)
+
+
+def test_deadline_monitor_grades_counts_window_and_levels():
+    """Totals and the sliding wall-time window of FRESH/LATE/SAFE, the command age
+    median/max over applied commands, and WARN/ERROR against the thresholds."""
+    from wheelleg_sim.command_gate import (
+        ERROR, OK, WARN, Deadline, DeadlineConfig, DeadlineMonitor)
+
+    monitor = DeadlineMonitor(DeadlineConfig(window=1.0, warn_ratio=0.01, error_ratio=0.1))
+    for k in range(500):  # 1 s of 500 Hz, all fresh
+        monitor.record(Deadline.FRESH, 0, wall=k * 0.002)
+    assert monitor.level(monitor.window(0.998)) == OK
+    for k in range(500, 520):  # 20 late periods of age 2: 4 % of the window
+        monitor.record(Deadline.LATE, 2, wall=k * 0.002)
+    window = monitor.window(519 * 0.002)
+    assert window.late == 20 and window.periods == 500 and window.age_max == 2
+    assert monitor.level(window) == WARN
+    monitor.record(Deadline.SAFE, None, wall=520 * 0.002)
+    assert monitor.level(monitor.window(520 * 0.002)) == ERROR, "any SAFE period is an error"
+    total = monitor.totals()
+    assert (total.periods, total.fresh, total.late, total.safe) == (521, 500, 20, 1)
+    assert total.age_median == 0 and total.age_max == 2
+    later = monitor.window(3.0)
+    assert later.periods == 0 and monitor.level(later) == OK, "the window forgets"
+    monitor.overrun()
+    assert monitor.summary(1.0) == (
+        "deadline summary: 521 periods, fresh 500 (96.0 %), late 20, safe 1, command age "
+        "median 0 / max 2 periods, overruns 1, achieved RTF 1.00")
+
+
+def test_deadline_config_rejects_inconsistent_thresholds():
+    """warn_ratio above error_ratio, or a window of 0 s, is a configuration error."""
+    from wheelleg_sim.command_gate import DeadlineConfig
+
+    with pytest.raises(ValueError, match="warn_ratio"):
+        DeadlineConfig(window=1.0, warn_ratio=0.2, error_ratio=0.1)
+    with pytest.raises(ValueError, match="window"):
+        DeadlineConfig(window=0.0, warn_ratio=0.01, error_ratio=0.1)

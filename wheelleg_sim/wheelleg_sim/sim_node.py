@@ -395,9 +395,10 @@ class SimulatorNode(Node):
         if (self.started and deadline_level != OK and not final
                 and wall - self._last_deadline_log_wall >= 1.0):
             self._last_deadline_log_wall = wall
-            log = self.get_logger()
-            (log.error if deadline_level >= ERROR else log.warning)(
-                message)
+            if deadline_level >= ERROR:  # rclpy: one severity per call site
+                self.get_logger().error(message)
+            else:
+                self.get_logger().warning(message)
         total = self.monitor.totals()
 
         def ratio(x: float) -> str:
@@ -480,6 +481,8 @@ class SimulatorNode(Node):
         while self._running():
             remaining = waiting_since + timeout - time.monotonic()
             executor.spin_once(timeout_sec=max(remaining, 0.0))
+            if self.stop_requested:
+                break  # no more step with a held command after SIGINT
             if self.answered:
                 self.answered = False
                 if self.answer is not None:
