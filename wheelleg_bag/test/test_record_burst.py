@@ -10,6 +10,13 @@ or polls discovery) or stalls long enough for the publishers' histories to overf
 Latched: a reliable transient-local depth-1 ``body_plan`` publisher (the planner's)
 sends its only message before the recorder starts; the recorder, with
 config/recorder.yaml's declared topics, must record that message exactly once.
+
+Re-subscription: a topic declared without ``transient_local`` whose latched publisher
+sent "0" before the recorder started: the recorder must subscribe again (transient
+local) to get it, then record "0" and every later message exactly once, and not die
+(a re-subscription racing with a message on the old subscription once killed it with
+"topic /robot_description is already in the bag"; now one thread takes, the old
+subscription is drained before it is destroyed, and a topic is added by name once).
 """
 
 from __future__ import annotations
@@ -102,3 +109,42 @@ def test_latched_message_sent_before_start_is_recorded(launch, ros_client, tmp_p
     with Bag(bag) as b:
         assert b.topics["/body_plan"].message_count == 1
         assert b.topics["/body_plan"].offered_qos_profiles[0].durability == "transient_local"
+
+
+def test_resubscription_records_each_message_once(launch, ros_client, tmp_path: Path):
+    """See the module docstring (re-subscription)."""
+    from rclpy.duration import Duration
+    from rclpy.event_handler import PublisherEventCallbacks
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import String
+
+    topic = "/resubscribed"
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    matches = [0]  # readers this publisher matched so far: the old, then the new one
+
+    def on_matched(info) -> None:
+        matches[0] = info.total_count
+
+    pub = ros_client.node.create_publisher(
+        String, topic, latched, event_callbacks=PublisherEventCallbacks(matched=on_matched))
+    pub.publish(String(data="0"))  # before the recorder exists: only history delivers it
+    bag = tmp_path / "resubscribed"
+    recorder = launch(RECORDER, *recorder_args(
+        bag, "-p", f"include_regex:={topic}",
+        "-p", f"declared_topics:=['{topic} std_msgs/msg/String']"))
+    ros_client.spin_until(lambda: matches[0] >= 2, 10.0, "the recorder's second subscription")
+    # ... and it has "0" (depth 1: publishing "1" before then could evict "0" unsent).
+    assert pub.wait_for_all_acked(Duration(seconds=10))
+    k = 1
+    start = time.monotonic()
+    while time.monotonic() - start < 0.5:
+        pub.publish(String(data=str(k)))
+        k += 1
+        ros_client.executor.spin_once(timeout_sec=0.002)
+    out = _stop(recorder)
+    assert "subscribed again as std_msgs/msg/String reliable/transient_local" in out
+    assert "[FATAL]" not in out and "Traceback" not in out
+    with Bag(bag) as b:
+        got = [int(m.data) for _, _, m in b.decoded([topic])]
+    assert got == list(range(k)), "the latched first message, then all, each once"

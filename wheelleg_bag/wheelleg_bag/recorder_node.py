@@ -19,8 +19,8 @@ acknowledges, so publishers' histories never wait on the recorder). Measured: th
 EventsExecutor's per-message dispatch and the mcap library's per-message records were
 ~2/3 of the recorder's CPU. Subscriptions are only ever created, drained and destroyed
 by that loop, so a topic is added to the bag exactly once (a re-subscription first
-takes what the old subscription holds). The node offers no parameter services (no
-executor spins them).
+takes what the old subscription holds). The node offers no parameter or type
+description services (no executor spins them).
 
 Parameters: ``config/recorder.yaml`` (see :class:`RecorderConfig`); ``--help``.
 """
@@ -38,6 +38,7 @@ from typing import Any
 
 import rclpy
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
@@ -99,6 +100,8 @@ class RecorderNode(Node):
             "recorder",
             automatically_declare_parameters_from_overrides=True,
             start_parameter_services=False,
+            # No executor would answer it: better no service than one that hangs callers.
+            parameter_overrides=[Parameter("start_type_description_service", value=False)],
         )
         self.config = dataclass_from_params(
             RecorderConfig, node_parameters(self), source="recorder parameters"
