@@ -5,14 +5,23 @@ For each rate of ``--rates`` (total msgs/s) and each of ``--runs`` runs, a fresh
 recorder (config/recorder.yaml, its own ROS_DOMAIN_ID, LOCALHOST discovery) records
 while a publisher in another process sends ``--seconds`` worth of sensor_msgs/
 JointState messages (6 joints, as the simulator's joint_states) round-robin on
-``--topics`` reliable topics with keep-last depth ``--depth`` (the simulator's: 4 state
-topics at depth 10, so the recorder may fall 10 messages per topic behind). A run's
+``--topics`` reliable topics with keep-last depth ``--depth`` (default 10, the
+controller's and planner's; the simulator's is 100): a publisher drops a message once
+``depth`` newer ones are unacknowledged, so the recorder's DDS side may fall only that
+far behind (its Python side has the subscriptions' depth of slack). A run's
 loss is published minus recorded; its throughput is the recorded messages over the
 span of their receive times; its recorder CPU is the recorder process's user + system
 time from "go" to the stop signal per recorded message (what recording costs the
 graph's 2 cores). Printed: per rate the median throughput, the losses and the median
-CPU per message; then the highest rate recorded without loss in every run. Figures
-only, nothing is checked (the tests do: wheelleg_bag/test/test_record_burst.py).
+CPU per message; then the highest rate recorded without loss in every run (naming the
+lower rates that lost some, if any: losses here are scheduling hiccups of a loaded
+2-core machine as often as the recorder's). Figures only, nothing is checked (the
+tests do: wheelleg_bag/test/test_record_burst.py).
+
+Measured on this machine, 4 topics, depth 10, 3 runs per rate (see the module
+docstring of wheelleg_bag/recorder_node.py for the design): the recorder costs ~8-16
+us of CPU per message (EventsExecutor callbacks and the mcap library's per-message
+records: ~17-33 us), about 4 us of it in Fast DDS's receive thread.
 
 Usage: scripts/bench_recorder.py [--rates 5000,10000,15000,20000] [--runs 3]
                                  [--seconds 2] [--topics 4] [--depth 10]
@@ -172,6 +181,7 @@ def main() -> int:
         return 0
     held = 0.0
     highest = None
+    lossy: list[float] = []
     with tempfile.TemporaryDirectory(prefix="bench_recorder_") as tmp:
         if args.keep:
             tmp = args.keep
@@ -188,13 +198,16 @@ def main() -> int:
                   f"({cpu_us * rate * 1e-4:.0f} % of a core)", flush=True)
             if not any(losses) and (highest is None or rate > highest):
                 highest, held = rate, throughput
+            if any(losses):
+                lossy.append(rate)
     if highest is None:
         print(f"no rate recorded without loss in all {args.runs} runs ({args.topics} topics, "
               f"publisher depth {args.depth}, load {args.load})")
     else:
         print(f"highest loss-free rate {highest:.0f} msgs/s: recorder holds {held:.0f} msgs/s "
               f"without loss (median of {args.runs} runs; {args.topics} topics, publisher "
-              f"depth {args.depth}, load {args.load})")
+              f"depth {args.depth}, load {args.load})"
+              + ("".join(f"; but {r:.0f} msgs/s lost some" for r in lossy if r < highest)))
     return 0
 
 

@@ -11,7 +11,7 @@ import pytest
 from synthetic_bags import stamp, write_bag
 from wheelleg_bag.bag import main as bag_main
 from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, topic_matches, wall_offset
-from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared
+from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared, declared_entries
 from wheelleg_common.params import config_dir, dataclass_from_params, load_config, read_params_file
 
 
@@ -21,6 +21,9 @@ def test_config_files_load():
     recorder = load_config(RecorderConfig, "recorder")
     assert recorder.flush_period <= 0.5, "kill -9 must lose at most ~1 s"
     assert ("/clock", "rosgraph_msgs/msg/Clock") in declared(recorder.declared_topics)
+    entries = declared_entries(recorder.declared_topics)
+    assert ("body_plan", "wheelleg_msgs/msg/BodyPlan", True) in entries, "latched: transient local"
+    assert ("joint_states", "sensor_msgs/msg/JointState", False) in entries
     params = read_params_file(config_dir() / "player.yaml")
     assert params["bag"] == ""
     player = dataclass_from_params(PlayerConfig, {**params, "bag": "bags/x"})
@@ -35,6 +38,7 @@ def test_recorder_config_is_checked():
         ({"flush_period": 0.0}, "flush_period"),
         ({"include_regex": "("}, "regex"),
         ({"declared_topics": ("joint_states",)}, "declared_topics"),
+        ({"declared_topics": ("body_plan wheelleg_msgs/msg/BodyPlan latched",)}, "declared_topics"),
     ):
         with pytest.raises(ValueError, match=reason):
             dataclasses.replace(good, **change)

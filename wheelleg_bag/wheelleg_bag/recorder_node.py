@@ -4,8 +4,10 @@ Subscribes to the ``declared_topics`` at start, then polls the graph every
 ``discovery_period`` and subscribes to each new topic that the include/exclude regexes
 select, with raw (serialized CDR) subscriptions whose QoS matches the publishers:
 reliable if all offer reliable, transient local if all offer it, else best effort /
-volatile (rosbag2's rule). Each message is stored with log_time = publish_time = the
-time it was taken (wall clock, ns since the Unix epoch). The file is flushed (chunk
+volatile (rosbag2's rule). Each message is stored with log_time = the time DDS
+received it and publish_time = the time its publisher sent it (DDS source timestamp),
+as rosbag2 does (wall clock, ns since the Unix epoch; the time it was taken if DDS gave
+none): log-time order across topics is arrival order. The file is flushed (chunk
 closed) every ``flush_period``. SIGINT or SIGTERM: take what DDS already delivered (at
 most 1 s), close the bag (MCAP summary + metadata.yaml) and print a summary line.
 
@@ -15,11 +17,14 @@ each subscription holds (``take_message`` on the rcl handle, raw bytes) and hand
 batch to :meth:`BagWriter.write_many`, which appends it to the current MCAP chunk with
 one ``struct.pack`` per message; then it sleeps ``POLL_PERIOD`` (DDS keeps receiving
 into each subscription's keep-last history of ``subscription_depth`` meanwhile, and
-acknowledges, so publishers' histories never wait on the recorder). Measured: the
-EventsExecutor's per-message dispatch and the mcap library's per-message records were
-~2/3 of the recorder's CPU. Subscriptions are only ever created, drained and destroyed
-by that loop, so a topic is added to the bag exactly once (a re-subscription first
-takes what the old subscription holds). The node offers no parameter or type
+acknowledges, so publishers' histories never wait on the recorder). Measured (py-spy,
+bench): with the EventsExecutor's per-message dispatch and the mcap library's
+per-message records the recorder cost 17-33 us of CPU per message; now 8-16 us, ~4 us
+of it Fast DDS's receive thread, ~2 us taking, ~1 us writing. Compressing a chunk
+takes a few ms, covered by the subscriptions' depth, so no writer thread or process.
+Subscriptions are only ever created, drained and destroyed by that loop, so a topic is
+added to the bag exactly once (a re-subscription first takes what the old
+subscription holds). The node offers no parameter or type
 description services (no executor spins them).
 
 Parameters: ``config/recorder.yaml`` (see :class:`RecorderConfig`); ``--help``.
@@ -72,7 +77,7 @@ Parameters (all in config/recorder.yaml):
 """
 
 MAX_DRAIN = 1.0  # [s] taking already delivered messages after a stop signal
-POLL_PERIOD = 0.002  # [s] sleep between two rounds of taking; 10 messages of a 5 kHz topic
+POLL_PERIOD = 0.005  # [s] sleep between two rounds of taking; 25 messages of a 5 kHz topic
 FASTDDS_PROFILE = Path(__file__).with_name("fastdds_recorder.xml")  # fast announcements
 
 
@@ -209,7 +214,9 @@ class RecorderNode(Node):
             got = take(msg_class, True)
             if got is None:
                 break
-            batch.append((now(), got[0]))
+            data, info = got
+            received = info.get("received_timestamp") or now()
+            batch.append((received, info.get("source_timestamp") or received, data))
         if not batch:
             return 0
         if not topic.in_bag:

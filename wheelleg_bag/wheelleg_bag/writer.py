@@ -11,9 +11,10 @@ that a process killed without closing loses only what came after the last flush.
 
 :meth:`BagWriter.write_many` is the recorder's fast path: a batch of one topic's
 messages goes straight into the current chunk's buffer and message index (one
-``struct.pack`` per message instead of the library's per-message record objects,
-~5x less CPU, measured in scripts/bench_recorder.py's comments); the chunk, its
-compression, indexes and the summary stay the library's. It relies on mcap 1.6's
+``struct.pack`` per message instead of the library's per-message record objects:
+~2 us instead of ~5 us a message, zstd chunks included, measured on 200k JointState-
+sized messages); the chunk, its compression, indexes and the summary stay the
+library's; message indexes are packed in one call too. It relies on mcap 1.6's
 Writer internals and falls back to :meth:`write` if they are not there.
 """
 
@@ -176,17 +177,17 @@ class BagWriter:
         self._last_ns = max(self._last_ns, log_time_ns)
         self._unflushed += 1
 
-    def write_many(self, topic: str, messages: Sequence[tuple[int, bytes]]) -> None:
-        """Append serialized (CDR) messages of an added topic, each ``(time_ns, data)``
-        (log time = publish time); same result as :meth:`write` for each, in order."""
+    def write_many(self, topic: str, messages: Sequence[tuple[int, int, bytes]]) -> None:
+        """Append serialized (CDR) messages of an added topic, each ``(log_time_ns,
+        publish_time_ns, data)``; same result as :meth:`write` for each, in order."""
         if not messages:
             return
         channel = self._channels[topic]
         record = channel.record
         builder = self._builder
         if builder is None:
-            for t, data in messages:
-                self.write(topic, t, data, t)
+            for t, published, data in messages:
+                self.write(topic, t, data, published)
             return
         channel_id = channel.channel_id
         stats = self._stats
@@ -195,8 +196,8 @@ class BagWriter:
         chunk_size = self._chunk_size
         seq = record.message_count
         first = messages[0][0]
-        low = min(t for t, _ in messages)
-        high = max(t for t, _ in messages)
+        low = min(m[0] for m in messages)
+        high = max(m[0] for m in messages)
         i = 0
         n = len(messages)
         while i < n:
@@ -215,9 +216,11 @@ class BagWriter:
             parts = []
             lo = hi = messages[i][0]
             while i < n and offset <= chunk_size:
-                t, data = messages[i]
+                t, published, data = messages[i]
                 entries.append((t, offset))
-                head = pack(opcode, _MESSAGE_FIXED + len(data), channel_id, seq & 0xFFFFFFFF, t, t)
+                head = pack(
+                    opcode, _MESSAGE_FIXED + len(data), channel_id, seq & 0xFFFFFFFF, t, published
+                )
                 parts.append(head)
                 parts.append(data)
                 offset += len(head) + len(data)
