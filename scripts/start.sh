@@ -118,16 +118,21 @@ rec_pid="" ; bag_dir=""
 trap 'cleanup' EXIT
 trap 'echo "[start] interrupted: stopping the nodes" >&2; cleanup; exit 130' INT TERM
 trap 'cleanup; exit 129' HUP
-start_node() {  # name log module args...: start a node, remember it for stopping
+# Nodes off the control loop (recorder, planner, scenario player) run at a lower CPU
+# priority (nice 10), so that on a busy machine the simulator and the controller get a
+# core when a control period needs one (the recorder has 2 s of queue per topic; the
+# planner speaks only when a command comes).
+background=(nice -n 10)
+start_node() {  # name log module args...: start a node off the control loop
   local name="$1" log="$2"; shift 2
-  python -m "$@" >"$log" 2>&1 &
+  "${background[@]}" python -m "$@" >"$log" 2>&1 &
   pids+=($!) ; names+=("$name")
 }
 
 # --- recorder (wheelleg_bag): started first, stopped last so that the bag is complete ---
 bag_dir="$root/bags/$(basename "$run_dir")"
 start_recorder() {
-  python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
+  "${background[@]}" python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
     -p "output:=$bag_dir" >"$run_dir/recorder.log" 2>&1 &
   rec_pid=$!
   for _ in $(seq 300); do  # until it says it is subscribed and writing (<= 30 s)
@@ -155,7 +160,8 @@ for _ in $(seq 300); do
   kill -0 "$sim_pid" 2>/dev/null || break
   sleep 0.1
 done
-start_node controller "$run_dir/controller.log" "$ctl_module" "${ctl_args[@]}"
+python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &  # in the loop
+pids+=($!) ; names+=(controller)
 
 status=0
 wait "$sim_pid" || status=$?
