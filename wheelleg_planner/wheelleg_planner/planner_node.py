@@ -158,6 +158,10 @@ class PlannerNode(Node):
             self.planner = planner
             if not self.sim_time:
                 self._publish_plan()
+            elif self.clock_ns is not None:
+                # /clock came first (a lockstep simulator repeats its start tick, which
+                # _on_clock skips): start on the tick we have, or nobody ever would.
+                self._tick(self.clock_ns)
 
     # -- clock: plan start, body_reference, phase changes -------------------------------
 
