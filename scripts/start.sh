@@ -119,10 +119,10 @@ trap 'cleanup' EXIT
 trap 'echo "[start] interrupted: stopping the nodes" >&2; cleanup; exit 130' INT TERM
 trap 'cleanup; exit 129' HUP
 # Nodes off the control loop (recorder, planner, scenario player) run at a lower CPU
-# priority (nice 10), so that on a busy machine the simulator and the controller get a
+# priority (nice 19, the lowest), so that on a busy machine the simulator and the controller get a
 # core when a control period needs one (the recorder has 2 s of queue per topic; the
 # planner speaks only when a command comes).
-background=(nice -n 10)
+background=(nice -n 19)
 start_node() {  # name log module args...: start a node off the control loop
   local name="$1" log="$2"; shift 2
   "${background[@]}" python -m "$@" >"$log" 2>&1 &

@@ -24,6 +24,7 @@ Parameters: ``config/controller.yaml``.
 from __future__ import annotations
 
 import array
+import math
 import sys
 import time
 from dataclasses import dataclass
@@ -311,33 +312,29 @@ def _ns(stamp) -> int:
 def measurements(stamp_ns: int, state: JointState, imu: Imu) -> Measurements:
     """Measurements in JOINT_NAMES order; ValueError if joints are missing or not finite."""
     names = list(state.name)
-    if names == _NAMES:
-        index = slice(None)  # the simulator's order: no reordering
-    else:
+    n = len(names)
+    if not (len(state.position) == len(state.velocity) == n):
+        raise ValueError("joint_states position/velocity sizes differ from name")
+    q, dq = np.array(state.position, dtype=float), np.array(state.velocity, dtype=float)
+    tau = (np.array(state.effort, dtype=float) if len(state.effort) == n
+           else np.zeros(n))
+    if names != _NAMES:  # not the simulator's order: pick the joints by name
         try:
             index = [names.index(name) for name in JOINT_NAMES]
         except ValueError:
             raise ValueError(f"joint_states lacks one of {_NAMES}") from None
-    n = len(names)
-    if not (len(state.position) == len(state.velocity) == n):
-        raise ValueError("joint_states position/velocity sizes differ from name")
-    effort = (np.array(state.effort, dtype=float)[index] if len(state.effort) == n
-              else np.zeros(len(JOINT_NAMES)))
+        q, dq, tau = q[index], dq[index], tau[index]
     o, w, a = imu.orientation, imu.angular_velocity, imu.linear_acceleration
-    m = Measurements(
-        time=stamp_ns * 1e-9,
-        q=np.array(state.position, dtype=float)[index],
-        dq=np.array(state.velocity, dtype=float)[index], tau=effort,
-        orientation=np.array([o.x, o.y, o.z, o.w]),
-        angular_velocity=np.array([w.x, w.y, w.z]),
-        specific_force=np.array([a.x, a.y, a.z]),
-    )
-    values = np.concatenate([m.q, m.dq, m.tau, m.orientation, m.angular_velocity, m.specific_force])
-    if not np.all(np.isfinite(values)):
+    quat = (o.x, o.y, o.z, o.w)
+    rate, force = (w.x, w.y, w.z), (a.x, a.y, a.z)
+    if not (all(map(math.isfinite, state.position)) and all(map(math.isfinite, state.velocity))
+            and all(map(math.isfinite, tau.tolist()))
+            and all(map(math.isfinite, quat + rate + force))):
         raise ValueError("non-finite value in joint_states or imu/data")
-    if abs(np.linalg.norm(m.orientation) - 1.0) > 1e-3:
+    if abs(math.sqrt(quat[0] ** 2 + quat[1] ** 2 + quat[2] ** 2 + quat[3] ** 2) - 1.0) > 1e-3:
         raise ValueError("IMU orientation is not a unit quaternion")
-    return m
+    return Measurements(time=stamp_ns * 1e-9, q=q, dq=dq, tau=tau, orientation=np.array(quat),
+                        angular_velocity=np.array(rate), specific_force=np.array(force))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -11,6 +11,7 @@ the totals and a sliding wall-time window of them.
 from __future__ import annotations
 
 import enum
+import math
 from collections import Counter, deque
 from dataclasses import dataclass
 from typing import Sequence
@@ -19,6 +20,8 @@ import numpy as np
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.safety import safe_torques
+
+_ORDER = list(JOINT_NAMES)
 
 
 class CommandSource(enum.Enum):
@@ -53,6 +56,12 @@ def parse_command(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
 
     Every joint must be named exactly once, with one finite effort per name [N m].
     """
+    names = list(names)
+    if names == _ORDER and len(efforts) == len(_ORDER):  # the usual case: JOINT_NAMES order
+        values = list(efforts)
+        if all(map(math.isfinite, values)):
+            return np.array(values)
+        raise ValueError(f"non-finite effort in {values}")
     if len(names) != len(efforts):
         raise ValueError(f"{len(names)} names but {len(efforts)} efforts")
     unknown = sorted(set(names) - set(JOINT_NAMES))

@@ -211,7 +211,7 @@ class SimulatorNode(Node):
     # -- commands -------------------------------------------------------------------
 
     def _on_command(self, msg: JointState) -> None:
-        stamp_ns = Time.from_msg(msg.header.stamp).nanoseconds
+        stamp_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         now = self.now_ns
         lockstep = self.config.lockstep
         if lockstep and stamp_ns < now:
