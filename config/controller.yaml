@@ -8,6 +8,11 @@
     stale_timeout: 0.5             # wall time without joint_states: safe command [s]
     safe_damping: 20.0             # hip/knee damping of the safe command [N m s/rad]
     publish_effort_array: false    # also std_msgs/Float64MultiArray on effort_commands
+    status_rate: 100.0             # wbc/status rate [Hz of sim time]; 0 = every tick. Like
+                                   #   ros2_control's state_publish_rate: each status costs
+                                   #   the control loop ~100 us of CPU (measured in the node),
+                                   #   8 % of a lockstep period with the recorder on; ticks
+                                   #   with a warning or error always get one
     frame_id: "base_footprint"     # frame of the tracked reference in wbc/status: the
                                    #   natural frame, as planner.yaml frame_id
     plan_limits:                   # what a received body_plan may ask (plan_check.py)

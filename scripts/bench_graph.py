@@ -7,7 +7,9 @@
     the least a lockstep exchange of these messages costs in rclpy over DDS here.
 (b) The graph as scripts/start.sh runs it in lockstep: recorder (on, to a temporary
     bag), planner, simulator (``-p control_rate:=R``), scenario player, then the
-    whole-body controller once the player logs "ready: planner matched", on the paper's
+    whole-body controller once the player logs "ready: planner matched" (recorder,
+    planner and player at nice 19, the controller and the player without sim time, as
+    start.sh starts them), on the paper's
     scenario (config/scenario.yaml), in a ROS_DOMAIN_ID of its own with LOCALHOST
     discovery. Timed from the first /clock with sim time > 0 to the simulator's
     "reached duration" log line (bench_sim.ClockWatch). Each node's CPU time (user +
@@ -195,27 +197,30 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
     sim_time = ["-p", "use_sim_time:=true"]
     nodes: dict[str, NodeProcess] = {}
 
-    def start(module: str, name: str, *args: str) -> NodeProcess:
+    def start(module: str, name: str, *args: str, background: bool = False) -> NodeProcess:
         nodes[name] = NodeProcess(module, list(args), logdir / f"{tag}_{name}.log", env)
+        if background:  # as start.sh: nodes off the control loop at the lowest priority
+            os.setpriority(os.PRIO_PROCESS, nodes[name].proc.pid, 19)
         return nodes[name]
 
     watch.subscribe()
     try:
         if record:
             recorder = start("wheelleg_bag.recorder_node", "recorder", "--params-file",
-                             str(cfg / "recorder.yaml"), "-p", f"output:={logdir / f'{tag}_bag'}")
+                             str(cfg / "recorder.yaml"), "-p", f"output:={logdir / f'{tag}_bag'}",
+                             background=True)
             wait_for_line(recorder, "ready: recording", 60.0)
         start("wheelleg_planner.planner_node", "planner",
-              "--params-file", str(cfg / "planner.yaml"), *sim_time)
+              "--params-file", str(cfg / "planner.yaml"), *sim_time, background=True)
         sim = start("wheelleg_sim.sim_node", "simulator", "--params-file", str(cfg / "sim.yaml"),
                     "-p", f"duration:={duration}", "-p", f"control_rate:={rate}",
                     "-p", f"lockstep:={'true' if lockstep else 'false'}")
         player = start("wheelleg_planner.scenario_node", "scenario",
-                       "--params-file", str(cfg / "scenario.yaml"), *sim_time)
+                       "--params-file", str(cfg / "scenario.yaml"), background=True)
         watch.wait_first_clock(sim)
         wait_for_line(player, "ready: planner matched", 60.0, watch)
         start("wheelleg_control.controller_node", "controller",
-              "--params-file", str(cfg / "controller.yaml"), *sim_time)
+              "--params-file", str(cfg / "controller.yaml"))
         watch.spin_until(lambda: any(t > 0 for t, _ in watch.samples)
                          or sim.proc.poll() is not None, 60.0, "the first control step")
         cpu = CpuMeter({name: node.proc.pid for name, node in nodes.items()})

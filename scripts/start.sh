@@ -64,16 +64,19 @@ sim_args=("${common[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$du
 $free && sim_args+=(-p lockstep:=false)
 $gui && sim_args+=(-p gui:=true)
 sim_time=(-p use_sim_time:=true)
+# The controller and the scenario player need no ROS clock (the controller answers each
+# state with that state's stamp; the player reads /clock itself): without use_sim_time
+# they have no second /clock subscription (each costs the simulator ~30 us a /clock).
 case "$controller" in
   wbc) ctl_module=wheelleg_control.controller_node
-       ctl_args=("${common[@]}" --params-file "$root/config/controller.yaml" "${sim_time[@]}")
+       ctl_args=("${common[@]}" --params-file "$root/config/controller.yaml")
        $flywheel || ctl_args+=(-p controller.flight.flywheel:=false) ;;
   hold) ctl_module=wheelleg_control.joint_hold_node
         ctl_args=("${common[@]}" --params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
   *) echo "start.sh: --controller must be wbc or hold, not '$controller'" >&2; exit 2 ;;
 esac
 planner_args=("${common[@]}" --params-file "$root/config/planner.yaml" "${sim_time[@]}")
-scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml" "${sim_time[@]}")
+scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml")
 
 # --- stopping: SIGINT to every node, SIGKILL after 5 s; no node outlives this script ---
 pids=() ; names=() ; sim_pid=""

@@ -118,7 +118,12 @@ def bag_metrics(path: Path) -> Metrics:
     keep = (run.mode >= 0) & (run.ref_phase >= 0)  # ticks the controller and planner saw
     run = RunSeries(**{k: v[keep] for k, v in run.__dict__.items()})
     metrics = compute_metrics(run, heights, np.asarray(geometry.effort_limits))
-    return dataclasses.replace(metrics, deadline=deadline)
+    # The controller reports at status_rate (100 Hz), the simulator every tick: the peak
+    # torques come from every joint state of the scored span, not only the reported ticks.
+    end = metrics.fall_time if metrics.fall_time is not None else run.t[-1]
+    span = (joints.t >= run.t[0]) & (joints.t <= end)
+    peaks = {n: float(np.nanmax(np.abs(joints[f"{n}.effort"][span]))) for n in JOINT_NAMES}
+    return dataclasses.replace(metrics, deadline=deadline, peak_torques=peaks)
 
 
 def main(argv: list[str] | None = None) -> int:

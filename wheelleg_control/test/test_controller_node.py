@@ -71,7 +71,8 @@ def feeder(launch, ros_client):
     """A controller node (no planner: it balances in place) matched with the feeder."""
     node = launch("wheelleg_control.controller_node",
                   "--params-file", str(config_dir() / "controller.yaml"),
-                  "-p", f"stale_timeout:={STALE}", "-p", "require_reference:=false")
+                  "-p", f"stale_timeout:={STALE}", "-p", "require_reference:=false",
+                  "-p", "status_rate:=0.0")  # a wbc/status every tick
     feeder = Feeder(ros_client)
     ros_client.spin_until(
         lambda: feeder.pub_state.get_subscription_count() > 0
@@ -140,7 +141,8 @@ def test_plans_it_cannot_track_are_refused(launch, ros_client):
     from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
 
     node = launch("wheelleg_control.controller_node",
-                  "--params-file", str(config_dir() / "controller.yaml"))
+                  "--params-file", str(config_dir() / "controller.yaml"),
+                  "-p", "status_rate:=0.0")
     f = Feeder(ros_client)
     pub = ros_client.node.create_publisher(
         BodyPlan, "body_plan", QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -188,3 +190,21 @@ def test_only_the_newest_state_is_answered(feeder):
                      "the answer to the newest state")
     stamps = [c.header.stamp.nanosec for c in f.commands]
     assert all(b > a for a, b in zip(stamps, stamps[1:])), stamps
+
+
+def test_status_at_status_rate(launch, ros_client):
+    """With status_rate 100 Hz, 25 states 2 ms apart get a joint command each but a
+    wbc/status only on the first tick of each 10 ms (stamps 0, 10, 20, 30, 40 ms)."""
+    launch("wheelleg_control.controller_node", "--params-file",
+           str(config_dir() / "controller.yaml"), "-p", "require_reference:=false",
+           "-p", "status_rate:=100.0")
+    f = Feeder(ros_client)
+    ros_client.spin_until(
+        lambda: f.pub_state.get_subscription_count() > 0 and f.pub_imu.get_subscription_count() > 0
+        and len(ros_client.node.get_publishers_info_by_topic("wbc/status")) > 0,
+        30.0, "the controller to match")
+    for k in range(25):
+        f.send(k)
+        f.ros.spin_until(lambda: len(f.commands) > k, 10.0, f"the answer to state {k}")
+    f.ros.spin_until(lambda: len(f.status) >= 5, 5.0, "five statuses")
+    assert [s.header.stamp.nanosec for s in f.status] == [k * 10_000_000 for k in range(5)]

@@ -67,6 +67,8 @@ class ControllerNodeConfig:
     stale_timeout: wall time without joint states that makes inputs stale [s].
     safe_damping: hip/knee damping of the safe command [N m s/rad].
     publish_effort_array: also publish std_msgs/Float64MultiArray on effort_commands.
+    status_rate: wbc/status rate [Hz of sim time]: the ticks whose stamp crosses a
+        multiple of 1 / status_rate; 0 = every tick.
     frame_id: frame_id of the tracked reference in wbc/status (the natural frame).
     plan_limits: what a received plan may ask, see PlanLimits.
     controller: the controller core's parameters, see ControllerConfig.
@@ -76,12 +78,13 @@ class ControllerNodeConfig:
     stale_timeout: float
     safe_damping: float
     publish_effort_array: bool
+    status_rate: float
     frame_id: str
     plan_limits: PlanLimits
     controller: ControllerConfig
 
     def __post_init__(self) -> None:
-        for name in ("stale_timeout", "safe_damping"):
+        for name in ("stale_timeout", "safe_damping", "status_rate"):
             if not getattr(self, name) >= 0.0:
                 raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
 
@@ -146,6 +149,8 @@ class ControllerNode(Node):
         self.rejected_plans = 0
         self.skipped_states = 0
         self.hold: BodyReferenceSample | None = None
+        rate = self.config.status_rate
+        self.status_period_ns = round(1e9 / rate) if rate > 0 else 0
         self.last_state_wall = time.monotonic()
         self.seen_state = False
         self.stale = False
@@ -268,9 +273,22 @@ class ControllerNode(Node):
         if out.qp is not None and not out.qp.ok:
             level, text = WbcStatus.LEVEL_WARN, f"QP failed (status {out.qp.status}): last solution"
         self._publish_torques(out.torques, stamp)
+        if not self._status_due(stamp) and level == WbcStatus.LEVEL_OK:
+            return
         support = self.controller.geometry.torso_mass * self.config.controller.gravity
         self.pub_status.publish(status_message(out, stamp, level, text, support, reference,
                                                self.config.frame_id))
+
+    def _status_due(self, stamp: int) -> bool:
+        """wbc/status for this tick: every tick with status_rate 0, else the first tick
+        at or after each multiple of the status period (and every tick with a problem)."""
+        period = self.status_period_ns
+        if period == 0 or self.last_status_ns < 0 or stamp // period != self.last_status_ns // period:
+            self.last_status_ns = stamp
+            return True
+        return False
+
+    last_status_ns = -1  # stamp of the last tick with a wbc/status
 
     def _publish_torques(self, torques: np.ndarray, stamp_ns: int) -> None:
         cmd = JointState()
