@@ -14,13 +14,12 @@ most 1 s), close the bag (MCAP summary + metadata.yaml) and print a summary line
 How it keeps up (scripts/bench_recorder.py; 2 cores, Python holds the GIL): no
 executor and no per-message callback. One loop, in one thread, takes every message
 each subscription holds (``take_message`` on the rcl handle, raw bytes) and hands the
-batch to :meth:`BagWriter.write_many`, which appends it to the current MCAP chunk with
-one ``struct.pack`` per message; then it sleeps ``POLL_PERIOD`` (DDS keeps receiving
-into each subscription's keep-last history of ``subscription_depth`` meanwhile, and
-acknowledges, so publishers' histories never wait on the recorder). Measured (py-spy,
-bench): with the EventsExecutor's per-message dispatch and the mcap library's
-per-message records the recorder cost 17-33 us of CPU per message; now 8-16 us, ~4 us
-of it Fast DDS's receive thread, ~2 us taking, ~1 us writing. Compressing a chunk
+batch to :meth:`BagWriter.write_many` (the mcap library's writer); then it sleeps
+``POLL_PERIOD`` (DDS keeps receiving into each subscription's keep-last history of
+``subscription_depth`` meanwhile, and acknowledges, so publishers' histories never wait
+on the recorder). Measured (py-spy, bench): with the EventsExecutor's per-message
+dispatch the recorder cost 17-33 us of CPU per message; without it about half (Fast
+DDS's receive thread ~4 us, taking ~2 us, the mcap library ~5 us). Compressing a chunk
 takes a few ms, covered by the subscriptions' depth, so no writer thread or process.
 Subscriptions are only ever created, drained and destroyed by that loop, so a topic is
 added to the bag exactly once (a re-subscription first takes what the old

@@ -9,24 +9,15 @@ metadata.yaml's body) and ``ROS_DISTRO``. Messages go into chunks (optionally zs
 compressed); :meth:`BagWriter.flush` ends the current chunk and flushes the file, so
 that a process killed without closing loses only what came after the last flush.
 
-:meth:`BagWriter.write_many` is the recorder's fast path: a batch of one topic's
-messages goes straight into the current chunk's buffer and message index (one
-``struct.pack`` per message instead of the library's per-message record objects:
-~2 us instead of ~5 us a message, zstd chunks included, measured on 200k JointState-
-sized messages); the chunk, its compression, indexes and the summary stay the
-library's; message indexes are packed in one call too. It relies on mcap 1.6's
-Writer internals and falls back to :meth:`write` if they are not there.
+Every record is written by the ``mcap`` library: nothing of the format is packed here.
 """
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO, Sequence
 
-from mcap.opcode import Opcode
-from mcap.records import MessageIndex
 from mcap.writer import CompressionType, Writer
 
 from wheelleg_bag import metadata
@@ -35,29 +26,6 @@ from wheelleg_bag.qos import QosProfile, profiles_to_yaml
 
 LIBRARY = "wheelleg_bag 0.1.0"
 COMPRESSIONS = {"none": CompressionType.NONE, "zstd": CompressionType.ZSTD}
-# A Message record's opcode, length and fixed fields (MCAP spec): opcode u8, record
-# length u64, channel_id u16, sequence u32, log_time u64, publish_time u64, then data.
-_MESSAGE_HEAD = struct.Struct("<BQHIQQ")
-_MESSAGE_FIXED = 2 + 4 + 8 + 8
-
-
-class _MessageIndex(MessageIndex):
-    """A chunk's message index for one channel, written with one ``struct.pack``
-    (the library writes each entry's two fields with a call each)."""
-
-    def write(self, stream) -> None:
-        records = self.records
-        flat = [value for entry in records for value in entry]
-        stream.write(
-            struct.pack(
-                f"<BQHI{len(flat)}Q",
-                int(Opcode.MESSAGE_INDEX),
-                2 + 4 + 8 * len(flat),
-                self.channel_id,
-                8 * len(flat),
-                *flat,
-            )
-        )
 
 
 @dataclass
@@ -95,19 +63,6 @@ class BagWriter:
         self._last_ns = 0
         self._unflushed = 0
         self.closed = False
-        self._chunk_size = chunk_size
-        # mcap 1.6 Writer internals used by write_many (None: use the public API).
-        self._builder = getattr(self._mcap, "_Writer__chunk_builder", None)
-        self._stats = getattr(self._mcap, "_Writer__statistics", None)
-        self._maybe_finalize = getattr(self._mcap, "_Writer__maybe_finalize_chunk", None)
-        if not (
-            self._builder is not None
-            and hasattr(self._builder, "record_writer")
-            and hasattr(self._builder.record_writer, "_buffer")
-            and hasattr(self._stats, "channel_message_counts")
-            and callable(self._maybe_finalize)
-        ):
-            self._builder = None
 
     def __contains__(self, topic: str) -> bool:
         """True if ``topic`` was added."""
@@ -182,74 +137,8 @@ class BagWriter:
         publish_time_ns, data)``; same result as :meth:`write` for each, in order."""
         if not messages:
             return
-        channel = self._channels[topic]
-        record = channel.record
-        builder = self._builder
-        if builder is None:
-            for t, published, data in messages:
-                self.write(topic, t, data, published)
-            return
-        channel_id = channel.channel_id
-        stats = self._stats
-        pack = _MESSAGE_HEAD.pack
-        opcode = int(Opcode.MESSAGE)
-        chunk_size = self._chunk_size
-        seq = record.message_count
-        first = messages[0][0]
-        low = min(m[0] for m in messages)
-        high = max(m[0] for m in messages)
-        i = 0
-        n = len(messages)
-        while i < n:
-            buf = builder.record_writer._buffer
-            index = builder.message_indices.get(channel_id)
-            if index is None:
-                index = builder.message_indices[channel_id] = _MessageIndex(
-                    channel_id=channel_id, records=[]
-                )
-            entries = index.records
-            if builder.num_messages == 0:
-                builder.message_start_time = first
-                builder.message_end_time = 0
-            start = i
-            offset = buf.tell()
-            parts = []
-            lo = hi = messages[i][0]
-            while i < n and offset <= chunk_size:
-                t, published, data = messages[i]
-                entries.append((t, offset))
-                head = pack(
-                    opcode, _MESSAGE_FIXED + len(data), channel_id, seq & 0xFFFFFFFF, t, published
-                )
-                parts.append(head)
-                parts.append(data)
-                offset += len(head) + len(data)
-                if t < lo:
-                    lo = t
-                if t > hi:
-                    hi = t
-                seq += 1
-                i += 1
-            buf.write(b"".join(parts))
-            count = i - start
-            builder.num_messages += count
-            builder.message_start_time = min(builder.message_start_time, lo)
-            builder.message_end_time = max(builder.message_end_time, hi)
-            if i < n:
-                first = messages[i][0]
-            self._maybe_finalize()
-        if stats.message_count == 0:
-            stats.message_start_time = low
-        else:
-            stats.message_start_time = min(stats.message_start_time, low)
-        stats.message_end_time = max(stats.message_end_time, high)
-        stats.channel_message_counts[channel_id] += n
-        stats.message_count += n
-        record.message_count = seq
-        if self._first_ns is None or low < self._first_ns:
-            self._first_ns = low
-        self._last_ns = max(self._last_ns, high)
-        self._unflushed += n
+        for log_time_ns, publish_time_ns, data in messages:
+            self.write(topic, log_time_ns, data, publish_time_ns)
 
     def flush(self) -> bool:
         """End the current chunk and flush it to the file; False if nothing was pending."""
