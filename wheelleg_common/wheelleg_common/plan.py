@@ -72,6 +72,27 @@ def cubic_from_ends(t0: float, duration: float, y0: float, v0: float, y1: float,
     return y0, v0, b, a
 
 
+def cubic_extremes(c: tuple[float, float, float, float], duration: float
+                   ) -> tuple[float, float, float]:
+    """(min y, max y, max |y''|) of y = c0 + c1 t + c2 t^2 + c3 t^3 on [0, duration]:
+    the ends and the roots of y' = 0 inside; y'' is linear, so its ends. duration may
+    be inf only for a constant (a plan's last segment)."""
+    c0, c1, c2, c3 = c
+    if math.isinf(duration):
+        return c0, c0, 0.0
+    times = [0.0, duration]
+    if c3 != 0.0:
+        disc = c2 * c2 - 3.0 * c3 * c1
+        if disc >= 0.0:
+            root = math.sqrt(disc)
+            times += [(-c2 + root) / (3.0 * c3), (-c2 - root) / (3.0 * c3)]
+    elif c2 != 0.0:
+        times.append(-c1 / (2.0 * c2))
+    values = [((c3 * t + c2) * t + c1) * t + c0 for t in times if 0.0 <= t <= duration]
+    accel = max(abs(2.0 * c2), abs(6.0 * c3 * duration + 2.0 * c2))
+    return min(values), max(values), accel
+
+
 @dataclass(frozen=True)
 class ReferencePlan:
     """The whole body reference over time: phases and seven piecewise cubic channels.

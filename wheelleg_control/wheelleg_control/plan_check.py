@@ -12,7 +12,7 @@ import math
 from dataclasses import dataclass
 
 from wheelleg_common.description import RobotGeometry
-from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
+from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import Phase
 
 
@@ -40,26 +40,6 @@ def reach(geometry: RobotGeometry) -> tuple[float, float]:
     legs = geometry.thigh_length + geometry.shank_length
     base = geometry.wheel_radius + geometry.torso_size[2] / 2
     return base + 0.2 * legs, base + legs
-
-
-def cubic_extremes(c: tuple[float, float, float, float], duration: float
-                   ) -> tuple[float, float, float]:
-    """(min y, max y, max |y''|) of y = c0 + c1 t + c2 t^2 + c3 t^3 on [0, duration]
-    (duration may be inf for a constant)."""
-    c0, c1, c2, c3 = c
-    if math.isinf(duration):
-        return c0, c0, 0.0  # a last segment is constant (checked at decoding)
-    times = [0.0, duration]
-    if c3 != 0.0:
-        disc = c2 * c2 - 3.0 * c3 * c1
-        if disc >= 0.0:
-            root = math.sqrt(disc)
-            times += [(-c2 + root) / (3.0 * c3), (-c2 - root) / (3.0 * c3)]
-    elif c2 != 0.0:
-        times.append(-c1 / (2.0 * c2))
-    values = [((c3 * t + c2) * t + c1) * t + c0 for t in times if 0.0 <= t <= duration]
-    accel = max(abs(2.0 * c2), abs(6.0 * c3 * duration + 2.0 * c2))
-    return min(values), max(values), accel
 
 
 def _value_problem(name: str, channel: PiecewiseCubic, limit: float, unit: str) -> str | None:

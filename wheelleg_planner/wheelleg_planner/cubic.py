@@ -5,6 +5,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.plan import cubic_extremes
+
 
 @dataclass(frozen=True)
 class CubicSegment:
@@ -50,17 +52,9 @@ class CubicSegment:
 
     def value_range(self) -> tuple[float, float]:
         """(min y, max y) over [0, T], from the ends and the roots of y'(t) = 0."""
-        a, b, c, _ = self.coefficients
-        times = [0.0, self.duration]
-        if a != 0.0:
-            disc = b * b - 3.0 * a * c
-            if disc >= 0.0:
-                root = math.sqrt(disc)
-                times += [(-b + root) / (3.0 * a), (-b - root) / (3.0 * a)]
-        elif b != 0.0:
-            times.append(-c / (2.0 * b))
-        values = [self.sample(t)[0] for t in times if 0.0 <= t <= self.duration]
-        return min(values), max(values)
+        a, b, c, d = self.coefficients
+        low, high, _ = cubic_extremes((d, c, b, a), self.duration)
+        return low, high
 
     def peak_acceleration(self) -> float:
         """max |y''| over [0, T]; y'' is linear in t, so one of the ends."""
