@@ -16,7 +16,8 @@ Options:
   --duration S      sim time to run [s] (default: the scenario's duration)
   --controller C    wbc (default) or hold (joint-space hold, no balance)
   --no-flywheel     flywheel pitch control off in flight (paper Fig. 12 comparison)
-  --free-running    step in real time instead of lockstep
+  --free-running    step on the wall clock, as a robot runs (newest command held for
+                    gate.hold_time; late and missing commands reported as deadlines)
   --gui             open the PyBullet GUI (needs a display)
   --namespace NS    run every node in namespace NS (topics become NS/joint_states, ...)
   --domain-id N     ROS_DOMAIN_ID for this run (default: $ROS_DOMAIN_ID or 0)
