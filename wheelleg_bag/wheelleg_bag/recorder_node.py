@@ -23,8 +23,10 @@ DDS's receive thread ~4 us, taking ~2 us, the mcap library ~5 us). Compressing a
 takes a few ms, covered by the subscriptions' depth, so no writer thread or process.
 Subscriptions are only ever created, drained and destroyed by that loop, so a topic is
 added to the bag exactly once (a re-subscription first takes what the old
-subscription holds). The node offers no parameter or type
-description services (no executor spins them).
+subscription holds). The subscriptions belong to a hidden second node
+(``_recorder_subscriptions``) that no executor spins; the ``recorder`` node itself is
+spun (without waiting) once per round, so that its parameter and type description
+services answer (``ros2 param list /recorder``).
 
 Parameters: ``config/recorder.yaml`` (see :class:`RecorderConfig`); ``--help``.
 """
@@ -41,6 +43,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -100,11 +103,12 @@ class RecorderNode(Node):
     """Thin ROS glue around :class:`wheelleg_bag.writer.BagWriter`."""
 
     def __init__(self) -> None:
-        super().__init__(
-            "recorder",
-            automatically_declare_parameters_from_overrides=True,
+        super().__init__("recorder", automatically_declare_parameters_from_overrides=True)
+        # Subscriptions on a node of their own that no executor spins (the loop takes
+        # their messages); this node's services are spun by the loop.
+        self.subscriber = rclpy.create_node(
+            "_recorder_subscriptions", namespace=self.get_namespace(), context=self.context,
             start_parameter_services=False,
-            # No executor would answer it: better no service than one that hangs callers.
             parameter_overrides=[Parameter("start_type_description_service", value=False)],
         )
         self.config = dataclass_from_params(
@@ -162,7 +166,7 @@ class RecorderNode(Node):
                 self._drain(topic)  # what the old subscription holds is recorded first
                 if name in self.writer:
                     continue  # recording already: keep the subscription and its type
-                self.destroy_subscription(topic.handle)
+                self.subscriber.destroy_subscription(topic.handle)
                 del self.topics[name]
                 self._subscribe(name, types[0], wanted, offers)
                 self.get_logger().info(
@@ -190,7 +194,7 @@ class RecorderNode(Node):
             if qos.transient_local
             else DurabilityPolicy.VOLATILE,
         )
-        topic.handle = self.create_subscription(
+        topic.handle = self.subscriber.create_subscription(
             msg_class, name, _never_called, profile, raw=True
         )
         topic.msg_class = msg_class
@@ -249,12 +253,15 @@ class RecorderNode(Node):
         """Messages received so far, all topics."""
         return sum(t.received for t in self.topics.values())
 
-    def run(self, stop: list[bool]) -> None:
-        """Record until ``stop[0]`` is set, then take what DDS already delivered."""
+    def run(self, stop: list[bool], executor: EventsExecutor | None = None) -> None:
+        """Record until ``stop[0]`` is set, then take what DDS already delivered;
+        ``executor`` (spun without waiting once a round) serves this node's services."""
         next_discovery = 0.0
         next_flush = time.monotonic() + self.config.flush_period
         while not stop[0]:
             self.take_all()
+            if executor is not None:
+                executor.spin_once(timeout_sec=0.0)
             now = time.monotonic()
             if now >= next_discovery:
                 self.discover()
@@ -322,11 +329,15 @@ def main(args: list[str] | None = None) -> int:
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    executor = EventsExecutor()
+    executor.add_node(node)
     try:
-        node.run(stop)
+        node.run(stop, executor)
     finally:
         line = node.close()
         node.get_logger().info(line)
+        executor.shutdown()
+        node.subscriber.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
