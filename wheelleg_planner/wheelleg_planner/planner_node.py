@@ -167,8 +167,8 @@ class PlannerNode(Node):
 
     def _on_clock(self, msg: Clock) -> None:
         t_ns = _stamp_ns(msg.clock)
-        if self.clock_ns is not None and t_ns <= self.clock_ns:
-            return  # a repeated (or older) tick: nothing new to say
+        if t_ns < 0 or (self.clock_ns is not None and t_ns <= self.clock_ns):
+            return  # a repeated (or older) tick, or no time at all: nothing new to say
         self.clock_ns = t_ns
         if self.first_clock_ns is None:
             self.first_clock_ns = t_ns

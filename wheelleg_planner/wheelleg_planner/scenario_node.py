@@ -67,7 +67,7 @@ class ScenarioNode(Node):
         self.planner_running = True
 
     def _on_clock(self, msg: Clock) -> None:
-        now = Time.from_msg(msg.clock).nanoseconds * 1e-9
+        now = (msg.clock.sec * 1_000_000_000 + msg.clock.nanosec) * 1e-9  # never raises
         if not self.matched:
             if not self._planner_matched():
                 return
