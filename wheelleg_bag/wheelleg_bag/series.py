@@ -22,6 +22,7 @@ JOINTS = "joint_states"
 REFERENCE = "body_reference"
 WBC = "wbc/status"
 DESCRIPTION = "robot_description"
+LEVEL_ERROR = 2  # wheelleg_msgs/WbcStatus.LEVEL_ERROR (decoded messages carry no constants)
 
 
 @dataclass(frozen=True)
@@ -46,12 +47,15 @@ def _stamp(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
-def _load(bag: Bag, suffix: str, row) -> Series | None:
+def _load(bag: Bag, suffix: str, row, keep=None) -> Series | None:
+    """The messages of the topic ending in ``suffix`` (those ``keep(msg)`` accepts)."""
     topic = find_topic(bag, suffix)
     if topic is None:
         return None
     times, rows = [], []
     for _, _, msg in bag.decoded([topic]):
+        if keep is not None and not keep(msg):
+            continue
         times.append(_stamp(msg))
         rows.append(row(msg))
     if not rows:
@@ -114,7 +118,9 @@ def wbc_status(bag: Bag) -> Series | None:
                 out[f"{side}_{key}"] = value
         return out
 
-    return _load(bag, WBC, row)
+    # A safe-command status sent because the inputs stopped (stale) answers no state: it
+    # is stamped 0 and is not a tick (at the end of every run the simulator stops first).
+    return _load(bag, WBC, row, keep=lambda m: _stamp(m) > 0 or m.level != LEVEL_ERROR)
 
 
 def robot_description(bag: Bag) -> str | None:
