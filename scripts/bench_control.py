@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmark of the whole-body controller: tick cost, in-process and node-graph speed.
+"""Benchmark of the whole-body controller: tick cost and in-process speed.
 
 (a) Tick cost, split: the in-process loop (``wheelleg_control.in_process_loop``:
     ``LoopConfig.from_files()``, ``InProcessLoop``, ``load_scenario()`` = the paper's
@@ -16,18 +16,13 @@
     uninstrumented whole tick is the trace's ``tick_cost`` column of the loop runs (b).
 (b) In-process real-time factor of the scenario: sim seconds / wall seconds of
     ``InProcessLoop.run`` (construction excluded), median of ``--runs``.
-(c) Node-graph real-time factor at each control rate (``--rates``): planner, simulator
-    (``-p control_rate:=R``, ``duration`` = the scenario's), scenario player, then, once
-    the player logs "ready: planner matched", the whole-body controller — start.sh's
-    order, without the recorder — in a ROS_DOMAIN_ID of their own (LOCALHOST
-    discovery). Timed as in bench_sim.py: first /clock with sim time > 0 (a subscriber
-    here, dropped once it has seen it) to the simulator's "reached duration" log line.
+The node graph over DDS (simulator, planner, controller, recorder) is benchmarked by
+scripts/bench_graph.py, beside the bare rclpy lockstep floor.
 
 Speed is measured, not asserted: this prints figures; it checks nothing.
 
 Usage: .venv/bin/python scripts/bench_control.py [--quick] [--runs N] [--replays N]
-           [--graph-runs N] [--rates 500,1000] [--duration S] [--domain-id N]
-           [--skip-graph] [--profile N] [--keep DIR]
+           [--duration S] [--profile N]
 """
 
 from __future__ import annotations
@@ -37,7 +32,6 @@ import dataclasses
 import os
 import statistics
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -45,8 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_sim import (  # noqa: E402  (the shared helpers of the sibling benchmark)
-    ROOT, ClockWatch, format_table, machine_line, percentile_us, pick_domain, run_rows,
-    stop_all, wait_for_line,
+    format_table, machine_line, percentile_us,
 )
 
 PIECES = [  # key, label (ticks it runs in)
@@ -202,95 +195,28 @@ def split_rows(samples: dict[str, list[float]], groups: dict[str, int]) -> list[
     return rows
 
 
-def _pad(rows: list[list[str]]) -> list[list[str]]:
-    """bench_sim's [label, n, median, p99, range] rows in this table's columns."""
-    return [[label, n, median, p99, "", "", spread] for label, n, median, p99, spread in rows]
-
-
-# -- (c) the node graph ------------------------------------------------------------------
-
-def graph_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
-              tag: str) -> dict[str, float]:
-    """planner, simulator, scenario player, (ready) controller; timed by ``watch``."""
-    from wheelleg_common.testing import NodeProcess
-
-    env = dict(os.environ)
-    cfg = ROOT / "config"
-    sim_time = ["-p", "use_sim_time:=true"]
-    nodes = []
-    watch.subscribe()
-    try:
-        def start(module, name, *args):
-            node = NodeProcess(module, list(args), logdir / f"{tag}_{name}.log", env)
-            nodes.append(node)
-            return node
-
-        start("wheelleg_planner.planner_node", "planner",
-              "--params-file", str(cfg / "planner.yaml"), *sim_time)
-        sim = start("wheelleg_sim.sim_node", "simulator", "--params-file", str(cfg / "sim.yaml"),
-                    "-p", f"duration:={duration}", "-p", f"control_rate:={rate}")
-        player = start("wheelleg_planner.scenario_node", "scenario",
-                       "--params-file", str(cfg / "scenario.yaml"), *sim_time)
-        watch.wait_first_clock(sim)
-        # as start.sh: sim time starts with the controller's first command, so the
-        # player must have reached the planner and seen /clock before it starts
-        wait_for_line(player, "ready: planner matched", 60.0, watch)
-        controller = start("wheelleg_control.controller_node", "controller",
-                           "--params-file", str(cfg / "controller.yaml"), *sim_time)
-        result = watch.measure(sim, 60.0 + 30.0 * duration)
-        result["controller_errors"] = controller.output().count("[ERROR]")
-        result["jumps"] = player.output().count(": jump ")
-    finally:
-        stop_all(nodes)
-        watch.unsubscribe()
-    result["steps_per_s"] = result["sim"] * rate / result["wall"]
-    return result
-
-
-def graph_rows(results: dict[float, list[dict[str, float]]]) -> list[list[str]]:
-    rows = []
-    for rate, runs in results.items():
-        sps = [r["steps_per_s"] for r in runs]
-        period_us = statistics.median(r["wall"] / (r["sim"] * rate) for r in runs) * 1e6
-        rows.append([f"{rate:g} Hz", str(len(runs)), f"{statistics.median(sps):.0f}",
-                     f"{min(sps):.0f}-{max(sps):.0f}",
-                     f"{statistics.median(r['rtf'] for r in runs):.2f}", f"{period_us:.0f}",
-                     str(sum(r["timeouts"] for r in runs))])
-    return rows
-
-
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description="Controller benchmark: whole-body controller tick cost (estimator / "
-                    "Eq. 12 / QP / Eq. 15), in-process and node-graph real-time factors "
-                    "of the paper's 9 s scenario. Prints one table.")
+                    "Eq. 12 / QP / Eq. 15) and the in-process real-time factor of the "
+                    "paper's 9 s scenario. Prints one table. The node graph over DDS: "
+                    "scripts/bench_graph.py.")
     parser.add_argument("--quick", action="store_true",
-                        help="smoke run (~20 s): 2 s of the scenario, 1 run each")
+                        help="smoke run (~5 s): 2 s of the scenario, 1 run each")
     parser.add_argument("--runs", type=int, default=None,
                         help="in-process runs of the scenario (default 3; quick 1)")
     parser.add_argument("--replays", type=int, default=None,
                         help="instrumented replays of run 1's inputs (default 3; quick 1)")
-    parser.add_argument("--graph-runs", type=int, default=None,
-                        help="node-graph runs per control rate (default 2; quick 1)")
-    parser.add_argument("--rates", default="500,1000",
-                        help="control rates of the node-graph runs [Hz] (default 500,1000)")
     parser.add_argument("--duration", type=float, default=None,
                         help="sim time of every run [s] (default: the scenario's, 9 s; "
                              "quick 2 s: no jump)")
-    parser.add_argument("--domain-id", type=int, default=None,
-                        help="ROS_DOMAIN_ID of the graph runs (default: random in 201-232)")
-    parser.add_argument("--skip-graph", action="store_true", help="in-process parts only")
     parser.add_argument("--profile", type=int, default=0, metavar="N",
                         help="also profile one more replay (cProfile) and print its N "
                              "functions of most own time (default 0: no profile)")
-    parser.add_argument("--keep", type=Path, default=None,
-                        help="keep the nodes' logs in this directory (default: a temp dir)")
     args = parser.parse_args(argv)
     runs = max(1, args.runs if args.runs is not None else (1 if args.quick else 3))
     replays = max(1, args.replays if args.replays is not None else (1 if args.quick else 3))
-    graph_runs = max(1, args.graph_runs if args.graph_runs is not None else (1 if args.quick else 2))
     duration = args.duration or (2.0 if args.quick else None)
-    rates = [float(r) for r in args.rates.split(",") if r]
 
     print(machine_line(), flush=True)
     started = time.monotonic()
@@ -305,29 +231,6 @@ def main(argv: list[str] | None = None) -> int:
     qp_fail = int(np.sum(~np.asarray(trace.columns["qp_ok"])))
     controller_s = [float(np.sum(tr.columns["tick_cost"])) for tr in traces]
 
-    graph: dict[float, list[dict[str, float]]] = {}
-    if not args.skip_graph:
-        domain = pick_domain(args.domain_id)
-        print(f"node-graph runs: ROS_DOMAIN_ID={domain}, discovery LOCALHOST, "
-              f"{graph_runs} run(s) x {sim_s:g} s sim per rate", flush=True)
-        tmp = None if args.keep else tempfile.TemporaryDirectory(prefix="bench_control_")
-        logdir = args.keep or Path(tmp.name)
-        logdir.mkdir(parents=True, exist_ok=True)
-        watch = ClockWatch()
-        try:
-            for i in range(graph_runs):
-                for rate in rates:  # interleaved: a drift of the load touches both alike
-                    r = graph_run(watch, rate, sim_s, logdir, f"{rate:g}Hz_{i}")
-                    print(f"  graph {rate:g} Hz run {i + 1}: {r['steps_per_s']:.0f} steps/s, "
-                          f"RTF {r['rtf']:.2f} ({r['sim']:.2f} s sim in {r['wall']:.2f} s "
-                          f"wall, {r['timeouts']} lockstep time-outs, {r['jumps']} jump "
-                          f"commands, {r['controller_errors']} controller errors)", flush=True)
-                    graph.setdefault(rate, []).append(r)
-        finally:
-            watch.close()
-            if tmp is not None:
-                tmp.cleanup()
-
     ticks = len(inputs)
     rtf = [sim_s / w for w in walls]
     share = [100 * c / w for c, w in zip(controller_s, walls)]
@@ -341,29 +244,17 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(["in-process loop: controller ticks' share of wall [%]", str(runs),
                  f"{statistics.median(share):.0f}", "", "", "",
                  f"{min(share):.0f}-{max(share):.0f}"])
-    for rate, results in graph.items():
-        rows += _pad(run_rows(f"node graph {rate:g} Hz", results, rate))
-    if 500.0 in graph:  # side by side, same run of this script
-        slowdown = statistics.median(rtf) / statistics.median(r["rtf"] for r in graph[500.0])
-        rows.append(["in-process RTF / node graph 500 Hz RTF", "", f"{slowdown:.1f}",
-                     "", "", "", ""])
     print()
     print(f"bench_control: WholeBodyController.update at 500 Hz on the {ticks} ticks of the "
           f"{sim_s:g} s scenario ({stance_ticks} stance, {ticks - stance_ticks} flight) x "
           f"{replays} replay(s), n = ticks, share = of the mean instrumented tick, range = of "
           "the replays'/runs' medians;")
-    print(f"in-process loop (simulator + planner + controller cores, no DDS) x {runs} run(s)"
-          + (f"; node graph over DDS (planner, simulator, scenario player, controller) x "
-             f"{graph_runs} run(s) per rate, first /clock > 0 to 'reached duration'"
-             if graph else ""))
+    print(f"in-process loop (simulator + planner + controller cores, no DDS) x {runs} run(s)")
     print(format_table(TABLE_HEADER, rows))
     accepted = sum("accepted" in text for text in jumps)
     print(f"checks: replayed torques {'identical to the run' if diff == 0.0 else f'within {diff:.2g} N m of the run'}; "
           f"in-process run 1: {accepted}/{len(jumps)} jumps accepted, torso z min {z_min:.2f} m, "
-          f"{qp_fail} QP failures"
-          + (f"; graph: {sum(r['timeouts'] for rs in graph.values() for r in rs)} lockstep "
-             f"time-outs, {sum(r['controller_errors'] for rs in graph.values() for r in rs)} "
-             "controller errors" if graph else ""))
+          f"{qp_fail} QP failures")
     if args.profile:
         print()
         print(f"profile of one more replay (cProfile; own time, {args.profile} largest):")
