@@ -47,7 +47,7 @@ HOLD_MODULE = "wheelleg_control.joint_hold_node"
 LOCKSTEP_WARNING = "no joint command for"  # the simulator's lockstep time-out warning
 
 
-# -- shared helpers (bench_control.py imports these) ---------------------------------------
+# -- shared helpers (bench_control.py and bench_graph.py import these) -------------------
 
 def machine_line() -> str:
     """nproc, CPU model, load average, Python: where the figures were measured."""
