@@ -136,12 +136,13 @@ class ReferencePlan:
         v, dv, _ = self.forward_speed.sample(t)
         wx, wvx, _ = self.wheel_x.sample(t)
         wz, wvz, _ = self.wheel_z.sample(t)
+        yaw_rate, yaw_acceleration, _ = self.yaw_rate.sample(t)
         return BodyReferenceSample(
             phase=phase, phase_elapsed=elapsed, torso_height=z, torso_vertical_velocity=dz,
             torso_vertical_acceleration=ddz, forward_speed=v, forward_acceleration=dv,
             roll=self.roll.sample(t)[0], pitch=self.pitch.sample(t)[0],
-            yaw_rate=self.yaw_rate.sample(t)[0], wheel_x=wx, wheel_z=wz, wheel_vx=wvx,
-            wheel_vz=wvz,
+            yaw_rate=yaw_rate, wheel_x=wx, wheel_z=wz, wheel_vx=wvx, wheel_vz=wvz,
+            yaw_acceleration=yaw_acceleration,
         )
 
     def with_channel(self, name: str, t: float, tail: PiecewiseCubic) -> ReferencePlan:

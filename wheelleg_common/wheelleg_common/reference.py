@@ -37,3 +37,4 @@ class BodyReferenceSample:
     wheel_z: float  # [m]
     wheel_vx: float  # [m/s]
     wheel_vz: float  # [m/s]
+    yaw_acceleration: float = 0.0  # d(yaw_rate)/dt [rad/s²]
