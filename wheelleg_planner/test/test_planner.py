@@ -230,3 +230,14 @@ def test_reference_plan_is_what_sample_gives_and_a_change_only_moves_the_future(
         assert planner.reference.sample(t) == planner.sample(t)
     assert planner.sample(decision.plan.end_time - 1e-6).yaw_rate == 0.0
     assert planner.sample(decision.plan.end_time).yaw_rate == 0.3
+
+
+def test_jump_at_exactly_max_jump_speed(config, robot):
+    """Commanding exactly max_jump_speed (2.5 m/s) ramps to exactly 2.5 m/s, and jumps are
+    accepted there (the comparison has a relative tolerance of 1e-9); above it they are not."""
+    planner = cruising(config, robot, speed=config.max_jump_speed)
+    assert planner.sample(10.0).forward_speed == config.max_jump_speed
+    decision = planner.request_jump(jump(0.35), 10.0)
+    assert decision.accepted, decision.reason
+    over = cruising(config, robot, speed=config.max_jump_speed + 1e-6)
+    assert "above max_jump_speed" in over.request_jump(jump(0.35), 10.0).reason

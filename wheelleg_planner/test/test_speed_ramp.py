@@ -79,3 +79,19 @@ def test_rejects_nonpositive_bounds():
     """Acceleration and jerk bounds must be > 0."""
     with pytest.raises(ValueError, match="max_jerk"):
         SpeedRamp(A_MAX, 0.0, t0=0.0, v0=0.0)
+
+
+@pytest.mark.parametrize("target", [2.5, 0.1, 1.3, 2.9, -0.7, 3.0])
+@pytest.mark.parametrize("t0", [0.0, 0.37, 3.35])
+def test_lands_exactly_on_its_target(target, t0):
+    """After the ramp the speed is the target itself, bit for bit, in sample() and in the
+    published pieces (summing the segments gave 0 -> 2.5 m/s = 2.5000000000000004)."""
+    ramp = SpeedRamp(A_MAX, J_MAX, t0=t0, v0=0.0)
+    ramp.set_target(0.9, t0)
+    ramp.set_target(target, t0 + 0.8)  # from a state with a != 0
+    assert ramp.sample(t0 + 20.0) == (target, 0.0)
+    pieces = ramp.pieces()
+    assert pieces.coefficients[-4:] == (target, 0.0, 0.0, 0.0)
+    assert pieces.sample(t0 + 20.0) == (target, 0.0, 0.0)
+    end = pieces.knots[-1]
+    assert pieces.sample(end - 1e-12)[0] == pytest.approx(target, abs=1e-9)  # continuous

@@ -4,6 +4,11 @@ The reference (v [m/s], a [m/s²]) follows the time-optimal profile with |a| ≤
 and |da/dt| ≤ j_max from the state it is in when a new target arrives, so v and a
 stay continuous across re-targets. With a_max = 0.8 m/s² and j_max = 1.6 m/s³ a
 0 → 2 m/s ramp takes 2/0.8 + 0.8/1.6 = 3.0 s, as in Xin et al. 2023, §4.1.
+
+The ramp ends exactly on its target: the constant after the last segment is the target
+itself, not the sum of the segments' increments (that sum is off by rounding, e.g.
+0 → 2.5 m/s summed to 2.5000000000000004, which a ``speed > max_jump_speed`` test then
+refused).
 """
 
 from __future__ import annotations
@@ -16,12 +21,14 @@ from wheelleg_common.plan import PiecewiseCubic
 
 @dataclass(frozen=True)
 class _Profile:
-    """Piecewise-constant jerk from (t0, v0, a0): segments of (duration [s], jerk [m/s³])."""
+    """Piecewise-constant jerk from (t0, v0, a0): segments of (duration [s], jerk [m/s³]),
+    then ``target`` [m/s] for ever (the segments' end value up to rounding)."""
 
     t0: float
     v0: float
     a0: float
     segments: tuple[tuple[float, float], ...]
+    target: float
 
     @property
     def end_time(self) -> float:
@@ -39,10 +46,12 @@ class _Profile:
             a += jerk * duration
             t += duration
         knots.append(t)
-        coefficients += [v, 0.0, 0.0, 0.0]
+        coefficients += [self.target, 0.0, 0.0, 0.0]
         return PiecewiseCubic(tuple(knots), tuple(coefficients))
 
     def sample(self, t: float) -> tuple[float, float]:
+        if t >= self.end_time:
+            return self.target, 0.0
         v, a = self.v0, self.a0
         remaining = max(t - self.t0, 0.0)
         for duration, jerk in self.segments:
@@ -67,7 +76,7 @@ class SpeedRamp:
         self._a_max = max_acceleration
         self._j_max = max_jerk
         self._target = v0
-        self._profile = _Profile(t0, v0, 0.0, ())
+        self._profile = _Profile(t0, v0, 0.0, (), v0)
 
     @property
     def target(self) -> float:
@@ -109,4 +118,5 @@ class SpeedRamp:
             (peak / J, -sign * J),
         )
         self._target = target
-        self._profile = _Profile(t, v, a, tuple((d, j) for d, j in segments if d > 0.0))
+        self._profile = _Profile(t, v, a, tuple((d, j) for d, j in segments if d > 0.0),
+                                 target)

@@ -108,10 +108,16 @@ def command_problem(
     return None
 
 
+#: Relative tolerance of the speed comparison: a reference that sits on max_jump_speed up
+#: to rounding (a few 1e-16 m/s) is at it, not above it.
+SPEED_TOLERANCE = 1e-9
+
+
 def speed_problem(speed: float, target: float, config: PlannerConfig) -> str | None:
-    """Forward speed (now and the ramp's target) [m/s] above what jumps are planned for."""
+    """Forward speed (now and the ramp's target) [m/s] above what jumps are planned for
+    (by more than SPEED_TOLERANCE x max_jump_speed: exactly max_jump_speed is allowed)."""
     fastest = max(abs(speed), abs(target))
-    if fastest > config.max_jump_speed:
+    if fastest > config.max_jump_speed * (1.0 + SPEED_TOLERANCE):
         return (
             f"forward speed {fastest:.3f} m/s (current or ramp target) is above "
             f"max_jump_speed {config.max_jump_speed} m/s"
