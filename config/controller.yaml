@@ -25,6 +25,9 @@
                                    #   QP's 2 x f_z_max minus the weight
     controller:
       gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
+      ground_friction: 1.0         # Coulomb coefficient [-], as config/sim.yaml
+                                   #   world.ground_friction (the in-process loop and
+                                   #   the battery pass the world's value)
       estimator:
         contact_on: 60.0           # wheel load that means contact [N] (static ~250 N/wheel)
         contact_off: 20.0          # wheel load that means no contact [N] (hysteresis)
@@ -50,9 +53,9 @@
         roll_kd: 20.0              # [N m s/rad]
         pitch_kp: 200.0            # [N m/rad]: ~27 rad/s on the 0.27 kg m^2 torso
         pitch_kd: 15.0             # [N m s/rad]
-        yaw_rate_gain: 20.0        # [N m s/rad]
       qp:                          # Eqs. 13-14
-        mu: 0.8                    # friction used in the cone [-], below the ground's 1.0
+        friction_margin: 0.8       # the cone uses mu = 0.8 x ground_friction [-]: the
+                                   #   rest is for the feedback and the slope of a bump
         f_z_max: 1500.0            # per-leg f_z bound [N]
         wrench_weight: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]     # Q on (F, N) errors
         regularization: [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4]   # P
@@ -66,6 +69,17 @@
         flywheel: true             # Eq. 19 on (false: tau_w = 0 in flight, paper Fig. 12)
         flywheel_gain: 1.0         # k of tau_w = -k N_y [-]
         min_flight_time: 0.05      # contact believed only this long after liftoff [s]
+      yaw:                         # N_z of Eq. 12 by differential wheel torque (yaw_control.py)
+        rate_gain: 15.0            # k_w [N m s/rad]: 14 rad/s on the robot's ~1.07 kg m^2
+        integral_gain: 50.0        # k_i [N m/rad]: takes up the wheels' scrub in a turn
+        moment_max: 40.0           # |N_z| bound [N m]: 40 / 0.3 m track = 133 N of
+                                   #   differential traction, ~0.27 mu of the 500 N weight
+        inertia_pose_height: 0.85  # I_zz computed at this stance torso height [m] (H0,
+                                   #   planner.yaml stand_height)
+      legs:                        # leg symmetry: spring between the axles (leg_symmetry.py)
+        stiffness: 4000.0          # [N/m]: 0.15 m x 0.3 m x k = 180 N m/rad on the torso's
+                                   #   0.43 kg m^2 yaw inertia: ~20 rad/s
+        damping: 250.0             # [N s/m]: damping ratio ~0.7 at that rate
       lean:                        # lean balance, our addition (lean_balance.py)
         enabled: true              # false: the paper's structure alone
         kp: 20.0                   # [1/s^2] on the CoM-ahead-of-axle lean

@@ -36,7 +36,7 @@ MEASUREMENT_ARRAYS = ("q", "dq", "tau", "orientation", "angular_velocity", "spec
 REFERENCE_FLOATS = (
     "phase_elapsed", "torso_height", "torso_vertical_velocity", "torso_vertical_acceleration",
     "forward_speed", "forward_acceleration", "roll", "pitch", "yaw_rate", "wheel_x", "wheel_z",
-    "wheel_vx", "wheel_vz",
+    "wheel_vx", "wheel_vz", "yaw_acceleration",
 )
 OUTPUT_ARRAYS = ("torques", "virtual_wrench", "leg_wrenches")
 ESTIMATE_FLOATS = ("height", "vertical_velocity", "forward_speed", "forward_acceleration",

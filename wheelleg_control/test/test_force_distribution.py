@@ -38,7 +38,8 @@ def qp_config():
 def fresh_qp(config=None, **changes) -> ForceDistributionQP:
     config = config or load_controller_config().qp
     return ForceDistributionQP(dataclasses.replace(config, **changes),
-                               wrench_map(HIP_RIGHT, HIP_LEFT))
+                               wrench_map(HIP_RIGHT, HIP_LEFT),
+                               load_controller_config().ground_friction)
 
 
 def test_wrench_map_is_papers_a_with_rep103_sides():
@@ -101,7 +102,7 @@ def test_friction_cone_holds_when_b_asks_too_much(qp_config):
     """F_x = 500 N on 392.4 N of support needs mu >= 1.27 > 0.8: the solution keeps
     |f_ix| <= mu f_iz (+1e-6) and 0 <= f_iz <= f_z_max, and so misses F_x."""
     qp = fresh_qp(qp_config)
-    mu = qp_config.mu
+    mu = qp.mu
     for b in (np.array([500.0, 0.0, 392.4, 0.0, 0.0, 0.0]),
               np.array([-500.0, 0.0, 392.4, 0.0, 0.0, 30.0]),
               np.array([0.0, 0.0, 5000.0, 0.0, 0.0, 0.0]),   # > 2 f_z_max = 3000 N
@@ -125,7 +126,7 @@ def test_random_b_always_within_constraints(qp_config):
         b = rng.normal([0.0, 0.0, 392.4, 0.0, 0.0, 0.0], [100.0, 0.0, 100.0, 20.0, 20.0, 20.0])
         result = qp.solve(b)
         assert result.ok
-        _check_constraints(result.x, qp_config.mu, qp_config.f_z_max)
+        _check_constraints(result.x, qp.mu, qp_config.f_z_max)
 
 
 def _wide_sequence():
@@ -139,7 +140,7 @@ def test_wide_random_b_stays_within_constraints(qp_config):
     whatever the solver reports, the returned x is in the cones and bounds."""
     qp = fresh_qp(qp_config)
     for b in _wide_sequence():
-        _check_constraints(qp.solve(b).x, qp_config.mu, qp_config.f_z_max)
+        _check_constraints(qp.solve(b).x, qp.mu, qp_config.f_z_max)
 
 
 def test_wide_random_b_always_solved(qp_config):
@@ -214,10 +215,14 @@ def test_nan_b_is_rejected_quickly(qp_config):
 
 
 def test_config_validation():
-    """QPConfig refuses mu <= 0, f_z_max <= 0 and weights of the wrong length."""
+    """QPConfig refuses a friction margin outside (0, 1], f_z_max <= 0 and weights of the
+    wrong length; the QP refuses a ground friction <= 0."""
     config = load_controller_config().qp
+    for margin in (0.0, 1.5):
+        with pytest.raises(ValueError):
+            dataclasses.replace(config, friction_margin=margin)
     with pytest.raises(ValueError):
-        dataclasses.replace(config, mu=0.0)
+        ForceDistributionQP(config, wrench_map(HIP_RIGHT, HIP_LEFT), 0.0)
     with pytest.raises(ValueError):
         dataclasses.replace(config, f_z_max=0.0)
     with pytest.raises(ValueError):

@@ -22,7 +22,7 @@ GAINS = WrenchGains(
     speed_lambda=2.0, speed_gain=3.0, switching_gain=5.0, switching_gain_max=8.0,
     switching_rate=10.0, boundary=0.5,
     height_kp=100.0, height_kd=10.0, roll_kp=30.0, roll_kd=2.0,
-    pitch_kp=40.0, pitch_kd=4.0, yaw_rate_gain=7.0,
+    pitch_kp=40.0, pitch_kd=4.0,
 )
 
 
@@ -85,14 +85,14 @@ def test_height_pd_with_feed_forward():
     assert w[1] == 0.0
 
 
-def test_roll_pitch_pd_and_yaw_p():
+def test_roll_pitch_pd_and_no_yaw():
     """N_x = 30 * (0.1 - 0.04) - 2 * 0.5 = 1.8 - 1.0 = 0.8 N m;
     N_y = 40 * (0.0 - 0.05) - 4 * (-0.25) = -2.0 + 1.0 = -1.0 N m;
-    N_z = 7 * (0.3 - 0.1) = 1.4 N m."""
+    N_z = 0 whatever the yaw-rate error (it is yaw_control.py's, through the wheels)."""
     law = VirtualWrenchLaw(GAINS, M_B)
     w = law.wrench(targets(roll_ref=0.1, roll=0.04, roll_rate=0.5, pitch=0.05,
                            pitch_rate=-0.25, yaw_rate_ref=0.3, yaw_rate=0.1), dt=0.0)
-    np.testing.assert_allclose(w[3:], [0.8, -1.0, 1.4], atol=1e-12)
+    np.testing.assert_allclose(w[3:], [0.8, -1.0, 0.0], atol=1e-12)
 
 
 def test_sliding_mode_outside_boundary_and_adaptation():

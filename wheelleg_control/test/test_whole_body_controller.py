@@ -85,9 +85,11 @@ def test_standing_torques_match_whole_body_statics(urdf, geometry, stance_q):
 
 
 def test_roll_loads_the_right_leg_w1(urdf, stance_q):
-    """Roll +0.05 rad (REP-103: left side up) -> N_x = 300 * (0 - 0.05) = -15 N m, which only
-    the right leg (W1, at y = -0.15) pushing harder gives: N_x = 0.15 (f_2z - f_1z), so
-    f_1z - f_2z = 15 / 0.15 = 100 N; and the harder-working knee is right_knee (index 4)."""
+    """Roll +0.05 rad (REP-103: left side up) -> the PD's N_x = 300 * (0 - 0.05) = -15 N m,
+    plus the moment that holds the whole CoM, now h sin(0.05) to the right of the axles
+    (h ~ 0.6 m: the whole CoM above the axles), against gravity: M g y_c ~ 51 * 9.81 *
+    -0.03 = -15 N m (roll_balance.py). Only the right leg (W1, at y = -0.15) pushing harder gives a
+    negative N_x = 0.15 (f_2z - f_1z); the harder-working knee is right_knee (index 4)."""
     controller = make_controller(urdf)
     roll = 0.05
     quat = np.array([np.sin(roll / 2), 0.0, 0.0, np.cos(roll / 2)])
@@ -96,8 +98,10 @@ def test_roll_loads_the_right_leg_w1(urdf, stance_q):
     out = controller.update(sample(0.0, stance_q, orientation=quat, specific_force=f),
                             reference())
     x = out.leg_wrenches
-    assert out.virtual_wrench[3] == pytest.approx(-15.0)
-    assert x[1] - x[4] == pytest.approx(100.0, abs=1.0)
+    gravity_share = out.virtual_wrench[3] + 15.0
+    mass = controller.geometry.total_mass
+    assert -mass * G * 0.7 * s < gravity_share < -mass * G * 0.5 * s
+    assert x[1] - x[4] == pytest.approx(-out.virtual_wrench[3] / 0.15, rel=0.01)
     assert abs(out.torques[4]) > abs(out.torques[1]) + 10.0
 
 

@@ -29,22 +29,23 @@ import proxsuite
 class QPConfig:
     """Weights and limits of the force-distribution QP.
 
-    mu: friction coefficient used in |f_x| <= mu f_z [-] (<= the ground's).
+    friction_margin: share of the ground's friction coefficient used in the cone
+    |f_x| <= mu f_z, mu = friction_margin x ground friction [-] (in (0, 1]).
     f_z_max: upper bound on each leg's f_z [N].
     wrench_weight: diagonal of Q, on (F_x, F_y, F_z, N_x, N_y, N_z) errors [1/N^2, 1/(N m)^2].
     regularization: diagonal of P, on x [per unit^2].
     smoothness: diagonal of J, on x - x_prev [per unit^2].
     """
 
-    mu: float
+    friction_margin: float
     f_z_max: float
     wrench_weight: tuple[float, ...]
     regularization: tuple[float, ...]
     smoothness: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        if not 0.0 < self.mu:
-            raise ValueError(f"mu must be > 0, got {self.mu}")
+        if not 0.0 < self.friction_margin <= 1.0:
+            raise ValueError(f"friction_margin must be in (0, 1], got {self.friction_margin}")
         if not self.f_z_max > 0.0:
             raise ValueError(f"f_z_max must be > 0 N, got {self.f_z_max}")
         for name in ("wrench_weight", "regularization", "smoothness"):
@@ -98,8 +99,13 @@ def _all_finite(v: np.ndarray) -> bool:
 class ForceDistributionQP:
     """Eq. 14 with ProxSuite; one QP object for the whole run."""
 
-    def __init__(self, config: QPConfig, a_matrix: np.ndarray) -> None:
+    def __init__(self, config: QPConfig, a_matrix: np.ndarray, ground_friction: float) -> None:
+        """ground_friction: the ground's Coulomb coefficient [-]; the cone uses
+        config.friction_margin of it (:attr:`mu`)."""
+        if not ground_friction > 0.0:
+            raise ValueError(f"ground friction must be > 0, got {ground_friction}")
         self.config = config
+        self.mu = config.friction_margin * ground_friction
         self.a = np.asarray(a_matrix, dtype=float)
         q = np.diag(config.wrench_weight)
         self._p = np.diag(config.regularization)
@@ -108,7 +114,7 @@ class ForceDistributionQP:
         self._m2_atq = -2.0 * self._atq  # the linear term's factors, see solve
         self._m2_j = -2.0 * np.diag(self._j)
         hessian = 2.0 * (self._atq @ self.a + self._p + self._j)
-        mu = config.mu
+        mu = self.mu
         c = np.zeros((6, 6))
         for leg, col in enumerate((0, 3)):
             c[2 * leg, col], c[2 * leg, col + 1] = 1.0, -mu  # f_x - mu f_z <= 0

@@ -5,7 +5,8 @@ F_x: adaptive sliding mode on the forward speed: e = v_d - v, s = de + lambda e,
      dc/dt = gamma (|s| - phi), kept in [0, c_max] (the paper's "adaptive" sliding mode;
      its Eq. 12 prints F_x = s + sat(s) c with unit gains).
 F_z: PD on the torso height plus the feed-forward m_b z''_d.
-N_x, N_y: PD on roll and pitch; N_z: P on the yaw rate.
+N_x, N_y: PD on roll and pitch. N_z, the yaw moment, is yaw_control.py's (it acts on the
+whole robot through the wheels, not on the torso alone): 0 here.
 All in the natural frame (x along the heading, z up). The gravity term G_b (Eq. 11)
 is added when the wrench is expressed in the torso frame: see :func:`torso_frame_b`.
 """
@@ -25,7 +26,7 @@ class WrenchGains:
     speed_lambda [1/s], speed_gain k_s [kg], switching_gain c0 [N] (start value),
     switching_gain_max [N], switching_rate gamma [N s / m... per (m/s^2) s], boundary
     phi [m/s^2]; height kp [N/m], kd [N s/m]; roll/pitch kp [N m/rad], kd
-    [N m s/rad]; yaw_rate_gain [N m s/rad].
+    [N m s/rad].
     """
 
     speed_lambda: float
@@ -40,7 +41,6 @@ class WrenchGains:
     roll_kd: float
     pitch_kp: float
     pitch_kd: float
-    yaw_rate_gain: float
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
@@ -99,8 +99,7 @@ class VirtualWrenchLaw:
                + self.torso_mass * t.height_accel_ref)
         n_x = g.roll_kp * (t.roll_ref - t.roll) - g.roll_kd * t.roll_rate
         n_y = g.pitch_kp * (t.pitch_ref - t.pitch) - g.pitch_kd * t.pitch_rate
-        n_z = g.yaw_rate_gain * (t.yaw_rate_ref - t.yaw_rate)
-        return np.array([f_x, 0.0, f_z, n_x, n_y, n_z])
+        return np.array([f_x, 0.0, f_z, n_x, n_y, 0.0])
 
 
 def torso_frame_b(wrench_natural: np.ndarray, pitch: float, torso_mass: float,

@@ -22,10 +22,13 @@ from wheelleg_common.description import RobotGeometry
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurements, StateEstimator
 from wheelleg_control.lean_balance import LeanGains, lean_balance_torque
+from wheelleg_control.leg_symmetry import SymmetryGains, scissor_force
+from wheelleg_control.roll_balance import com_in_natural_frame, lateral_moment, turn_lean
 from wheelleg_control.force_distribution import ForceDistributionQP, QPConfig, QPResult, wrench_map
 from wheelleg_control.stance_leg_model import StanceLegModel
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 from wheelleg_control.virtual_wrench import VirtualWrenchLaw, WrenchGains, WrenchTargets, torso_frame_b
+from wheelleg_control.yaw_control import YawControl, YawGains, yaw_inertias
 
 LEFT, RIGHT = 0, 1  # LEG_SIDES indices
 _JOINTS = {LEFT: (0, 1, 2), RIGHT: (3, 4, 5)}  # hip, knee, wheel in JOINT_NAMES
@@ -52,11 +55,14 @@ class ControllerConfig:
     """All parameters of the controller (``controller.*`` of config/controller.yaml)."""
 
     gravity: float  # [m/s^2], as the simulator's
+    ground_friction: float  # Coulomb coefficient of the ground [-], as the simulator's
     estimator: EstimatorConfig
     wrench: WrenchGains
     qp: QPConfig
     flight: FlightGains
     lean: LeanGains
+    yaw: YawGains
+    legs: SymmetryGains
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,12 @@ class WholeBodyController:
                                         g.torso_mass)
         self.wrench_law = VirtualWrenchLaw(config.wrench, g.torso_mass)
         left_hip, right_hip = g.hip_offsets  # LEG_SIDES order: left, right
-        self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip))
+        self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip),
+                                      config.ground_friction)
+        # the wheels stand below the hips (URDF): the track is the hips' spacing
+        whole_zz, torso_zz = yaw_inertias(urdf_xml, g, config.yaw.inertia_pose_height, 0.0)
+        self.yaw = YawControl(config.yaw, whole_zz, torso_zz, left_hip[1] - right_hip[1],
+                              g.wheel_radius)
         self.effort_limits = np.asarray(g.effort_limits)
         self._low = (-self.effort_limits).tolist()
         self._high = self.effort_limits.tolist()
@@ -103,6 +114,7 @@ class WholeBodyController:
         self.estimator.reset()
         self.qp.reset()
         self.wrench_law.switching_gain = self.config.wrench.switching_gain
+        self.yaw.reset()
         self._last_time = None
         self._liftoff_time = 0.0
         self._last_ref_phase = Phase.STANCE
@@ -120,13 +132,17 @@ class WholeBodyController:
             height_ref=ref.torso_height, height_rate_ref=ref.torso_vertical_velocity,
             height_accel_ref=ref.torso_vertical_acceleration,
             height=est.height, height_rate=est.vertical_velocity,
-            roll_ref=ref.roll, roll=est.roll, roll_rate=est.roll_rate,
+            roll_ref=ref.roll + turn_lean(ref.forward_speed, ref.yaw_rate, self.config.gravity),
+            roll=est.roll, roll_rate=est.roll_rate,
             pitch_ref=ref.pitch, pitch=est.pitch, pitch_rate=est.pitch_rate,
             yaw_rate_ref=ref.yaw_rate, yaw_rate=est.yaw_rate,
         )
         stance = mode != Phase.FLIGHT
         wrench = self.wrench_law.wrench(targets, dt, adapt=stance)
+        wrench[5] = self.yaw.moment(ref.yaw_rate, ref.yaw_acceleration, est.yaw_rate, dt,
+                                    grounded=stance)
         if stance:
+            wrench[3] += self._lateral_moment(est, ref.forward_speed * ref.yaw_rate)
             tau, x, result = self._stance(m, est, wrench, ref.forward_acceleration)
             n_y = 0.0
         else:
@@ -164,6 +180,17 @@ class WholeBodyController:
             self._mode = ref.phase
         return self._mode
 
+    def _lateral_moment(self, est: EstimatedState, lateral_acceleration: float) -> float:
+        """roll_balance.lateral_moment of the present pose: N_x_ff [N m]."""
+        g = self.geometry
+        model = self.body_model
+        com, _ = model.com_position_velocity(g.torso_mass)
+        left, right = model.leg_kinematics(LEFT).axle, model.leg_kinematics(RIGHT).axle
+        rel = [c - 0.5 * (a + b) for c, a, b in zip(com.tolist(), left, right)]
+        y_c, z_c = com_in_natural_frame(rel[0], rel[1], rel[2], est.roll, est.pitch)
+        return lateral_moment(g.total_mass, self.config.gravity, y_c, z_c + g.wheel_radius,
+                              lateral_acceleration)
+
     def _stance(self, m: Measurements, est: EstimatedState, wrench: np.ndarray,
                 axle_acceleration: float):
         """Eq. 13-15: QP over the leg wrenches, then the axle-rooted leg dynamics.
@@ -173,6 +200,8 @@ class WholeBodyController:
         closes an algebraic loop that is unstable (a +-33 m/s^2 limit cycle with the
         wheel torque saturating, measured in the in-process loop)."""
         b = torso_frame_b(wrench, est.pitch, self.geometry.torso_mass, self.config.gravity)
+        n_z = float(b[5])
+        b[5] = 0.0  # the legs carry the torso along (leg_symmetry): no differential f_x
         result = self.qp.solve(b)
         x = result.x
         c, s = math.cos(est.pitch), math.sin(est.pitch)
@@ -182,6 +211,11 @@ class WholeBodyController:
             g.total_mass, g.wheel_radius, self.config.gravity)
         q, dq, legs_x = m.q.tolist(), m.dq.tolist(), x.tolist()
         tau = [0.0] * 6
+        model = self.body_model
+        left_leg, right_leg = model.leg_kinematics(LEFT), model.leg_kinematics(RIGHT)
+        f_right = scissor_force(self.config.legs, right_leg.axle[0], left_leg.axle[0],
+                                right_leg.axle_velocity[0], left_leg.axle_velocity[0])
+        yaw_torque = self.yaw.wheel_torque(n_z)
         for side, (w_x, w_z, w_n) in ((RIGHT, legs_x[0:3]), (LEFT, legs_x[3:6])):
             hip, knee, wheel = _JOINTS[side]
             legs = self.leg_model.torques(
@@ -190,7 +224,12 @@ class WholeBodyController:
                 # torso frame -> world-aligned sagittal axes: v_nat = Ry(pitch) v_torso
                 wrench=(c * w_x + s * w_z, -s * w_x + c * w_z, w_n),
             )
-            tau[hip], tau[knee], tau[wheel] = legs.hip, legs.knee, legs.wheel + balance
+            leg, f_axle, turn = ((right_leg, f_right, yaw_torque) if side == RIGHT
+                                 else (left_leg, -f_right, -yaw_torque))
+            jac_x = leg.jacobian[0]  # axle x row over (hip, knee, wheel)
+            tau[hip] = legs.hip + jac_x[0] * f_axle
+            tau[knee] = legs.knee + jac_x[1] * f_axle
+            tau[wheel] = legs.wheel + balance + turn
         return tau, x, result
 
     def _flight(self, m: Measurements, est: EstimatedState, ref: BodyReferenceSample,
