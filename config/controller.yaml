@@ -80,6 +80,11 @@
         stiffness: 4000.0          # [N/m]: 0.15 m x 0.3 m x k = 180 N m/rad on the torso's
                                    #   0.43 kg m^2 yaw inertia: ~20 rad/s
         damping: 250.0             # [N s/m]: damping ratio ~0.7 at that rate
+      traction:                    # stance wheel torque <= R mu F_z + allowance (traction.py)
+        enabled: true
+        torque_allowance: 1.0      # [N m]: spins the 0.0225 kg m^2 wheel up at 44 rad/s^2
+                                   #   (the axle at 6.7 m/s^2)
+        slip_friction_scale: 0.5   # [-] the cap's share of mu while the wheel slips
       lean:                        # lean balance, our addition (lean_balance.py)
         enabled: true              # false: the paper's structure alone
         kp: 20.0                   # [1/s^2] on the CoM-ahead-of-axle lean

@@ -24,6 +24,7 @@ from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurem
 from wheelleg_control.lean_balance import LeanGains, lean_balance_torque
 from wheelleg_control.leg_symmetry import SymmetryGains, scissor_force
 from wheelleg_control.roll_balance import com_in_natural_frame, lateral_moment, turn_lean
+from wheelleg_control.traction import TractionConfig, wheel_torque_limit
 from wheelleg_control.force_distribution import ForceDistributionQP, QPConfig, QPResult, wrench_map
 from wheelleg_control.stance_leg_model import StanceLegModel
 from wheelleg_control.torso_frame_model import TorsoFrameModel
@@ -63,6 +64,7 @@ class ControllerConfig:
     lean: LeanGains
     yaw: YawGains
     legs: SymmetryGains
+    traction: TractionConfig
 
 
 @dataclass(frozen=True)
@@ -230,6 +232,11 @@ class WholeBodyController:
             tau[hip] = legs.hip + jac_x[0] * f_axle
             tau[knee] = legs.knee + jac_x[1] * f_axle
             tau[wheel] = legs.wheel + balance + turn
+            if self.config.traction.enabled:
+                slipping = bool(getattr(est, "slip", (False, False))[side])
+                cap = wheel_torque_limit(self.config.traction, self.config.ground_friction,
+                                         g.wheel_radius, float(est.wheel_load[side]), slipping)
+                tau[wheel] = min(max(tau[wheel], -cap), cap)
         return tau, x, result
 
     def _flight(self, m: Measurements, est: EstimatedState, ref: BodyReferenceSample,
