@@ -17,8 +17,21 @@
                                     #   v1 > 0 (Eq. 8); paper Fig. 4 uses 0.25/0.35/0.45
       max_jump_height: 0.45         # largest H_pt [m]; paper §4 / Fig. 4 top value (the
                                     #   knee torque rule alone would allow ~0.50 m)
-      buffer_duration: 0.40         # p3 -> p4 [s]; DESIGN.md §3 (0.45 m jump: 0.17 m dip,
-                                    #   28 m/s^2 peak); not given in the paper
+      buffer_dip: 0.17              # [m], the buffer's lowest torso CoM is H0 - dip (DESIGN.md
+                                    #   §3: the 0.17 m dip of the 0.45 m jump). The buffer is
+                                    #   two Eq. 9 cubics, (H0, -v3) -> (H0 - dip, 0) -> (H0, 0)
+                                    #   (jump_plan.BufferShape): its duration follows from v3,
+                                    #   the dip and the grip limit below (0.45 m: 0.149 +
+                                    #   0.357 s, z'' +29.9 at touchdown, -8.0 m/s^2 at the end)
+      min_wheel_load_fraction: 0.3  # [-], no ground phase (takeoff, buffer, stance) may ask
+                                    #   a torso z'' that leaves less than this share of the
+                                    #   static wheel load M g / 2 (250 N): the ground force is
+                                    #   M (g + (1 - kappa) z''), so z'' >= -(1 - 0.3) g /
+                                    #   (1 - kappa) = -8.0 m/s^2 with kappa 0.142 (a single
+                                    #   buffer cubic of 0.4 s ended at -14.1: the legs pulled
+                                    #   the wheels, 29 N left). 0.3 x 250 = 75 N per wheel keeps
+                                    #   the controller's contact_on (60 N, controller.yaml) and
+                                    #   mu x 75 N of traction (the QP's F_x < ~46 N in all)
       min_buffer_torso_height: 0.65 # [m]; lowest torso CoM the buffer may plan: hip-to-axle
                                     #   0.40 m = knee bent 133 deg with 0.5 m links; keep in
                                     #   step with the URDF's knee range

@@ -32,7 +32,9 @@ def config() -> PlannerConfig:
 
 @pytest.fixture
 def robot() -> PlannerRobot:
-    """DESIGN.md §2: 40 kg torso 0.2 m high, 0.5 m links, 0.15 m wheels; 400 N·m knee."""
+    """DESIGN.md §2: 40 kg torso 0.2 m high, 0.5 m links, 0.15 m wheels; 400 N·m knee;
+    massless legs (the paper's model: kappa = 0, the whole CoM is the torso's); wheels
+    0.3 m apart."""
     return PlannerRobot(
         torso_mass=40.0,
         thigh_length=0.5,
@@ -40,4 +42,17 @@ def robot() -> PlannerRobot:
         wheel_radius=0.15,
         torso_height=0.2,
         knee_torque_limit=400.0,
+        thigh_mass=0.0,
+        shank_mass=0.0,
+        wheel_mass=0.0,
+        track_width=0.3,
     )
+
+
+@pytest.fixture
+def urdf_robot() -> PlannerRobot:
+    """The robot of the package URDF (legs of mass: 2 + 1.5 + 2 kg per leg, kappa 0.142)."""
+    from wheelleg_common.description import RobotGeometry
+    from wheelleg_sim.description_files import urdf_path
+
+    return PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf_path().read_text()))

@@ -16,7 +16,7 @@ def test_yaml_loads_every_field(config):
     """config/planner.yaml gives every PlannerConfig field, with the DESIGN.md §3 constants."""
     assert (config.stand_height, config.liftoff_height, config.retracted_height) == (0.85, 1.0, 0.8)
     assert (config.min_jump_height, config.max_jump_height) == (0.25, 0.45)
-    assert config.buffer_duration == 0.4
+    assert (config.buffer_dip, config.min_wheel_load_fraction) == (0.17, 0.3)
 
 
 def test_every_key_has_a_comment(planner_yaml):
@@ -63,7 +63,8 @@ def test_missing_and_unknown_keys(tmp_path, planner_yaml, change, error):
         (dict(torque_safety_factor=1.2), "0 < torque_safety_factor <= 1 violated: 1.2"),
         (dict(obstacle_margin=0.3), "0 <= obstacle_margin < min_jump_height violated: 0.3"),
         (dict(min_timed_jump_speed=3.0), "0 < min_timed_jump_speed <= max_jump_speed"),
-        (dict(buffer_duration=0.0), "buffer_duration > 0 violated: 0.0"),
+        (dict(buffer_dip=0.0), "0 < buffer_dip < stand_height violated: 0.0"),
+        (dict(min_wheel_load_fraction=1.0), "0 <= min_wheel_load_fraction < 1 violated: 1.0"),
         (dict(max_forward_jerk=-1.0), "max_forward_jerk > 0 violated: -1.0"),
         (dict(timing_grid_step=0.0), "timing_grid_step > 0 violated"),
         (dict(gravity=float("nan")), "gravity must be finite"),
@@ -81,3 +82,15 @@ def test_robot_validation(robot):
         dataclasses.replace(robot, knee_torque_limit=0.0)
     with pytest.raises(ValueError, match="torso_mass must be finite"):
         dataclasses.replace(robot, torso_mass=float("inf"))
+    with pytest.raises(ValueError, match="wheel_mass >= 0 violated"):
+        dataclasses.replace(robot, wheel_mass=-1.0)
+    with pytest.raises(ValueError, match="track_width > 0 violated"):
+        dataclasses.replace(robot, track_width=0.0)
+
+
+def test_robot_from_the_urdf(urdf_robot):
+    """The URDF's robot: masses per leg, M = 40 + 2 (2 + 1.5 + 2) = 51 kg, the track from
+    the hips' y offsets (+-0.15 m, wheels under the hips)."""
+    r = urdf_robot
+    assert (r.torso_mass, r.thigh_mass, r.shank_mass, r.wheel_mass) == (40.0, 2.0, 1.5, 2.0)
+    assert r.total_mass == pytest.approx(51.0) and r.track_width == pytest.approx(0.3)

@@ -10,7 +10,8 @@ import pytest
 
 from wheelleg_planner.jump_plan import JumpKeyPoints, JumpPlan, Phase
 
-H0, H1, H_S, G, BUFFER = 0.85, 1.00, 0.80, 9.81, 0.4
+H0, H1, H_S, G = 0.85, 1.00, 0.80, 9.81
+DIP, END_DECEL = 0.17, 0.7 * 9.81  # buffer: 0.17 m dip, the massless legs' grip limit 0.7 g
 
 # Eq. 8 by hand, H0 = 0.85, H1 = 1.00, H_s = 0.80, g = 9.81:
 #   v1 = sqrt(2 g (H_pt + 0.80 - 1.00)), v3 = sqrt(2 g (H_pt + 0.80 - 0.85)),
@@ -29,7 +30,7 @@ HAND = {
 
 
 def make_plan(H_pt: float, t_start: float = 1.0) -> JumpPlan:
-    return JumpPlan.create(H0, H1, H_S, H_pt, G, BUFFER, t_start, 0.0)
+    return JumpPlan.create(H0, H1, H_S, H_pt, G, DIP, END_DECEL, t_start, 0.0)
 
 
 @pytest.mark.parametrize("H_pt", sorted(HAND))
@@ -58,7 +59,8 @@ def test_flight_time_is_t12_plus_t23(H_pt):
 
 @pytest.mark.parametrize("H_pt", sorted(HAND))
 def test_segments_meet_their_end_conditions(H_pt):
-    """Takeoff, retract, extend and buffer cubics start and end at their key points."""
+    """Takeoff, retract, extend and the buffer's two cubics start and end at their key
+    points (p3' = the buffer's lowest point, H0 - dip)."""
     plan = make_plan(H_pt)
     k = plan.keys
     v1, v3 = k.liftoff_speed, k.touchdown_speed
@@ -66,7 +68,8 @@ def test_segments_meet_their_end_conditions(H_pt):
         (plan.takeoff, (H0, 0.0), (H1, v1)),
         (plan.retract, (-H1, -v1), (-H_S, 0.0)),
         (plan.extend, (-H_S, 0.0), (-H0, 0.0)),
-        (plan.buffer, (H0, -v3), (H0, 0.0)),
+        (plan.compression, (H0, -v3), (H0 - DIP, 0.0)),
+        (plan.extension, (H0 - DIP, 0.0), (H0, 0.0)),
     ):
         assert segment.sample(0.0)[:2] == pytest.approx(start, abs=1e-12)
         assert segment.sample(segment.duration)[:2] == pytest.approx(end, abs=1e-12)
@@ -95,7 +98,7 @@ def test_continuity_across_phase_boundaries(H_pt):
     eps = 1e-9
     v3 = plan.keys.touchdown_speed
     for boundary in (plan.t_start, plan.liftoff_time, plan.apex_time, plan.touchdown_time,
-                     plan.end_time):
+                     plan.bottom_time, plan.end_time):
         before, after = plan.sample(boundary - eps), plan.sample(boundary + eps)
         assert after.torso_height == pytest.approx(before.torso_height, abs=1e-6)
         assert after.torso_velocity == pytest.approx(before.torso_velocity, abs=1e-6)
@@ -163,7 +166,7 @@ def test_whole_body_ballistics_keeps_the_key_points():
     at the apex and at (H0, -v3) at touchdown; z + kappa * wheel_z falls with exactly -g; v1
     is higher than Eq. 8's, by hand: v1 (1 - kappa) = sqrt(2 g (0.25 + kappa 0.2))."""
     kappa = 0.142
-    plan = JumpPlan.create(0.85, 1.0, 0.8, 0.45, 9.81, 0.4, 0.0, 0.0, leg_factor=kappa)
+    plan = JumpPlan.create(0.85, 1.0, 0.8, 0.45, 9.81, DIP, END_DECEL, 0.0, 0.0, leg_factor=kappa)
     k = plan.keys
     assert k.liftoff_speed == pytest.approx(math.sqrt(2 * 9.81 * (0.25 + kappa * 0.2)) / (1 - kappa))
     assert k.liftoff_speed > JumpKeyPoints.from_heights(0.85, 1.0, 0.8, 0.45, 9.81).liftoff_speed
@@ -187,12 +190,52 @@ def _wheel_acceleration(plan, t, h=1e-6):
     return (plan.sample(t + h).wheel_vz - plan.sample(t - h).wheel_vz) / (2 * h)
 
 
-def test_leg_factor_from_the_urdf():
+def test_leg_factor_from_the_urdf(urdf_robot):
     """PlannerRobot.from_geometry: kappa = 2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M
-    = 2 (0.5 + 1.125 + 2.0) / 51.001 = 0.14215."""
-    from wheelleg_common.description import RobotGeometry
-    from wheelleg_planner.config import PlannerRobot
-    from wheelleg_sim.description_files import urdf_path
+    = 2 (0.5 + 1.125 + 2.0) / 51.0 = 0.14216."""
+    assert urdf_robot.leg_momentum_factor == pytest.approx(7.25 / 51.0, rel=1e-12)
 
-    robot = PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf_path().read_text()))
-    assert robot.leg_momentum_factor == pytest.approx(7.25 / 51.001, rel=1e-4)
+
+# Buffer by hand (BufferShape), H_pt 0.45 with the paper's Eq. 8 (v3 = 2.80143 m/s),
+# dip 0.17 m, a_end = 0.7 g = 6.867 m/s^2:
+#   t_e = sqrt(6 * 0.17 / 6.867) = sqrt(0.148536) = 0.385404 s
+#   t_c = (sqrt(2.80143^2 + 6 * 6.867 * 0.17) - 2.80143) / 6.867
+#       = (sqrt(7.848010 + 7.004340) - 2.80143) / 6.867 = (3.853875 - 2.80143) / 6.867
+#       = 0.153262 s
+#   z''(p3) = 2 v3 / t_c - a_end = 5.60286 / 0.153262 - 6.867 = 29.690 m/s^2
+BUFFER_HAND = dict(t_e=0.385404, t_c=0.153262, touchdown=29.690)
+
+
+def test_buffer_shape_by_hand():
+    """The two buffer cubics of the 0.45 m jump: t_c, t_e and z'' at p3 as by hand; z'' is
+    continuous at the lowest point p3' (+a_end) and ends at -a_end, never below it; the
+    torso's lowest height is H0 - dip at p3'."""
+    plan = make_plan(0.45)
+    shape = plan.buffer_shape
+    assert shape.extension_time == pytest.approx(BUFFER_HAND["t_e"], abs=2e-6)
+    assert shape.compression_time == pytest.approx(BUFFER_HAND["t_c"], abs=2e-6)
+    assert plan.compression.sample(0.0)[2] == pytest.approx(BUFFER_HAND["touchdown"], abs=2e-3)
+    assert plan.compression.sample(shape.compression_time)[2] == pytest.approx(END_DECEL)
+    assert plan.extension.sample(0.0)[2] == pytest.approx(END_DECEL)
+    assert plan.extension.sample(shape.extension_time)[2] == pytest.approx(-END_DECEL)
+    times = np.linspace(plan.touchdown_time, plan.end_time - 1e-9, 2001)
+    samples = [plan.sample(t) for t in times]
+    assert min(s.torso_acceleration for s in samples) >= -END_DECEL * (1 + 1e-9)
+    assert min(s.torso_height for s in samples) == pytest.approx(H0 - DIP, abs=1e-7)
+    assert plan.sample(plan.bottom_time).torso_height == pytest.approx(H0 - DIP, abs=1e-12)
+    assert plan.buffer_duration == pytest.approx(BUFFER_HAND["t_c"] + BUFFER_HAND["t_e"],
+                                                 abs=4e-6)
+
+
+@pytest.mark.parametrize("H_pt", [0.25, 0.35, 0.45, 0.5])
+def test_buffer_grip_holds_for_every_height(H_pt):
+    """Whatever v3, the buffer's z'' stays >= -a_end (its ends, z'' being linear in each
+    cubic), starts positive at touchdown and the compression falls monotonically to p3'."""
+    plan = make_plan(H_pt)
+    for segment in (plan.compression, plan.extension):
+        assert min(segment.sample(0.0)[2], segment.sample(segment.duration)[2]) >= -END_DECEL * (
+            1 + 1e-12)
+    assert plan.compression.sample(0.0)[2] > 0.0
+    velocities = [plan.compression.sample(t)[1] for t in np.linspace(0, plan.compression.duration,
+                                                                     101)]
+    assert all(v <= 1e-12 for v in velocities)

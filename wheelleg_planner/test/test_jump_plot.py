@@ -12,7 +12,7 @@ def test_writes_a_png(tmp_path):
     """Three jumps' torso and wheel-bottom arrays give a non-trivial PNG file."""
     profiles = {}
     for H_pt in (0.25, 0.35, 0.45):
-        plan = JumpPlan.create(0.85, 1.00, 0.80, H_pt, 9.81, 0.4, 0.2, 0.0)
+        plan = JumpPlan.create(0.85, 1.00, 0.80, H_pt, 9.81, 0.17, 6.867, 0.2, 0.0)
         t = np.arange(0.0, 1.8, 0.002)
         samples = [plan.sample(x) for x in t]
         profiles[H_pt] = (

@@ -16,8 +16,9 @@ MIN_SPEED, MAX_DELAY = 0.3, 5.0
 
 
 def plan_for(H_pt: float) -> JumpPlan:
-    """The config/planner.yaml jump (H0 0.85, H1 1.00, H_s 0.80, buffer 0.4 s) from t = 0."""
-    return JumpPlan.create(0.85, 1.00, 0.80, H_pt, 9.81, 0.4, 0.0, 0.0)
+    """The config/planner.yaml jump (H0 0.85, H1 1.00, H_s 0.80, buffer dip 0.17 m ending
+    at 0.7 g) from t = 0."""
+    return JumpPlan.create(0.85, 1.00, 0.80, H_pt, 9.81, 0.17, 0.7 * 9.81, 0.0, 0.0)
 
 
 def timing(H_pt, speed, distance, depth, top):

@@ -189,13 +189,13 @@ def test_deterministic(config, robot):
 @pytest.mark.parametrize("H_pt", [0.25, 0.35, 0.45])
 def test_plan_pieces_equal_the_jump_plans_own_sampling(config, H_pt, kappa):
     """The jump as piecewise cubics (what body_plan carries: takeoff cubic, ballistic
-    flight as two cubics split at the apex, buffer cubic, then H0) gives the torso and
+    flight as two cubics split at the apex, the buffer's two cubics, then H0) gives the torso and
     wheel references of JumpPlan.sample (Eq. 8/9 and the ballistic torso) to 1e-12, with
     the rates, on a fine grid over every phase."""
     from wheelleg_planner.jump_plan import JumpPlan
 
     plan = JumpPlan.create(config.stand_height, config.liftoff_height, config.retracted_height,
-                           H_pt, config.gravity, config.buffer_duration, 1.0, 0.0, kappa)
+                           H_pt, config.gravity, config.buffer_dip, 8.0, 1.0, 0.0, kappa)
     torso, wheel = plan.torso_height_pieces(), plan.wheel_z_pieces()
     for t in np.arange(1.0, plan.end_time + 0.1, 1e-3):
         expected = plan.sample(t)

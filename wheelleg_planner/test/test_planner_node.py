@@ -40,9 +40,14 @@ def eq8(H_pt: float) -> dict[str, float]:
                       CONFIG.retracted_height)
     v1 = math.sqrt(2 * g * (H_pt + H_s - H1))
     v3 = math.sqrt(2 * g * (H_pt + H_s - H0))
+    # buffer: t_c + t_e of BufferShape, ending at the URDF robot's grip limit
+    # 0.7 g / (1 - kappa) = 8.005 m/s^2: t_e = sqrt(6 dip / a_end)
+    a_end = 0.7 * g / (1 - 7.25 / 51.0)
+    dip = CONFIG.buffer_dip
+    buffer = (math.sqrt(v3 * v3 + 6 * a_end * dip) - v3) / a_end + math.sqrt(6 * dip / a_end)
     return dict(takeoff_duration=2 * (H1 - H0) / v1, rise_duration=v1 / g,
                 fall_duration=v3 / g, liftoff_speed=v1, touchdown_speed=v3,
-                apex_height=H_s + H_pt, buffer_duration=CONFIG.buffer_duration)
+                apex_height=H_s + H_pt, buffer_duration=buffer)
 
 
 class PlannerHarness:

@@ -10,6 +10,9 @@ import pytest
 from wheelleg_planner.jump_plan import JumpPlan
 from wheelleg_planner.validation import (
     command_problem,
+    grip_acceleration_limit,
+    grip_problem,
+    wheel_load,
     knee_torque,
     leg_loads,
     load_problem,
@@ -17,27 +20,30 @@ from wheelleg_planner.validation import (
     speed_problem,
 )
 
-# Torque rule by hand (m = 40 kg, g = 9.81, L = 0.5 m, R = 0.15 m, h = 0.2 m, buffer 0.4 s):
+# Torque rule by hand (m = 40 kg, g = 9.81, L = 0.5 m, R = 0.15 m, h = 0.2 m; buffer dip
+# 0.17 m ending at a_end = 0.7 g = 6.867 m/s^2, massless legs):
 #   takeoff: z'' = v1²/0.3, F = 40 (9.81 + z'')/2, at H0: d = 0.85 - 0.1 - 0.15 = 0.60,
 #            cos α = 0.6, sin α = 0.8, τ = F·0.5·0.8 = 0.4 F
-#   buffer:  peak z'' = 4 v3/T (at t = 0), lowest z = H0 - v3 T·4/27 (at t = T/3),
-#            d = z - 0.25, τ = F·0.5·sqrt(1 - d²)
+#   buffer:  t_c = (sqrt(v3² + 6 a_end 0.17) - v3) / a_end, z''(p3) = 2 v3 / t_c - a_end;
+#            the peak along the buffer is at touchdown (at H0, τ = 0.4 F) for 0.35 and
+#            0.45 m; for 0.25 m it is 14 ms later (188.3 N·m, 187.8 at touchdown)
 HAND = {
     # z'' = 0.981/0.3 = 3.27; F = 20·13.08 = 261.6; τ = 104.64
-    # z''_b = 4·1.98091/0.4 = 19.809; F = 20·29.619 = 592.4; z = 0.85 - 0.11738 = 0.73262
-    # d = 0.48262, τ = 592.4·0.5·0.87582 = 259.4
-    0.25: dict(takeoff=104.64, buffer=259.4, lowest=0.73262),
+    # v3 = 1.98091, t_c = (sqrt(3.924 + 7.00434) - 1.98091)/6.867 = 0.192937,
+    # z''(p3) = 3.96182/0.192937 - 6.867 = 13.667; at p3 τ = 0.4·20·23.477 = 187.82
+    0.25: dict(takeoff=104.64, buffer=188.27, lowest=0.68),
     # z'' = 9.81; F = 392.4; τ = 156.96
-    # z''_b = 24.261; F = 681.4; z = 0.85 - 0.14377 = 0.70623; d = 0.45623; τ = 303.2
-    0.35: dict(takeoff=156.96, buffer=303.2, lowest=0.70623),
+    # v3 = 2.42611, t_c = (sqrt(5.886 + 7.00434) - 2.42611)/6.867 = 0.169536,
+    # z''(p3) = 4.85222/0.169536 - 6.867 = 21.7536; τ = 0.4·20·31.5636 = 252.51
+    0.35: dict(takeoff=156.96, buffer=252.51, lowest=0.68),
     # z'' = 16.35; F = 523.2; τ = 209.28
-    # z''_b = 28.014; F = 756.5; z = 0.85 - 0.16601 = 0.68399; d = 0.43399; τ = 340.8
-    0.45: dict(takeoff=209.28, buffer=340.8, lowest=0.68399),
+    # v3 = 2.80143, t_c = 0.153262, z''(p3) = 29.6905; τ = 0.4·20·39.5005 = 316.00
+    0.45: dict(takeoff=209.28, buffer=316.00, lowest=0.68),
 }
 
 
-def plan_for(H_pt: float) -> JumpPlan:
-    return JumpPlan.create(0.85, 1.00, 0.80, H_pt, 9.81, 0.4, 0.0, 0.0)
+def plan_for(H_pt: float, dip: float = 0.17, end_deceleration: float = 0.7 * 9.81) -> JumpPlan:
+    return JumpPlan.create(0.85, 1.00, 0.80, H_pt, 9.81, dip, end_deceleration, 0.0, 0.0)
 
 
 @pytest.mark.parametrize("H_pt", sorted(HAND))
@@ -115,10 +121,10 @@ def test_all_heights_fit_400_nm(H_pt, config, robot):
 
 
 def test_torque_limit_rejects(config, robot):
-    """A 300 N·m knee (270 allowed) refuses the 0.45 m buffer (340.8 N·m), allows 0.25 m (259.4)."""
+    """A 300 N·m knee (270 allowed) refuses the 0.45 m buffer (316.0 N·m), allows 0.25 m (188.3)."""
     weak = dataclasses.replace(robot, knee_torque_limit=300.0)
     problem = load_problem(plan_for(0.45), config, weak)
-    assert problem is not None and "buffer needs 340.8 N·m" in problem
+    assert problem is not None and "buffer needs 316.0 N·m" in problem
     assert "above what the torque limits allow" in problem
     assert load_problem(plan_for(0.25), config, weak) is None
     weaker = dataclasses.replace(robot, knee_torque_limit=200.0)  # 180 allowed < 209.3
@@ -126,8 +132,50 @@ def test_torque_limit_rejects(config, robot):
 
 
 def test_buffer_depth_rejects(config, robot):
-    """min_buffer_torso_height 0.70 m refuses the 0.45 m jump (dips to 0.684 m), not 0.25 m."""
+    """min_buffer_torso_height 0.70 m refuses the 0.17 m dip (to 0.680 m), not a 0.12 m one."""
     strict = dataclasses.replace(config, min_buffer_torso_height=0.70)
     problem = load_problem(plan_for(0.45), strict, robot)
-    assert problem is not None and "buffer dips the torso to 0.684 m" in problem
-    assert load_problem(plan_for(0.25), strict, robot) is None
+    assert problem is not None and "buffer dips the torso to 0.680 m" in problem
+    assert load_problem(plan_for(0.25, dip=0.12), strict, robot) is None
+
+
+def test_grip_limit_by_hand(config, robot, urdf_robot):
+    """a_grip = (1 - 0.3) g / (1 - kappa): 0.7 x 9.81 = 6.867 m/s^2 with massless legs,
+    6.867 / (1 - 7.25/51) = 6.867 / 0.857843 = 8.00496 m/s^2 for the URDF robot; the wheel
+    load M (g + (1 - kappa) z'')/2 is then 0.3 of the static 250.155 N (51 kg)."""
+    assert grip_acceleration_limit(config, robot) == pytest.approx(6.867, rel=1e-12)
+    limit = grip_acceleration_limit(config, urdf_robot)
+    assert limit == pytest.approx(6.867 / (1 - 7.25 / 51.0), rel=1e-12)
+    assert limit == pytest.approx(8.00496, abs=1e-5)
+    assert wheel_load(0.0, config, urdf_robot) == pytest.approx(51.0 * 9.81 / 2)
+    assert wheel_load(-limit, config, urdf_robot) == pytest.approx(0.3 * 51.0 * 9.81 / 2)
+
+
+def test_grip_rule_rejects_a_pulling_buffer(config, robot):
+    """A buffer ending at -12 m/s^2 (> 0.7 g) is refused with the numbers: z'' at its end,
+    the limit and the wheel load left, 40 (9.81 - 12) / 2 = -43.8 N (off the ground); the
+    planner's own buffer (ending at -0.7 g) passes; so does every takeoff (z'' > 0)."""
+    problem = grip_problem(plan_for(0.45, end_deceleration=12.0), config, robot)
+    assert problem is not None
+    assert "buffer extension asks z'' = -12.00 m/s^2" in problem
+    assert "below -6.87 m/s^2" in problem and "fall to -44 N of 196 N static" in problem
+    assert "buffer extension" in load_problem(plan_for(0.45, end_deceleration=12.0), config,
+                                              robot)
+    for H_pt in (0.25, 0.35, 0.45):
+        assert grip_problem(plan_for(H_pt), config, robot) is None
+        assert plan_for(H_pt).takeoff.sample(0.0)[2] > 0.0
+
+
+def test_the_papers_single_buffer_cubic_pulls(config, urdf_robot):
+    """The single Eq. 9 buffer cubic (H0, -v3) -> (H0, 0) over T ends at z'' = -2 v3 / T:
+    for 0.45 m with the legs' mass (v3 = 2.8262 m/s) and T = 0.4 s, -14.13 m/s^2, below
+    the -8.00 m/s^2 the grip rule allows (each wheel's load would be 51 (9.81 - 0.8578 x
+    14.13) / 2 = -59 N): the reason the buffer got its second cubic."""
+    from wheelleg_planner.cubic import CubicSegment
+
+    v3 = 2.8262
+    single = CubicSegment(0.85, -v3, 0.85, 0.0, 0.4)
+    end = single.sample(0.4)[2]
+    assert end == pytest.approx(-2 * v3 / 0.4)
+    assert end < -grip_acceleration_limit(config, urdf_robot)
+    assert wheel_load(end, config, urdf_robot) == pytest.approx(-59.0, abs=1.0)

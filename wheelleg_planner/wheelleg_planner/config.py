@@ -42,8 +42,9 @@ class PlannerConfig:
     retracted_height: float  # H_s, torso CoM to wheel bottom, legs retracted
     min_jump_height: float  # smallest H_pt accepted
     max_jump_height: float  # largest H_pt accepted
-    buffer_duration: float  # p3 -> p4
-    min_buffer_torso_height: float  # the buffer cubic's lowest torso height may not be below
+    buffer_dip: float  # the buffer's lowest torso height is H0 minus this [m]
+    min_wheel_load_fraction: float  # ground phases keep this share of the static wheel load
+    min_buffer_torso_height: float  # the buffer's lowest torso height may not be below
     torque_safety_factor: float  # planned knee torque <= limit * factor, in (0, 1]
     wheel_x: float  # wheel bottom x relative to the torso CoM (natural frame)
     pitch_reference: float  # torso pitch reference [rad]
@@ -75,6 +76,14 @@ class PlannerConfig:
             f"{self.min_buffer_torso_height}, {H0}",
         )
         _require(
+            0.0 <= self.min_wheel_load_fraction < 1.0,
+            f"0 <= min_wheel_load_fraction < 1 violated: {self.min_wheel_load_fraction}",
+        )
+        _require(
+            0.0 < self.buffer_dip < H0,
+            f"0 < buffer_dip < stand_height violated: {self.buffer_dip}, {H0}",
+        )
+        _require(
             0.0 < self.torque_safety_factor <= 1.0,
             f"0 < torque_safety_factor <= 1 violated: {self.torque_safety_factor}",
         )
@@ -88,7 +97,6 @@ class PlannerConfig:
             f"{self.min_timed_jump_speed}, {self.max_jump_speed}",
         )
         for name in (
-            "buffer_duration",
             "max_forward_speed",
             "max_forward_acceleration",
             "max_forward_jerk",
@@ -102,7 +110,13 @@ class PlannerConfig:
 
 @dataclass(frozen=True)
 class PlannerRobot:
-    """Robot data the jump checks need; the node takes them from the URDF."""
+    """Robot data the jump checks need; the node takes them from the URDF.
+
+    Each leg is a planar two-link chain in the sagittal plane: hip joint h/2 below the
+    torso CoM (and under it in x), thigh L1 to the knee, shank L2 to the wheel axle, the
+    wheel of radius R on it; the thigh's and the shank's CoM at mid-link (as in the URDF).
+    Leg masses are per leg; zero masses are the paper's massless legs.
+    """
 
     torso_mass: float  # [kg]
     thigh_length: float  # hip to knee, L1 [m]
@@ -110,23 +124,45 @@ class PlannerRobot:
     wheel_radius: float  # R [m]
     torso_height: float  # torso box height h; the hips sit h/2 below the CoM [m]
     knee_torque_limit: float  # actuator limit [N·m]
-    # kappa = m_legs rho / M: the legs' CoM moves by kappa times the wheel's motion relative
-    # to the torso, scaled to the whole robot (0: massless legs, the paper's Eq. 8)
-    leg_momentum_factor: float = 0.0
+    thigh_mass: float  # one thigh [kg]
+    shank_mass: float  # one shank [kg]
+    wheel_mass: float  # one wheel [kg]
+    track_width: float  # lateral distance between the two wheels' contact points [m]
 
     def __post_init__(self) -> None:
         _require_finite(self)
         for field in dataclasses.fields(self):
             value = getattr(self, field.name)
-            if field.name == "leg_momentum_factor":
-                _require(0.0 <= value < 1.0, f"0 <= leg_momentum_factor < 1 violated: {value}")
+            if field.name in ("thigh_mass", "shank_mass", "wheel_mass"):
+                _require(value >= 0.0, f"{field.name} >= 0 violated: {value}")
             else:
                 _require(value > 0.0, f"{field.name} > 0 violated: {value}")
 
+    @property
+    def total_mass(self) -> float:
+        """M, torso and both legs [kg]."""
+        return self.torso_mass + 2.0 * (self.thigh_mass + self.shank_mass + self.wheel_mass)
+
+    @property
+    def leg_momentum_factor(self) -> float:
+        """kappa = m_legs rho / M: the whole CoM moves by kappa times the wheel's vertical
+        motion relative to the torso (0: massless legs, the paper's Eq. 8).
+
+        Folding the leg with the wheel under the hip (L1 = L2, CoMs mid-link), the knee is
+        half-way down, so the thigh's CoM moves 1/4, the shank's 3/4 and the wheel's all of
+        the wheel's vertical motion relative to the torso; two legs: kappa =
+        2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M (exact for L1 = L2; whole_body.com_offset
+        gives the general case). On the ground (wheel still, torso moving) the whole CoM
+        moves by 1 - kappa times the torso's motion."""
+        return 2.0 * (self.thigh_mass / 4 + 3 * self.shank_mass / 4
+                      + self.wheel_mass) / self.total_mass
+
     @classmethod
     def from_geometry(cls, geometry: RobotGeometry) -> PlannerRobot:
-        """The robot data of a URDF (the weakest knee's torque limit)."""
+        """The robot data of a URDF (the weakest knee's torque limit; the track from the
+        hips' lateral offsets, the wheels being under the hips)."""
         knees = [lim for name, lim in zip(JOINT_NAMES, geometry.effort_limits) if "knee" in name]
+        lateral = [offset[1] for offset in geometry.hip_offsets]
         return cls(
             torso_mass=geometry.torso_mass,
             thigh_length=geometry.thigh_length,
@@ -134,11 +170,10 @@ class PlannerRobot:
             wheel_radius=geometry.wheel_radius,
             torso_height=geometry.torso_size[2],
             knee_torque_limit=min(knees),
-            # Folding the leg with the wheel under the hip (L1 = L2, CoMs mid-link), the
-            # thigh's CoM moves 1/4, the shank's 3/4 and the wheel's all of the wheel's
-            # vertical motion relative to the torso; two legs.
-            leg_momentum_factor=2.0 * (geometry.thigh_mass / 4 + 3 * geometry.shank_mass / 4
-                                       + geometry.wheel_mass) / geometry.total_mass,
+            thigh_mass=geometry.thigh_mass,
+            shank_mass=geometry.shank_mass,
+            wheel_mass=geometry.wheel_mass,
+            track_width=max(lateral) - min(lateral),
         )
 
 

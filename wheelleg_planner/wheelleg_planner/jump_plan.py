@@ -118,6 +118,56 @@ class JumpSample:
 
 
 @dataclass(frozen=True)
+class BufferShape:
+    """The buffer p3 -> p4 as two Eq. 9 cubics joined at the torso's lowest point p3'.
+
+    Compression (H0, -v3) -> (H0 - dip, 0) over t_c, extension (H0 - dip, 0) -> (H0, 0)
+    over t_e. The Eq. 9 cubic from (y0, v0) to (y1, 0) over T has
+    y''(0) = (6 (y1 - y0) - 4 v0 T) / T^2 and y''(T) = (6 (y0 - y1) + 2 v0 T) / T^2; for
+    the compression (y0 - y1 = dip, v0 = -v3):
+
+        y''(0) = (4 v3 t_c - 6 dip) / t_c^2,   y''(t_c) = (6 dip - 2 v3 t_c) / t_c^2
+
+    and for the rest-to-rest extension y''(0) = 6 dip / t_e^2 = -y''(t_e). z'' is linear
+    in each cubic, so its lowest value in the buffer is the extension's end, -6 dip/t_e^2.
+    Given the deceleration allowed at the end, a_end (the grip limit, see
+    wheelleg_planner.validation.grip_acceleration_limit):
+
+        t_e = sqrt(6 dip / a_end)                            (z''(p4) = -a_end)
+        t_c = (sqrt(v3^2 + 6 a_end dip) - v3) / a_end        (z'' continuous at p3': the
+                                                              compression ends at +a_end)
+
+    t_c is the positive root of a_end t^2 + 2 v3 t - 6 dip = 0. The touchdown deceleration
+    is then z''(p3) = 2 v3 / t_c - a_end (the mean of the linear z'' is v3 / t_c). The
+    compression is monotone (z' rises from -v3 to 0 with z'' linear and z''(t_c) > 0), so
+    the lowest torso height is exactly H0 - dip. The paper (one cubic (H0, -v3) -> (H0, 0))
+    ends with z'' = -2 v3 / T: for 0.45 m and T = 0.4 s, -14.1 m/s^2, more than gravity
+    (the legs would pull the wheels off the ground).
+    """
+
+    dip: float  # [m], H0 minus the lowest torso height
+    end_deceleration: float  # a_end [m/s^2] > 0
+    compression_time: float  # t_c [s]
+    extension_time: float  # t_e [s]
+
+    @classmethod
+    def for_touchdown(cls, touchdown_speed: float, dip: float, end_deceleration: float
+                      ) -> BufferShape:
+        """The shape for v3 = ``touchdown_speed`` [m/s] (ValueError unless all are > 0)."""
+        v3, a = touchdown_speed, end_deceleration
+        if not (v3 > 0.0 and dip > 0.0 and a > 0.0):
+            raise ValueError(f"buffer needs v3 > 0, dip > 0, end deceleration > 0: {v3}, "
+                             f"{dip}, {a}")
+        return cls(dip, a, (math.sqrt(v3 * v3 + 6.0 * a * dip) - v3) / a,
+                   math.sqrt(6.0 * dip / a))
+
+    @property
+    def duration(self) -> float:
+        """p3 -> p4, t_c + t_e [s]."""
+        return self.compression_time + self.extension_time
+
+
+@dataclass(frozen=True)
 class JumpPlan:
     """One jump from the takeoff start t_start [s]: takeoff, flight, buffer.
 
@@ -126,18 +176,15 @@ class JumpPlan:
       flight   torso ballistic H1 + v1 τ − g τ²/2 (with legs of mass: torso + kappa wheel
                ballistic, see JumpKeyPoints.from_heights); wheel (−H1, −v1) → (−H_s, 0)
                over t12 (retract), then (−H_s, 0) → (−H0, 0) over t23 (extend)
-      buffer   torso (H0, −v3) → (H0, 0) over buffer_duration; wheel = −torso
+      buffer   torso (H0, −v3) → (H0 − dip, 0) over t_c (compression), then
+               (H0 − dip, 0) → (H0, 0) over t_e (extension), see BufferShape; wheel = −torso
     Before t_start and after the buffer the reference is the stance at H0.
     """
 
     keys: JumpKeyPoints
-    buffer_duration: float  # [s]
+    buffer_shape: BufferShape
     t_start: float  # takeoff start p0 [s]
     wheel_x: float  # wheel bottom x relative to the torso CoM [m]
-
-    def __post_init__(self) -> None:
-        if not self.buffer_duration > 0.0:
-            raise ValueError(f"buffer_duration must be > 0, got {self.buffer_duration}")
 
     @classmethod
     def create(
@@ -147,15 +194,24 @@ class JumpPlan:
         H_s: float,
         H_pt: float,
         g: float,
-        buffer_duration: float,
+        buffer_dip: float,
+        buffer_end_deceleration: float,
         t_start: float,
         wheel_x: float,
         leg_factor: float = 0.0,
     ) -> JumpPlan:
-        """The plan for a wheel clearance H_pt [m] starting at t_start [s]
-        (``leg_factor``: see :meth:`JumpKeyPoints.from_heights`)."""
+        """The plan for a wheel clearance H_pt [m] starting at t_start [s]; the buffer dips
+        the torso by ``buffer_dip`` [m] and ends decelerating at ``buffer_end_deceleration``
+        [m/s^2] (see BufferShape; ``leg_factor``: see :meth:`JumpKeyPoints.from_heights`)."""
         keys = JumpKeyPoints.from_heights(H0, H1, H_s, H_pt, g, leg_factor)
-        return cls(keys, buffer_duration, t_start, wheel_x)
+        shape = BufferShape.for_touchdown(keys.touchdown_speed, buffer_dip,
+                                          buffer_end_deceleration)
+        return cls(keys, shape, t_start, wheel_x)
+
+    @property
+    def buffer_duration(self) -> float:
+        """p3 -> p4 [s]."""
+        return self.buffer_shape.duration
 
     @property
     def takeoff(self) -> CubicSegment:
@@ -177,11 +233,25 @@ class JumpPlan:
         return CubicSegment(-k.retracted_height, 0.0, -k.stand_height, 0.0, k.fall_duration)
 
     @property
-    def buffer(self) -> CubicSegment:
-        k = self.keys
-        return CubicSegment(
-            k.stand_height, -k.touchdown_speed, k.stand_height, 0.0, self.buffer_duration
-        )
+    def compression(self) -> CubicSegment:
+        """Buffer, first part: touchdown (H0, −v3) to the lowest point (H0 − dip, 0)."""
+        k, shape = self.keys, self.buffer_shape
+        return CubicSegment(k.stand_height, -k.touchdown_speed, k.stand_height - shape.dip,
+                            0.0, shape.compression_time)
+
+    @property
+    def extension(self) -> CubicSegment:
+        """Buffer, second part: the lowest point back to (H0, 0)."""
+        k, shape = self.keys, self.buffer_shape
+        return CubicSegment(k.stand_height - shape.dip, 0.0, k.stand_height, 0.0,
+                            shape.extension_time)
+
+    def ground_segments(self) -> tuple[tuple[str, float, CubicSegment], ...]:
+        """(name, start time [s], torso height cubic) of each phase with the wheels on the
+        ground: takeoff, buffer compression, buffer extension (stance is constant)."""
+        return (("takeoff", self.t_start, self.takeoff),
+                ("buffer compression", self.touchdown_time, self.compression),
+                ("buffer extension", self.bottom_time, self.extension))
 
     @property
     def liftoff_time(self) -> float:
@@ -197,6 +267,11 @@ class JumpPlan:
     def touchdown_time(self) -> float:
         """p3 [s]."""
         return self.apex_time + self.keys.fall_duration
+
+    @property
+    def bottom_time(self) -> float:
+        """p3' [s]: the buffer's lowest torso height."""
+        return self.touchdown_time + self.buffer_shape.compression_time
 
     @property
     def end_time(self) -> float:
@@ -237,7 +312,10 @@ class JumpPlan:
             return JumpSample(phase, elapsed, z, dz, ddz, self.wheel_x, wz, 0.0, wdz)
         if phase is Phase.BUFFER:
             elapsed = t - self.touchdown_time
-            z, dz, ddz = self.buffer.sample(elapsed)
+            if t < self.bottom_time:
+                z, dz, ddz = self.compression.sample(elapsed)
+            else:
+                z, dz, ddz = self.extension.sample(t - self.bottom_time)
             return self._grounded(phase, elapsed, z, dz, ddz)
         elapsed = t - self.end_time if t >= self.end_time else 0.0
         return self._grounded(phase, elapsed, k.stand_height, 0.0, 0.0)
@@ -249,8 +327,8 @@ class JumpPlan:
     def torso_height_pieces(self) -> PiecewiseCubic:
         """The torso height reference from t_start on as one piecewise cubic [m]: the
         takeoff cubic, the ballistic flight (two cubics: z = z_hat - kappa w_z with
-        z_hat quadratic, split at the apex where w_z changes cubic), the buffer cubic,
-        then H0 for ever."""
+        z_hat quadratic, split at the apex where w_z changes cubic), the buffer's two
+        cubics, then H0 for ever."""
         k = self.keys
         kappa, g = k.leg_factor, k.gravity
         rise_speed = k.liftoff_speed * (1.0 - kappa)
@@ -263,21 +341,25 @@ class JumpPlan:
                                         (z_hat_apex, rise_speed - g * r))):
             flight.append((y0 - kappa * d, v0 - kappa * c, -0.5 * g - kappa * b, -kappa * a))
         coefficients = (_lowest_first(self.takeoff) + flight[0] + flight[1]
-                        + _lowest_first(self.buffer) + (k.stand_height, 0.0, 0.0, 0.0))
-        knots = (self.t_start, self.liftoff_time, self.apex_time, self.touchdown_time,
-                 self.end_time)
-        return PiecewiseCubic(knots, coefficients)
+                        + _lowest_first(self.compression) + _lowest_first(self.extension)
+                        + (k.stand_height, 0.0, 0.0, 0.0))
+        return PiecewiseCubic(self._knots(), coefficients)
+
+    def _knots(self) -> tuple[float, ...]:
+        """p0, p1, p2, p3, p3', p4 [s]."""
+        return (self.t_start, self.liftoff_time, self.apex_time, self.touchdown_time,
+                self.bottom_time, self.end_time)
 
     def wheel_z_pieces(self) -> PiecewiseCubic:
         """The wheel reference relative to the torso from t_start on [m]: minus the torso
         height on the ground, the retract and extend cubics in flight, then -H0."""
-        negated = tuple(-c for c in _lowest_first(self.takeoff))
-        coefficients = (negated + _lowest_first(self.retract) + _lowest_first(self.extend)
-                        + tuple(-c for c in _lowest_first(self.buffer))
-                        + (-self.keys.stand_height, 0.0, 0.0, 0.0))
-        knots = (self.t_start, self.liftoff_time, self.apex_time, self.touchdown_time,
-                 self.end_time)
-        return PiecewiseCubic(knots, coefficients)
+        def negated(segment: CubicSegment) -> tuple[float, ...]:
+            return tuple(-c for c in _lowest_first(segment))
+
+        coefficients = (negated(self.takeoff) + _lowest_first(self.retract)
+                        + _lowest_first(self.extend) + negated(self.compression)
+                        + negated(self.extension) + (-self.keys.stand_height, 0.0, 0.0, 0.0))
+        return PiecewiseCubic(self._knots(), coefficients)
 
     def _grounded(
         self, phase: Phase, elapsed: float, z: float, dz: float, ddz: float

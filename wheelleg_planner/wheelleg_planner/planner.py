@@ -28,7 +28,14 @@ from .config import PlannerConfig, PlannerRobot
 from .jump_plan import JumpPlan, Phase
 from .obstacle_timing import WheelHeightProfile, time_takeoff
 from .speed_ramp import SpeedRamp
-from .validation import command_problem, leg_loads, load_problem, reach_problem, speed_problem
+from .validation import (
+    command_problem,
+    grip_acceleration_limit,
+    leg_loads,
+    load_problem,
+    reach_problem,
+    speed_problem,
+)
 
 
 @dataclass(frozen=True)
@@ -193,7 +200,8 @@ class JumpPlanner:
             config.retracted_height,
             command.obstacle_height,
             config.gravity,
-            config.buffer_duration,
+            config.buffer_dip,
+            grip_acceleration_limit(config, self._robot),
             t,
             config.wheel_x,
             self._robot.leg_momentum_factor if config.whole_body_ballistics else 0.0,

@@ -6,8 +6,20 @@ F = m_torso (g + |z̈|) / 2. With the wheel axle under the hip, a planar two-lin
 d = torso_z − h/2 − R and d² = L1² + L2² + 2 L1 L2 cos q; virtual work F δd = τ δq gives
 τ_knee = F L1 L2 sin q / d, which for L1 = L2 = L is F L sin α with cos α = d / (2L).
 It is evaluated at the worst point of each phase: takeoff at the torso height H0 with
-the constant takeoff acceleration, the buffer at its lowest torso height with its peak
-|z̈| (both worst cases at once, so the bound is conservative).
+the constant takeoff acceleration (τ falls as the leg extends), the buffer along its two
+cubics, each instant's height with that instant's z̈ (the peak z̈ is at touchdown, at H0;
+at the lowest point z̈ is the small end deceleration, so combining the lowest height with
+the peak z̈ would ask 359 instead of 318 N·m for 0.45 m).
+
+The grip rule: with the wheels on the ground the ground's vertical force on the robot
+is M (g + z̈_com), and z̈_com = (1 − kappa) z̈ (the wheels still, the legs' mass moving
+by 1 − kappa of the torso's motion; see wheelleg_planner.whole_body). Keeping at least
+the fraction f = min_wheel_load_fraction of the static load M g needs
+
+    z̈ ≥ −(1 − f) g / (1 − kappa)         (f 0.3, kappa 0.142: −8.00 m/s²)
+
+in every ground phase (takeoff, buffer, stance); below it the legs would pull the
+wheels towards the torso (below −g / (1 − kappa), off the ground).
 """
 
 from __future__ import annotations
@@ -19,15 +31,24 @@ from .config import PlannerConfig, PlannerRobot
 from .jump_plan import JumpPlan
 
 
+#: Samples per buffer cubic of the torque rule (the torque is smooth along each cubic:
+#: 200 samples of a 0.15 s cubic are 0.75 ms apart; refining to 2000 changes the 0.45 m
+#: peak by < 0.01 N·m).
+BUFFER_TORQUE_SAMPLES = 200
+
+#: Relative tolerance of the grip rule: a plan built at the limit is at it up to rounding.
+GRIP_TOLERANCE = 1e-9
+
+
 @dataclass(frozen=True)
 class LegLoads:
     """Worst-case per-leg force [N] and knee torque [N·m] of a plan's ground phases."""
 
     takeoff_force: float
     takeoff_knee_torque: float
-    buffer_force: float
+    buffer_force: float  # at the buffer's worst instant for the knee
     buffer_knee_torque: float
-    buffer_lowest_height: float  # lowest torso CoM height of the buffer cubic [m]
+    buffer_lowest_height: float  # lowest torso CoM height of the buffer [m]
 
 
 def hip_to_axle(torso_z: float, robot: PlannerRobot) -> float:
@@ -67,15 +88,56 @@ def leg_loads(plan: JumpPlan, robot: PlannerRobot) -> LegLoads:
     keys = plan.keys
     weight = robot.torso_mass * keys.gravity
     takeoff_force = (weight + robot.torso_mass * keys.takeoff_acceleration) / 2.0
-    buffer_force = (weight + robot.torso_mass * plan.buffer.peak_acceleration()) / 2.0
-    lowest, _ = plan.buffer.value_range()
+    buffer_force, buffer_torque = 0.0, -math.inf
+    for segment in (plan.compression, plan.extension):
+        for i in range(BUFFER_TORQUE_SAMPLES + 1):
+            z, _, ddz = segment.sample(segment.duration * i / BUFFER_TORQUE_SAMPLES)
+            force = (weight + robot.torso_mass * abs(ddz)) / 2.0
+            torque = knee_torque(force, z, robot)
+            if torque > buffer_torque:
+                buffer_force, buffer_torque = force, torque
     return LegLoads(
         takeoff_force=takeoff_force,
         takeoff_knee_torque=knee_torque(takeoff_force, keys.stand_height, robot),
         buffer_force=buffer_force,
-        buffer_knee_torque=knee_torque(buffer_force, lowest, robot),
-        buffer_lowest_height=lowest,
+        buffer_knee_torque=buffer_torque,
+        buffer_lowest_height=min(plan.compression.value_range()[0],
+                                 plan.extension.value_range()[0]),
     )
+
+
+def grip_acceleration_limit(config: PlannerConfig, robot: PlannerRobot) -> float:
+    """(1 − f) g / (1 − kappa) [m/s², > 0]: the largest downward torso acceleration a
+    ground phase may ask (see the module docstring)."""
+    return ((1.0 - config.min_wheel_load_fraction) * config.gravity
+            / (1.0 - robot.leg_momentum_factor))
+
+
+def wheel_load(torso_acceleration: float, config: PlannerConfig, robot: PlannerRobot
+               ) -> float:
+    """Vertical load [N] on each wheel on the ground for a torso z̈ [m/s²]:
+    M (g + (1 − kappa) z̈) / 2."""
+    return robot.total_mass * (config.gravity + (1.0 - robot.leg_momentum_factor)
+                               * torso_acceleration) / 2.0
+
+
+def grip_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> str | None:
+    """A ground phase of ``plan`` whose torso z̈ falls below −grip_acceleration_limit
+    (z̈ is linear in each cubic: its ends are its extremes)."""
+    limit = grip_acceleration_limit(config, robot)
+    for name, start, segment in plan.ground_segments():
+        for tau in (0.0, segment.duration):
+            ddz = segment.sample(tau)[2]
+            if ddz < -limit * (1.0 + GRIP_TOLERANCE):
+                static = wheel_load(0.0, config, robot)
+                return (
+                    f"{name} asks z'' = {ddz:.2f} m/s^2 at t = {start + tau:.3f} s, below "
+                    f"-{limit:.2f} m/s^2 = -(1 - min_wheel_load_fraction "
+                    f"{config.min_wheel_load_fraction:g}) g / (1 - kappa {robot.leg_momentum_factor:.3f}): "
+                    f"each wheel's load would fall to {wheel_load(ddz, config, robot):.0f} N "
+                    f"of {static:.0f} N static"
+                )
+    return None
 
 
 def command_problem(
@@ -126,13 +188,17 @@ def speed_problem(speed: float, target: float, config: PlannerConfig) -> str | N
 
 
 def load_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> str | None:
-    """A buffer dipping below the leg's range, or knee torques above limit × safety factor."""
-    lowest, _ = plan.buffer.value_range()
+    """A buffer dipping below the leg's range, a ground phase below the grip limit, or knee
+    torques above limit × safety factor."""
+    lowest = min(plan.compression.value_range()[0], plan.extension.value_range()[0])
     if lowest < config.min_buffer_torso_height:
         return (
             f"buffer dips the torso to {lowest:.3f} m, below "
             f"min_buffer_torso_height {config.min_buffer_torso_height} m"
         )
+    problem = grip_problem(plan, config, robot)
+    if problem is not None:
+        return problem
     loads = leg_loads(plan, robot)
     allowed = robot.knee_torque_limit * config.torque_safety_factor
     for phase, torque in (
