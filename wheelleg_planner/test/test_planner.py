@@ -241,3 +241,40 @@ def test_jump_at_exactly_max_jump_speed(config, robot):
     assert decision.accepted, decision.reason
     over = cruising(config, robot, speed=config.max_jump_speed + 1e-6)
     assert "above max_jump_speed" in over.request_jump(jump(0.35), 10.0).reason
+
+
+def test_speed_ramp_pauses_in_flight(config, robot):
+    """Jump at 1.0 s while ramping 0 -> 2 m/s (massless legs): the ramp runs until liftoff,
+    in flight the reference stays at the liftoff speed (the wheels cannot drive; before,
+    it ramped on by 0.8 m/s^2 x 0.53 s = 0.42 m/s and the robot landed behind it), and
+    from touchdown the ramp starts again from (v_lo, 0) with its jerk limit; it still
+    ends exactly on 2 m/s."""
+    planner = cruising(config, robot)
+    plan = planner.request_jump(jump(0.45), 1.0).plan
+    v_lo = planner.sample(plan.liftoff_time).forward_speed
+    assert v_lo == pytest.approx(planner.sample(plan.liftoff_time - 1e-9).forward_speed, abs=1e-8)
+    for t in np.linspace(plan.liftoff_time, plan.touchdown_time - 1e-9, 20):
+        s = planner.sample(t)
+        assert (s.forward_speed, s.forward_acceleration) == pytest.approx((v_lo, 0.0), abs=1e-12)
+    tau = 0.1
+    after = planner.sample(plan.touchdown_time + tau)
+    assert after.forward_speed == pytest.approx(v_lo + 0.5 * config.max_forward_jerk * tau**2)
+    assert planner.sample(10.0).forward_speed == 2.0
+    # the un-paused ramp would be at 2.0 by 3.0 s; paused, it gets there a flight later
+    assert planner.sample(3.0 + plan.keys.flight_duration - 0.05).forward_speed < 2.0
+
+
+def test_flight_speed_is_the_whole_body_ballistic_torso_speed(config, urdf_robot):
+    """With the URDF's legs (whole_body_ballistics): cruising at 2 m/s, the 0.45 m jump's
+    flight reference starts at 2 m/s and lands at the whole CoM's speed 2 - 0.106 m/s
+    (the legs still extend at liftoff, the knees swinging back), then ramps back to 2."""
+    planner = cruising(config, urdf_robot)
+    plan = planner.request_jump(jump(0.45), 4.0).plan
+    assert planner.sample(plan.liftoff_time).forward_speed == pytest.approx(2.0, abs=1e-9)
+    landing = planner.sample(plan.touchdown_time)
+    assert landing.forward_speed == pytest.approx(2.0 - 0.106009, abs=2e-6)
+    assert landing.forward_acceleration == 0.0
+    assert planner.sample(plan.touchdown_time + 3.0).forward_speed == 2.0
+    paper = cruising(dataclasses.replace(config, whole_body_ballistics=False), urdf_robot)
+    plan = paper.request_jump(jump(0.45), 4.0).plan
+    assert paper.sample(plan.touchdown_time).forward_speed == 2.0  # massless legs: v_lo

@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from wheelleg_common.plan import PiecewiseCubic
 from wheelleg_common.reference import Phase
 
@@ -319,6 +321,32 @@ class JumpPlan:
             return self._grounded(phase, elapsed, z, dz, ddz)
         elapsed = t - self.end_time if t >= self.end_time else 0.0
         return self._grounded(phase, elapsed, k.stand_height, 0.0, 0.0)
+
+    def flight_wheel(self, tau) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(wheel_z [m], its rate [m/s], its acceleration [m/s²]) relative to the torso at
+        τ [s] from liftoff (an array within [0, t12 + t23]): the retract cubic, then the
+        extend cubic; vectorized :meth:`sample`."""
+        tau = np.asarray(tau, dtype=float)
+        rise = self.keys.rise_duration
+        (a1, b1, c1, d1), (a2, b2, c2, d2) = self.retract.coefficients, self.extend.coefficients
+        t2 = np.clip(tau - rise, 0.0, self.keys.fall_duration)
+        t1 = np.clip(tau, 0.0, rise)
+        first = tau < rise
+        z = np.where(first, ((a1 * t1 + b1) * t1 + c1) * t1 + d1, ((a2 * t2 + b2) * t2 + c2) * t2 + d2)
+        vz = np.where(first, (3 * a1 * t1 + 2 * b1) * t1 + c1, (3 * a2 * t2 + 2 * b2) * t2 + c2)
+        az = np.where(first, 6 * a1 * t1 + 2 * b1, 6 * a2 * t2 + 2 * b2)
+        return z, vz, az
+
+    def flight_wheel_bottom(self, tau) -> np.ndarray:
+        """Height [m] of the wheel's lowest point above the ground at τ [s] from liftoff
+        (array): torso (z_hat − kappa w_z, z_hat ballistic) + w_z; vectorized :meth:`sample`."""
+        tau = np.asarray(tau, dtype=float)
+        k = self.keys
+        kappa = k.leg_factor
+        wz = self.flight_wheel(tau)[0]
+        z_hat = (k.liftoff_height * (1.0 - kappa) + k.liftoff_speed * (1.0 - kappa) * tau
+                 - 0.5 * k.gravity * tau * tau)
+        return z_hat + (1.0 - kappa) * wz
 
     def boundaries(self) -> tuple[float, float, float, float]:
         """Start times [s] of takeoff, flight, buffer and the stance after the jump."""

@@ -10,9 +10,13 @@ change into it at the time it takes effect, and :meth:`JumpPlanner.sample` sampl
 The node graph publishes that plan (wheelleg_msgs/BodyPlan) whenever it changes; the
 controller samples its copy each control period.
 
-While a jump is planned or under way the forward-speed ramp and the yaw rate are
-held: velocity commands take effect when the jump ends (the takeoff timing assumes a
-constant speed, and in flight the wheels cannot drive).
+While a jump is planned or under way, velocity commands are deferred: they take effect
+when the jump ends. A forward-speed ramp under way when the jump is planned runs on the
+ground (until liftoff) and pauses in flight, where the wheels cannot drive: from liftoff
+to touchdown the speed reference is the torso's whole-body ballistic speed
+(wheelleg_planner.whole_body.FlightHorizontal: the whole CoM keeps its liftoff speed, the
+torso's changes as the legs swing), and from touchdown the ramp starts again from the
+speed the torso lands with (and zero acceleration) towards the same target.
 """
 
 from __future__ import annotations
@@ -28,6 +32,7 @@ from .config import PlannerConfig, PlannerRobot
 from .jump_plan import JumpPlan, Phase
 from .obstacle_timing import WheelHeightProfile, time_takeoff
 from .speed_ramp import SpeedRamp
+from .whole_body import flight_speed_pieces
 from .validation import (
     command_problem,
     grip_acceleration_limit,
@@ -166,6 +171,13 @@ class JumpPlanner:
         reference = self._reference.with_channel(
             "torso_height", takeoff, plan.torso_height_pieces())
         reference = reference.with_channel("wheel_z", takeoff, plan.wheel_z_pieces())
+        # The speed ramp pauses in flight: the ballistic torso speed from liftoff, the ramp
+        # again from touchdown, from the speed the torso lands with.
+        liftoff_speed = reference.forward_speed.sample(liftoff)[0]
+        flight, touchdown_speed = flight_speed_pieces(plan, self._body_model(), liftoff_speed)
+        reference = reference.with_channel("forward_speed", liftoff, flight)
+        self._ramp.set_target(self._ramp.target, touchdown, (touchdown_speed, 0.0))
+        reference = reference.with_channel("forward_speed", touchdown, self._ramp.pieces())
         ids = (self._jump_id,) * 3 + (0,)
         self._changed(reference.with_phases(
             takeoff, (takeoff, liftoff, touchdown, end),
@@ -230,6 +242,11 @@ class JumpPlanner:
         if not timing.accepted:
             return timing.reason
         return dataclasses.replace(plan, t_start=t + timing.delay), f", {timing.reason}"
+
+    def _body_model(self) -> PlannerRobot | None:
+        """The robot whose legs' mass the flight's physics uses: None (massless legs, the
+        paper's model) unless whole_body_ballistics."""
+        return self._robot if self._config.whole_body_ballistics else None
 
     def sample(self, t: float) -> BodyReferenceSample:
         """The body reference at t [s]; also records phase changes up to t."""
