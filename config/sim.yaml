@@ -74,10 +74,52 @@
       # obstacle_depth: [0.3, 0.3]     # size along x [m]
       # obstacle_width: [1.0, 1.0]     # size along y, centred on y = 0 [m]
       # obstacle_height: [0.3, 0.3]    # size along z, the box stands on the ground [m]
-      # IMU noise standard deviations. 0 = ideal sensor (default; the paper's Webots
-      # simulation gives no sensor noise).
-      imu_gyro_noise: 0.0  # angular velocity [rad/s]
-      imu_accel_noise: 0.0  # specific force [m/s^2]
-      imu_orientation_noise: 0.0  # orientation, per axis [rad]
-      # Seed of the IMU noise generator [-]; runs are reproducible.
+      # --- Sensor errors. Defaults: ideal sensors (the paper's Webots simulation has no
+      # sensor noise), so that the paper scenario is unchanged.
+      # IMU error model: "ideal" (none) or "bmi088" (the imu_bmi088 block below). Per
+      # axis, gyro and accelerometer: true + turn-on bias (drawn per run) + in-run bias
+      # random walk + white noise, clipped at full scale; orientation as a 6-axis AHRS
+      # gives it (roll/pitch err by the accelerometer bias / g plus low-passed gyro
+      # noise, yaw drifts with the gyro's z bias). See world.ImuNoise.
+      imu_noise_model: "ideal"
+      # Bosch BMI088 (drones, robotics), data sheet BST-BMI088-DS001 (rev. 1.3-1.9),
+      # gyroscope and accelerometer tables, typical values. White noise per sample:
+      # sigma_d = density * sqrt(f_s), a sample integrating over 1/f_s; at the 500 Hz
+      # control rate: gyro 2.443e-4 * sqrt(500) = 5.46e-3 rad/s (0.31 deg/s),
+      # accelerometer 1.716e-3 * sqrt(500) = 0.0384 m/s^2 (3.9 mg).
+      imu_bmi088:
+        # 0.014 deg/s/sqrt(Hz) output noise density [rad/s/sqrt(Hz)]
+        gyro_noise_density: 2.443e-4
+        # zero-rate offset +-1 deg/s typical (no user offset compensation), taken as
+        # the std dev of the per-run turn-on bias [rad/s]
+        gyro_bias: 0.01745
+        # in-run bias random walk [rad/s/sqrt(s)]: our assumption from the data sheet's
+        # offset temperature drift, +-0.015 deg/s/K, for 1 K of warming per 100 s:
+        # 2.62e-4 rad/s / sqrt(100 s). (Its bias stability, 2 deg/h = 9.7e-6 rad/s, is
+        # smaller.) Over a 9 s run: 7.9e-5 rad/s.
+        gyro_bias_walk: 2.6e-5
+        # +-2000 deg/s, the widest range [rad/s]
+        gyro_range: 34.91
+        # 175 ug/sqrt(Hz) output noise density [m/s^2/sqrt(Hz)] (1 g = 9.80665 m/s^2)
+        accel_noise_density: 1.716e-3
+        # zero-g offset +-20 mg typical, as the turn-on bias std dev [m/s^2]; tilts
+        # the AHRS by 0.02 rad
+        accel_bias: 0.196
+        # in-run bias random walk [m/s^2/sqrt(s)]: our assumption, 0.2 mg/K of offset
+        # drift (not a data-sheet figure) for 1 K per 100 s: 1.96e-3 / sqrt(100 s)
+        accel_bias_walk: 1.96e-4
+        # +-24 g, the widest range [m/s^2] (landings reach ~10 g)
+        accel_range: 235.4
+        # AHRS tilt correction [s]: 1 / natural frequency of its gravity loop
+        # (damping 1, with gyro bias estimation). ROS imu_complementary_filter's
+        # default gain_acc 0.01 per sample at 100 Hz is the same 1 s.
+        ahrs_time_constant: 1.0
+      # Joint encoders: resolution 2 pi / 2^bits on every joint angle, velocities the
+      # difference of two readings over the control period (the true rate plus the
+      # change of the rounding error: 14 bits (a magnetic absolute encoder, e.g. AMS
+      # AS5047P) at 500 Hz: steps of 0.19 rad/s, 29 mm/s of wheel speed; 19 bits (an
+      # optical one): 6e-3 rad/s). 0 = exact (default).
+      encoder_bits: 0
+      # Seed of the sensor noise generators [-]; runs are reproducible, reset() redraws
+      # the same turn-on biases.
       noise_seed: 0

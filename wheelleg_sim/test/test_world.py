@@ -74,8 +74,8 @@ def test_config_file_has_the_design_values(sim_config: SimConfig) -> None:
     assert sim_config.ground_friction == 1.0
     assert sim_config.initial_torso_height == 0.85
     assert sim_config.obstacle_x == ()
-    assert sim_config.imu_gyro_noise == sim_config.imu_accel_noise == 0.0
-    assert sim_config.imu_orientation_noise == 0.0
+    assert sim_config.imu_noise_model == "ideal" and sim_config.imu_noise is None
+    assert sim_config.encoder_bits == 0
 
 
 def test_config_keys_live_under_world(sim_config: SimConfig) -> None:
@@ -99,7 +99,8 @@ def test_config_keys_live_under_world(sim_config: SimConfig) -> None:
              "obstacle_height": (0.2,)},
             r"obstacle_width\[0\]",
         ),
-        ({"imu_gyro_noise": -1.0}, "imu_gyro_noise"),
+        ({"imu_noise_model": "mpu6050"}, "imu_noise_model"),
+        ({"encoder_bits": 40}, "encoder_bits"),
         ({"noise_seed": -1}, "noise_seed"),
     ],
 )
@@ -294,10 +295,10 @@ def _assert_identical(a: list[SimState], b: list[SimState]) -> None:
 def test_reset_restores_the_start_and_runs_repeat_bit_identically(
     make_world: MakeWorld, sim_config: SimConfig
 ) -> None:
-    """reset() gives back the initial state exactly; two runs (with IMU noise, re-seeded)
-    from reset, and a run of a fresh world, are bit-identical."""
-    noisy = dataclasses.replace(sim_config, imu_gyro_noise=0.01, imu_accel_noise=0.1,
-                                imu_orientation_noise=0.01)
+    """reset() gives back the initial state exactly; two runs (with the BMI088 IMU and
+    14-bit encoders, re-seeded) from reset, and a run of a fresh world, are bit-identical;
+    another seed gives other readings."""
+    noisy = dataclasses.replace(sim_config, imu_noise_model="bmi088", encoder_bits=14)
     world = make_world(noisy)
     initial = world.state()
     first = _run(world, 400)
@@ -307,6 +308,8 @@ def test_reset_restores_the_start_and_runs_repeat_bit_identically(
     second = _run(world, 400)
     _assert_identical(first, second)
     _assert_identical(first, _run(make_world(noisy), 400))
+    other = _run(make_world(dataclasses.replace(noisy, noise_seed=1)), 1)[0]
+    assert not np.array_equal(other.imu_angular_velocity, first[0].imu_angular_velocity)
 
 
 def test_worlds_do_not_interfere(make_world: MakeWorld) -> None:
@@ -352,34 +355,6 @@ def test_imu_is_the_base_motion_in_the_base_frame(make_world: MakeWorld) -> None
     assert state.imu_linear_acceleration == pytest.approx(
         rotation.T @ (acceleration + [0.0, 0.0, world.config.gravity])
     )
-
-
-def test_imu_noise_has_the_configured_spread(make_world: MakeWorld,
-                                             sim_config: SimConfig) -> None:
-    """Noise std devs as configured on the IMU fields only; ground truth stays exact."""
-    noisy = dataclasses.replace(sim_config, imu_gyro_noise=0.02, imu_accel_noise=0.3,
-                                imu_orientation_noise=0.01)
-    world = make_world(noisy)
-    gyro, accel, angle = [], [], []
-    previous = world.state()
-    for _ in range(400):
-        world.step()
-        state = world.state()
-        rotation = world_from_base(state)
-        gyro.append(state.imu_angular_velocity - rotation.T @ state.base_angular_velocity)
-        acceleration = (state.base_linear_velocity - previous.base_linear_velocity) / world.dt
-        accel.append(state.imu_linear_acceleration
-                     - rotation.T @ (acceleration + [0.0, 0.0, world.config.gravity]))
-        relative = pb.getDifferenceQuaternion(state.base_orientation.tolist(),
-                                              state.imu_orientation.tolist())
-        angle.append(pb.getAxisAngleFromQuaternion(relative)[1])
-        assert np.linalg.norm(state.imu_orientation) == pytest.approx(1.0)
-        previous = state
-    assert np.std(gyro) == pytest.approx(0.02, rel=0.1)
-    assert np.std(accel) == pytest.approx(0.3, rel=0.1)
-    assert abs(np.mean(gyro)) < 0.005 and abs(np.mean(accel)) < 0.05  # zero mean
-    # |rotation vector| of a 3-D Gaussian: RMS = sqrt(3) sigma.
-    assert np.sqrt(np.mean(np.square(angle))) == pytest.approx(np.sqrt(3) * 0.01, rel=0.1)
 
 
 # -- obstacles ------------------------------------------------------------------------------

@@ -301,15 +301,16 @@ class SimulatorNode(Node):
     # Messages are built once and refilled (publish serialises at once).
 
     def _init_messages(self) -> None:
-        w, c = self.config.world, self.config
+        c = self.config
         self._js_msg = JointState()
         self._js_msg.name = list(JOINT_NAMES)
         self._imu_msg = Imu()
         self._imu_msg.header.frame_id = c.imu_frame
+        gyro, accel, tilt = self.world.imu_noise_std(1.0 / c.control_rate)
         for cov, std in (
-            (self._imu_msg.orientation_covariance, w.imu_orientation_noise),
-            (self._imu_msg.angular_velocity_covariance, w.imu_gyro_noise),
-            (self._imu_msg.linear_acceleration_covariance, w.imu_accel_noise),
+            (self._imu_msg.orientation_covariance, tilt),  # roll, pitch (yaw drifts)
+            (self._imu_msg.angular_velocity_covariance, gyro),
+            (self._imu_msg.linear_acceleration_covariance, accel),
         ):
             cov[0] = cov[4] = cov[8] = std * std
         self._odom_msg = Odometry()

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -24,6 +24,50 @@ from wheelleg_common.params import config_dir, dataclass_from_params, read_param
 PARAM_PREFIX = "world."
 #: Half extent [m] of the ground's visual slab (its collision plane is infinite).
 _GROUND_HALF_EXTENT = 100.0
+#: Names of the IMU error models: "ideal" (no error) or a ``SimConfig.imu_<name>`` block.
+IMU_NOISE_MODELS = ("ideal", "bmi088")
+
+
+@dataclass(frozen=True)
+class ImuNoise:
+    """Error model of a MEMS IMU and of the AHRS filter that gives its orientation.
+
+    The three axes alike, independent. Rate gyro and accelerometer, each (torso frame):
+        measured = true + b_on + b_walk(t) + white, clipped at the full scale,
+    b_on drawn once per run (at each reset) from N(0, bias^2), b_walk a random walk from 0
+    (increments N(0, bias_walk^2 T) per sample), white of std dev density / sqrt(T) for a
+    sample integrating over the interval T (sigma_d = density sqrt(f_s): 500 Hz samples
+    of a 0.014 deg/s/sqrt(Hz) gyro have 0.31 deg/s).
+
+    Orientation (sensor_msgs/Imu orientation, as a 6-axis AHRS gives it, e.g. a Mahony
+    or imu_complementary_filter on this gyro and accelerometer): world <- torso as
+    exp(delta) * true, delta a small world-frame rotation driven by the sensors' errors:
+    the AHRS integrates the gyro (minus its bias estimate) and pulls roll and pitch with
+    a second-order loop (natural frequency 1/ahrs_time_constant, damping 1; integral =
+    gyro bias estimate) toward the tilt its accelerometer implies, so that roll/pitch err
+    by the accelerometer's error / g (20 mg: 0.02 rad) plus the gyro's low-passed noise,
+    and yaw (no magnetometer) drifts with the gyro's unestimated z bias. It starts
+    converged (the robot stood still before t = 0): delta = the accelerometer bias tilt,
+    yaw 0, horizontal gyro bias known. The AHRS is taken to reject the robot's own
+    acceleration (an acceleration-gated or kinematics-aided filter); its tilt error under
+    sustained acceleration (a / g) is not modelled."""
+
+    gyro_noise_density: float  # white noise [rad/s/sqrt(Hz)]
+    gyro_bias: float  # std dev of the turn-on bias, per axis [rad/s]
+    gyro_bias_walk: float  # in-run bias random walk [rad/s/sqrt(s)]
+    gyro_range: float  # full scale: readings clip at +-range [rad/s]
+    accel_noise_density: float  # white noise [m/s^2/sqrt(Hz)]
+    accel_bias: float  # std dev of the turn-on bias, per axis [m/s^2]
+    accel_bias_walk: float  # in-run bias random walk [m/s^2/sqrt(s)]
+    accel_range: float  # full scale [m/s^2]
+    ahrs_time_constant: float  # 1 / natural frequency of the AHRS tilt correction [s]
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            _check(value >= 0.0, f"{f.name} must be >= 0", value)
+        for name in ("gyro_range", "accel_range", "ahrs_time_constant"):
+            _check(getattr(self, name) > 0.0, f"{name} must be > 0", getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -35,10 +79,10 @@ class SimConfig:
     ground_friction: float  # Coulomb friction coefficient of the ground and obstacles [-]
     initial_torso_height: float  # torso CoM height at the start, H0 [m]
     initial_wheel_x: float  # axle ahead of the hip at the start, torso frame [m]
-    imu_gyro_noise: float  # std dev of the IMU angular velocity noise [rad/s]
-    imu_accel_noise: float  # std dev of the IMU specific force noise [m/s^2]
-    imu_orientation_noise: float  # std dev of the IMU orientation noise per axis [rad]
-    noise_seed: int  # seed of the IMU noise generator [-]
+    imu_noise_model: str  # IMU_NOISE_MODELS: "ideal" or the name of an imu_<name> block
+    imu_bmi088: ImuNoise  # Bosch BMI088 (config/sim.yaml: its data sheet values)
+    encoder_bits: int  # joint encoder resolution, 2 pi / 2^bits [rad]; 0 = exact
+    noise_seed: int  # seed of the sensor noise generators [-]
     # Box obstacles, parallel lists. The one exception to "no defaults": ROS 2 cannot
     # type an empty list parameter, so "no obstacles" is written by leaving them out.
     obstacle_x: tuple[float, ...] = ()  # near edge of each box ahead of the start [m]
@@ -65,10 +109,20 @@ class SimConfig:
         for name, values in obstacles.items():
             for i, value in enumerate(values):
                 _check(value > 0.0, f"{name}[{i}] must be > 0 m", value)
-        for name in ("imu_gyro_noise", "imu_accel_noise", "imu_orientation_noise"):
-            _check(getattr(self, name) >= 0.0, f"{name} must be >= 0", getattr(self, name))
+        if self.imu_noise_model not in IMU_NOISE_MODELS:
+            raise ValueError(f"imu_noise_model must be one of {', '.join(IMU_NOISE_MODELS)}, "
+                             f"got {self.imu_noise_model!r}")
+        if not 0 <= self.encoder_bits <= 32:
+            raise ValueError(f"encoder_bits must be 0 (exact) to 32, got {self.encoder_bits}")
         if self.noise_seed < 0:
             raise ValueError(f"noise_seed must be >= 0, got {self.noise_seed}")
+
+    @property
+    def imu_noise(self) -> ImuNoise | None:
+        """The IMU error model in use; None for the ideal sensor."""
+        if self.imu_noise_model == "ideal":
+            return None
+        return getattr(self, f"imu_{self.imu_noise_model}")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any], source: str = "parameters") -> SimConfig:
@@ -90,16 +144,16 @@ class SimState:
     """
 
     time: float  # simulated time [s]
-    q: np.ndarray  # joint positions [rad]
-    dq: np.ndarray  # joint velocities [rad/s]
+    q: np.ndarray  # joint positions [rad], as the encoders read them (encoder_bits)
+    dq: np.ndarray  # joint velocities [rad/s], as the drives compute them
     tau: np.ndarray  # joint torques applied during the step that ended at `time` [N m]
     base_position: np.ndarray  # torso CoM in the world [m]
     base_orientation: np.ndarray  # quaternion (x, y, z, w), world <- base
     base_linear_velocity: np.ndarray  # torso CoM velocity in the world frame [m/s]
     base_angular_velocity: np.ndarray  # torso angular velocity in the world frame [rad/s]
-    imu_orientation: np.ndarray  # IMU quaternion (x, y, z, w), world <- base, noisy
-    imu_angular_velocity: np.ndarray  # in the base frame [rad/s], noisy
-    imu_linear_acceleration: np.ndarray  # specific force in the base frame [m/s^2], noisy
+    imu_orientation: np.ndarray  # IMU (AHRS) quaternion (x, y, z, w), world <- base
+    imu_angular_velocity: np.ndarray  # gyro, base frame [rad/s] (imu_noise_model)
+    imu_linear_acceleration: np.ndarray  # accelerometer: specific force, base frame [m/s^2]
     wheel_contact_force: np.ndarray  # total normal contact force on each wheel [N]
     wheel_centers: np.ndarray  # axle (wheel centre) of each wheel in the world, 2 x 3 [m]
 
@@ -178,6 +232,7 @@ class SimWorld:
         if missing:
             raise ValueError(f"{urdf_path}: no joint(s) {', '.join(missing)}")
         self._joint_ids = [index[name] for name in JOINT_NAMES]
+        self._torso_inertia = pb.getDynamicsInfo(self.robot_id, -1, physicsClientId=client)[2]
         self._wheel_ids = [index[f"{side}_wheel"] for side in LEG_SIDES]
         for link in (-1, *index.values()):
             # Bullet multiplies the two bodies' coefficients: 1 here makes the contact
@@ -236,7 +291,9 @@ class SimWorld:
         return self._steps * self._dt
 
     def reset(self) -> None:
-        """Back to the initial standing state at time 0: zero torques, noise re-seeded."""
+        """Back to the initial standing state at time 0: zero torques, no external force,
+        no payload, sensor noise re-seeded (new turn-on biases of the same seed)."""
+        self._remove_payload()  # restoreState wants the bodies it saved
         pb.restoreState(stateId=self._snapshot, physicsClientId=self._client)
         self._steps = 0
         self._tau = np.zeros(len(JOINT_NAMES))
@@ -244,8 +301,134 @@ class SimWorld:
         self._tau_last_step = self._tau
         self._previous_velocity = np.zeros(3)
         self._interval = self._dt
-        self._rng = np.random.default_rng(self.config.noise_seed)
+        self._push: tuple[list[float], np.ndarray] | None = None
+        seeds = np.random.SeedSequence(self.config.noise_seed).spawn(2)
+        noise = self.config.imu_noise
+        self._imu = None if noise is None else _ImuErrors(
+            noise, seeds[0], self.config.gravity, self._world_from_base(), self._interval)
+        self._encoder_step = (2.0 * math.pi / 2 ** self.config.encoder_bits
+                              if self.config.encoder_bits else 0.0)
+        # the first reading has no earlier one to differ from: no velocity error
+        self._encoder_error = (self._quantization_error(self._joint_positions())
+                               if self._encoder_step else np.zeros(len(JOINT_NAMES)))
         self._state: SimState | None = None
+
+    def apply_external_force(self, force_world: np.ndarray,
+                             point_in_base: np.ndarray = np.zeros(3)) -> None:
+        """Push the torso with ``force_world`` [N] (world frame) at ``point_in_base`` [m]
+        (torso frame, from the torso CoM; default the CoM: no moment) on every following
+        physics step until changed or cleared. ValueError unless both are finite (3,)."""
+        force, point = _vector3(force_world, "force_world"), _vector3(point_in_base,
+                                                                     "point_in_base")
+        self._push = (force.tolist(), point)
+
+    def clear_external_force(self) -> None:
+        """No external force from the next step on."""
+        self._push = None
+
+    @property
+    def external_force(self) -> np.ndarray:
+        """The external force on the torso [N], world frame (zeros when none)."""
+        return np.zeros(3) if self._push is None else np.array(self._push[0])
+
+    def set_payload(self, mass: float, offset_in_base: np.ndarray = np.zeros(3)) -> None:
+        """Carry a payload of ``mass`` [kg] at ``offset_in_base`` [m] (torso frame, from
+        the torso CoM), replacing any previous one; 0 removes it. The controller is not
+        told (it keeps the URDF's masses).
+
+        At the CoM (offset 0) the torso's own mass becomes m0 + mass and its inertia
+        scales by (m0 + mass) / m0 (pybullet changeDynamics); ``mass`` may be negative
+        (a lighter torso than the URDF says) down to -0.9 m0. Off the CoM the payload is
+        a rigid point-like body of its own fixed to the torso (so that the whole CoM
+        moves and the payload's weight acts where it sits, also in flight): then
+        ``mass`` must be > 0. ValueError otherwise."""
+        mass = float(mass)
+        offset = _vector3(offset_in_base, "offset_in_base")
+        torso_mass = self.geometry.torso_mass
+        if not math.isfinite(mass) or mass <= -0.9 * torso_mass:
+            raise ValueError(f"payload mass must be finite and > -0.9 x {torso_mass} kg, "
+                             f"got {mass}")
+        if mass < 0.0 and np.any(offset != 0.0):
+            raise ValueError("a negative payload can only be at the torso CoM (offset 0)")
+        self._remove_payload()
+        if mass == 0.0:
+            return
+        client = self._client
+        if not np.any(offset != 0.0):
+            scale = (torso_mass + mass) / torso_mass
+            pb.changeDynamics(self.robot_id, -1, mass=torso_mass + mass,
+                              localInertiaDiagonal=(np.array(self._torso_inertia) * scale).tolist(),
+                              physicsClientId=client)
+            self._payload = (mass, offset, None)
+            return
+        position, orientation = pb.getBasePositionAndOrientation(self.robot_id,
+                                                                 physicsClientId=client)
+        world_offset = self._world_from_base() @ offset
+        # a 5 cm cube's inertia: the payload is (nearly) a point mass at the offset
+        body = pb.createMultiBody(
+            baseMass=mass, baseCollisionShapeIndex=-1,
+            baseInertialFramePosition=[0.0, 0.0, 0.0],
+            basePosition=(np.array(position) + world_offset).tolist(),
+            baseOrientation=orientation, physicsClientId=client)
+        pb.changeDynamics(body, -1, localInertiaDiagonal=[mass * 0.05 ** 2 / 6.0] * 3,
+                          linearDamping=0.0, angularDamping=0.0, physicsClientId=client)
+        linear, angular = pb.getBaseVelocity(self.robot_id, physicsClientId=client)
+        pb.resetBaseVelocity(body, (np.array(linear) + np.cross(angular, world_offset)).tolist(),
+                             angular, physicsClientId=client)
+        constraint = pb.createConstraint(
+            self.robot_id, -1, body, -1, pb.JOINT_FIXED, [0.0, 0.0, 0.0],
+            parentFramePosition=offset.tolist(), childFramePosition=[0.0, 0.0, 0.0],
+            physicsClientId=client)
+        pb.changeConstraint(constraint, maxForce=1e6, physicsClientId=client)
+        self._payload = (mass, offset, (body, constraint))
+
+    @property
+    def payload(self) -> tuple[float, np.ndarray]:
+        """(mass [kg], offset in the torso frame [m]) of the payload; (0, zeros) if none."""
+        if self._payload is None:
+            return 0.0, np.zeros(3)
+        return self._payload[0], self._payload[1].copy()
+
+    def _remove_payload(self) -> None:
+        payload = getattr(self, "_payload", None)
+        if payload is not None:
+            if payload[2] is None:
+                pb.changeDynamics(self.robot_id, -1, mass=self.geometry.torso_mass,
+                                  localInertiaDiagonal=list(self._torso_inertia),
+                                  physicsClientId=self._client)
+            else:
+                body, constraint = payload[2]
+                pb.removeConstraint(constraint, physicsClientId=self._client)
+                pb.removeBody(body, physicsClientId=self._client)
+        self._payload = None
+
+    @property
+    def imu_bias(self) -> tuple[np.ndarray, np.ndarray]:
+        """The IMU's present biases, turn-on plus walk (gyro [rad/s], accelerometer
+        [m/s^2], torso frame): the sensor's ground truth, for tests and evaluation (the
+        controller never sees it). Zeros for the ideal IMU."""
+        if self._imu is None:
+            return np.zeros(3), np.zeros(3)
+        return self._imu.gyro_bias_now, self._imu.accel_bias_now
+
+    @property
+    def imu_orientation_error(self) -> np.ndarray:
+        """The AHRS orientation error, a world-frame rotation vector [rad] (the reading
+        is exp(error) * true attitude); zeros for the ideal IMU."""
+        return np.zeros(3) if self._imu is None else self._imu.ahrs_error.copy()
+
+    def imu_noise_std(self, sample_interval: float) -> tuple[float, float, float]:
+        """Std devs (gyro [rad/s], accelerometer [m/s^2], roll/pitch [rad]) of one IMU
+        sample taken every ``sample_interval`` [s]: white noise and turn-on bias
+        together (what a consumer of the sample cannot tell apart), for the covariances
+        of sensor_msgs/Imu. Zeros for the ideal IMU."""
+        noise = self.config.imu_noise
+        if noise is None:
+            return 0.0, 0.0, 0.0
+        gyro = math.hypot(noise.gyro_noise_density / math.sqrt(sample_interval), noise.gyro_bias)
+        accel = math.hypot(noise.accel_noise_density / math.sqrt(sample_interval),
+                           noise.accel_bias)
+        return gyro, accel, noise.accel_bias / self.config.gravity
 
     def apply_torques(self, tau: np.ndarray) -> np.ndarray:
         """Set the joint torques [N m] (``JOINT_NAMES`` order) for the following steps.
@@ -263,30 +446,57 @@ class SimWorld:
         return self._tau.copy()
 
     def step(self, n: int = 1) -> None:
-        """Advance ``n`` physics steps with the current torques.
+        """Advance ``n`` physics steps with the current torques (and external force).
 
         The IMU's acceleration is the mean over these n steps (the base velocity's change
         divided by n dt), as an IMU integrates over its sample interval: the last step
-        alone aliases Bullet's step-to-step contact oscillation into a bias.
+        alone aliases Bullet's step-to-step contact oscillation into a bias. Likewise the
+        sensors' noise is one sample per call, over its n dt.
         """
         if n < 1:
             raise ValueError(f"step count must be >= 1, got {n}")
         client, robot, joints, tau = self._client, self.robot_id, self._joint_ids, self._tau_list
         self._previous_velocity = pb.getBaseVelocity(robot, physicsClientId=client)[0]
         self._interval = n * self._dt
-        # Bullet keeps a torque for one step only: give it again before every step.
-        for _ in range(n - 1):
+        if self._encoder_step:
+            self._encoder_error = self._quantization_error(self._joint_positions())
+        push = self._push
+        # Bullet keeps a torque (and an external force) for one step only: give them
+        # again before every step.
+        for _ in range(n):
             pb.setJointMotorControlArray(
                 robot, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client
             )
+            if push is not None:
+                self._apply_push(*push)
             pb.stepSimulation(physicsClientId=client)
-        pb.setJointMotorControlArray(
-            robot, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client
-        )
-        pb.stepSimulation(physicsClientId=client)
         self._steps += n
         self._tau_last_step = self._tau
+        if self._imu is not None:
+            self._imu.sample(self._interval, self._world_from_base())
         self._state = None
+
+    def _apply_push(self, force: list[float], point: np.ndarray) -> None:
+        client, robot = self._client, self.robot_id
+        position, orientation = pb.getBasePositionAndOrientation(robot, physicsClientId=client)
+        if np.any(point != 0.0):
+            rotation = np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+            position = (np.array(position) + rotation @ point).tolist()
+        pb.applyExternalForce(robot, -1, force, position, pb.WORLD_FRAME, physicsClientId=client)
+
+    def _world_from_base(self) -> np.ndarray:
+        orientation = pb.getBasePositionAndOrientation(self.robot_id,
+                                                       physicsClientId=self._client)[1]
+        return np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)
+
+    def _joint_positions(self) -> np.ndarray:
+        return np.array([j[0] for j in pb.getJointStates(
+            self.robot_id, self._joint_ids, physicsClientId=self._client)])
+
+    def _quantization_error(self, q: np.ndarray) -> np.ndarray:
+        """Encoder reading minus the true angle [rad] (rounding to the encoder's step)."""
+        step = self._encoder_step
+        return np.round(q / step) * step - q
 
     def state(self) -> SimState:
         """The state after the last step (computed once per step, on demand)."""
@@ -317,19 +527,21 @@ class SimWorld:
         specific_force = world_from_base.T @ (linear_acceleration + (0.0, 0.0, cfg.gravity))
         gyro = world_from_base.T @ np.array(angular)
         imu_orientation = orientation
-        rng = self._rng
-        if cfg.imu_gyro_noise > 0.0:
-            gyro = gyro + rng.normal(0.0, cfg.imu_gyro_noise, 3)
-        if cfg.imu_accel_noise > 0.0:
-            specific_force = specific_force + rng.normal(0.0, cfg.imu_accel_noise, 3)
-        if cfg.imu_orientation_noise > 0.0:
-            rotation = rng.normal(0.0, cfg.imu_orientation_noise, 3)
-            angle = float(np.linalg.norm(rotation))
-            if angle > 0.0:
-                error = pb.getQuaternionFromAxisAngle((rotation / angle).tolist(), angle)
-                imu_orientation = pb.multiplyTransforms(
-                    (0.0, 0.0, 0.0), orientation, (0.0, 0.0, 0.0), error
-                )[1]
+        imu = self._imu
+        if imu is not None:
+            gyro = np.clip(gyro + imu.gyro_error, -imu.model.gyro_range, imu.model.gyro_range)
+            specific_force = np.clip(specific_force + imu.accel_error, -imu.model.accel_range,
+                                     imu.model.accel_range)
+            imu_orientation = _quat_multiply(_quat_from_rotation_vector(imu.ahrs_error),
+                                             orientation)
+        q = [j[0] for j in joints]
+        dq = [j[1] for j in joints]
+        if self._encoder_step:
+            error = self._quantization_error(np.array(q))
+            q = np.array(q) + error
+            # a drive's velocity = difference of two encoder readings over the sample
+            # interval: the true rate plus the change of the rounding error
+            dq = np.array(dq) + (error - self._encoder_error) / self._interval
         # Bullet reports the contacts of the last step; before the first step after a
         # reset it would still list the previous run's (restoreState keeps them).
         contact = [
@@ -342,8 +554,8 @@ class SimWorld:
             robot, list(self._wheel_ids), physicsClientId=client)]
         return SimState(
             time=self.time,
-            q=_frozen([j[0] for j in joints]),
-            dq=_frozen([j[1] for j in joints]),
+            q=_frozen(q),
+            dq=_frozen(dq),
             tau=_frozen(self._tau_last_step),
             base_position=_frozen(position),
             base_orientation=_frozen(orientation),
@@ -367,3 +579,93 @@ def _check(ok: bool, message: str, value: float) -> None:
     """ValueError naming ``message`` unless ``ok`` and ``value`` is finite."""
     if not (ok and math.isfinite(value)):
         raise ValueError(f"{message} (and finite), got {value}")
+
+
+class _ImuErrors:
+    """The running errors of an :class:`ImuNoise` model; one sample per :meth:`sample`.
+
+    Independent generators (from one seed): the turn-on biases, the gyro's and the
+    accelerometer's per-sample draws, so that one sensor's settings leave the other's
+    noise sequence alone."""
+
+    def __init__(self, model: ImuNoise, seed: np.random.SeedSequence, gravity: float,
+                 world_from_base: np.ndarray, interval: float) -> None:
+        self.model = model
+        self.gravity = gravity
+        turn_on, gyro, accel = (np.random.default_rng(s) for s in seed.spawn(3))
+        self._gyro_rng, self._accel_rng = gyro, accel
+        self.gyro_bias = turn_on.normal(0.0, model.gyro_bias, 3)
+        self.accel_bias = turn_on.normal(0.0, model.accel_bias, 3)
+        self._gyro_walk = np.zeros(3)
+        self._accel_walk = np.zeros(3)
+        tau = model.ahrs_time_constant
+        self._kp, self._ki = 2.0 / tau, 1.0 / (tau * tau)
+        # converged AHRS: its gyro bias estimate has the bias's horizontal (world) part,
+        # its tilt error is the accelerometer bias's
+        rotation = world_from_base
+        horizontal = rotation @ self.gyro_bias
+        horizontal[2] = 0.0
+        self._ahrs_bias = rotation.T @ horizontal
+        self.ahrs_error = np.zeros(3)  # world-frame rotation vector [rad]
+        self.ahrs_error[:2] = self._accel_tilt(rotation, self.accel_bias)
+        self.gyro_error = np.zeros(3)
+        self.accel_error = np.zeros(3)
+        self._draw(interval)
+
+    @property
+    def gyro_bias_now(self) -> np.ndarray:
+        return self.gyro_bias + self._gyro_walk
+
+    @property
+    def accel_bias_now(self) -> np.ndarray:
+        return self.accel_bias + self._accel_walk
+
+    def _draw(self, interval: float) -> None:
+        m, root = self.model, math.sqrt(interval)
+        self._gyro_walk += m.gyro_bias_walk * root * self._gyro_rng.standard_normal(3)
+        self._accel_walk += m.accel_bias_walk * root * self._accel_rng.standard_normal(3)
+        self.gyro_error = (self.gyro_bias + self._gyro_walk
+                           + m.gyro_noise_density / root * self._gyro_rng.standard_normal(3))
+        self.accel_error = (self.accel_bias + self._accel_walk
+                            + m.accel_noise_density / root * self._accel_rng.standard_normal(3))
+
+    def _accel_tilt(self, rotation: np.ndarray, accel_error: np.ndarray) -> np.ndarray:
+        """(roll, pitch) world-frame tilt [rad] an accelerometer error makes the AHRS see."""
+        world = rotation @ accel_error
+        return np.array([world[1], -world[0]]) / self.gravity
+
+    def sample(self, interval: float, world_from_base: np.ndarray) -> None:
+        """Draw the sample that integrates over the last ``interval`` [s] and advance the
+        AHRS by it (``world_from_base``: the true attitude at its end)."""
+        self._draw(interval)
+        rotation = world_from_base
+        error = self.ahrs_error
+        error += interval * (rotation @ (self.gyro_error - self._ahrs_bias))
+        residual = error[:2] - self._accel_tilt(rotation, self.accel_error)
+        error[:2] -= interval * self._kp * residual
+        self._ahrs_bias += interval * self._ki * (rotation.T @ (residual[0], residual[1], 0.0))
+
+
+def _quat_from_rotation_vector(v: np.ndarray) -> list[float]:
+    angle = float(np.linalg.norm(v))
+    if angle == 0.0:
+        return [0.0, 0.0, 0.0, 1.0]
+    s = math.sin(angle / 2.0) / angle
+    return [v[0] * s, v[1] * s, v[2] * s, math.cos(angle / 2.0)]
+
+
+def _quat_multiply(a, b) -> list[float]:
+    """a * b of quaternions (x, y, z, w)."""
+    ax, ay, az, aw = a
+    bx, by, bz, bw = b
+    return [aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz]
+
+
+def _vector3(value: Any, name: str) -> np.ndarray:
+    array = np.array(value, dtype=float)
+    if array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be a finite 3-vector, got {value!r}")
+    return array
