@@ -47,6 +47,19 @@
                                     #   takes 2/0.8 + 0.8/1.6 = 3.0 s (paper §4.1)
       max_forward_jerk: 1.6         # [m/s^3], ramp jerk bound (see above)
       max_yaw_rate: 1.5             # [rad/s], cmd_vel clamp; not in the paper
+      max_yaw_acceleration: 0.8     # [rad/s^2], the yaw-rate reference ramps at this (no
+                                    #   step): at the paper's 2 m/s the lateral acceleration
+                                    #   v x yaw rate then changes at 2 x 0.8 = 1.6 m/s^3, the
+                                    #   forward ramp's jerk bound; 0 -> 0.5 rad/s in 0.63 s
+      ground_friction: 1.0          # mu [-] of the wheels on the ground; as config/sim.yaml
+                                    #   world.ground_friction (1.0)
+      lateral_friction_fraction: 0.5  # [-], turning (lateral acceleration v x yaw rate) may
+                                    #   use at most this share of mu g: the rest is left for
+                                    #   the forward force of the speed loop and the ramp, and
+                                    #   for a ground less grippy than the simulator's. The
+                                    #   tipping limit (1 - min_wheel_load_fraction) g (track/2)
+                                    #   / h_com (inner wheel >= 30 % of its static load; track
+                                    #   and CoM height from the URDF: 1.39 m/s^2) is lower
       # --- Jump command limits and obstacle timing ------------------------------------
       max_jump_speed: 2.5           # [m/s], no jump above this forward speed; the paper
                                     #   jumps at 2 m/s, a margin above it

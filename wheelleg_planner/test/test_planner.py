@@ -30,13 +30,16 @@ def run(planner: JumpPlanner, t0: float, t1: float) -> list:
 
 
 def test_velocity_command_clamped_and_nan_rejected(config, robot):
-    """cmd_vel is clamped to max_forward_speed / max_yaw_rate; NaN is rejected with a reason."""
+    """cmd_vel is clamped to max_forward_speed / max_yaw_rate and by the turning rule (at
+    3 m/s the massless-leg robot, CoM at 0.85 m, may turn at 0.7 g 0.15 / 0.85 / 3 =
+    0.40394 rad/s); NaN is rejected with a reason."""
     planner = JumpPlanner(config, robot)
     decision = planner.set_velocity_command(5.0, -4.0, 0.0)
     assert decision.accepted
     assert "clamped to 3.0 m/s" in decision.reason and "clamped to -1.5 rad/s" in decision.reason
+    assert "clamped to -0.404 rad/s: at 3.000 m/s" in decision.reason
     assert planner.sample(20.0).forward_speed == pytest.approx(3.0)
-    assert planner.sample(20.0).yaw_rate == -1.5
+    assert planner.sample(20.0).yaw_rate == pytest.approx(-0.7 * 9.81 * 0.15 / 0.85 / 3.0)
     rejected = planner.set_velocity_command(math.nan, 0.0, 20.0)
     assert not rejected.accepted and "not finite" in rejected.reason
     assert planner.sample(30.0).forward_speed == pytest.approx(3.0)
@@ -147,7 +150,8 @@ def test_velocity_command_deferred_during_a_jump(config, robot):
     during = planner.sample(plan.end_time - 1e-6)
     assert (during.forward_speed, during.yaw_rate) == (pytest.approx(2.0), 0.0)
     after = planner.sample(plan.end_time + 0.1)
-    assert after.yaw_rate == 0.5
+    assert after.yaw_rate == pytest.approx(0.08)  # ramped at 0.8 rad/s^2
+    assert planner.sample(plan.end_time + 0.625).yaw_rate == pytest.approx(0.5)
     assert after.forward_speed == pytest.approx(2.0 - 0.5 * 1.6 * 0.1**2)  # jerk-limited start
     assert planner.sample(plan.end_time + 5.0).forward_speed == pytest.approx(1.0)
 
@@ -229,7 +233,8 @@ def test_reference_plan_is_what_sample_gives_and_a_change_only_moves_the_future(
     for t in np.arange(4.0, 8.0, DT):
         assert planner.reference.sample(t) == planner.sample(t)
     assert planner.sample(decision.plan.end_time - 1e-6).yaw_rate == 0.0
-    assert planner.sample(decision.plan.end_time).yaw_rate == 0.3
+    assert planner.sample(decision.plan.end_time).yaw_acceleration == 0.8
+    assert planner.sample(decision.plan.end_time + 0.375).yaw_rate == pytest.approx(0.3)
 
 
 def test_jump_at_exactly_max_jump_speed(config, robot):
@@ -278,3 +283,84 @@ def test_flight_speed_is_the_whole_body_ballistic_torso_speed(config, urdf_robot
     paper = cruising(dataclasses.replace(config, whole_body_ballistics=False), urdf_robot)
     plan = paper.request_jump(jump(0.45), 4.0).plan
     assert paper.sample(plan.touchdown_time).forward_speed == 2.0  # massless legs: v_lo
+
+
+def test_yaw_rate_is_ramped(config, robot):
+    """The yaw-rate reference ramps at max_yaw_acceleration (0.8 rad/s^2), no step:
+    0 -> 0.5 rad/s in 0.625 s, then back to -0.3 in 1.0 s."""
+    planner = JumpPlanner(config, robot)
+    planner.set_velocity_command(1.0, 0.5, 1.0)
+    assert planner.sample(1.0).yaw_rate == 0.0 and planner.sample(1.0).yaw_acceleration == 0.8
+    assert planner.sample(1.25).yaw_rate == pytest.approx(0.2)
+    assert planner.sample(1.625).yaw_rate == pytest.approx(0.5)
+    assert planner.sample(1.7).yaw_acceleration == 0.0
+    planner.set_velocity_command(1.0, -0.3, 3.0)
+    assert planner.sample(3.5).yaw_rate == pytest.approx(0.1)
+    assert planner.sample(4.0).yaw_rate == pytest.approx(-0.3)
+
+
+def test_turning_is_limited_by_tipping_and_friction(config, urdf_robot):
+    """URDF robot, CoM 0.7431 m high in stance, track 0.30 m: the inner wheel keeps 30 % of
+    its load while v x yaw rate <= 0.7 x 9.81 x 0.15 / 0.7431 = 1.3861 m/s^2, below the
+    friction share 0.5 x 1.0 x 9.81 = 4.905 m/s^2: at 2 m/s at most 0.693 rad/s. With
+    mu 0.2 friction binds instead (0.981 m/s^2 -> 0.4905 rad/s). The reason says why."""
+    planner = JumpPlanner(config, urdf_robot)
+    decision = planner.set_velocity_command(2.0, 1.0, 0.0)
+    assert decision.accepted
+    assert "yaw rate 1 rad/s clamped to 0.693 rad/s: at 2.000 m/s" in decision.reason
+    assert "lateral acceleration of 2.000 m/s^2 > 1.386 m/s^2 allowed (tipping:" in decision.reason
+    assert "CoM height 0.743 m" in decision.reason
+    h = 0.85 - 5.45 / 51  # test_whole_body.test_com_offset_by_hand
+    assert planner.sample(10.0).yaw_rate == pytest.approx(0.7 * 9.81 * 0.15 / h / 2.0)
+    slippery = JumpPlanner(dataclasses.replace(config, ground_friction=0.2), urdf_robot)
+    decision = slippery.set_velocity_command(2.0, -1.0, 0.0)
+    assert "clamped to -0.491 rad/s" in decision.reason
+    assert "allowed (friction: 0.5 x mu 0.2 x g = 0.981 m/s^2; tipping" in decision.reason
+    # slowing down to 0.5 m/s and turning at 1.0 rad/s (0.5 m/s^2, fine): the yaw ramp
+    # waits until the speed is low enough for the yaw rate of each instant
+    slower = planner.set_velocity_command(0.5, 1.0, 20.0)
+    assert "the yaw ramp waits" in slower.reason and "clamped" not in slower.reason
+    samples = run(planner, 20.0, 26.0)
+    assert max(abs(s.forward_speed * s.yaw_rate) for s in samples) <= 1.3861 * (1 + 1e-6)
+    assert samples[-1].yaw_rate == 1.0 and samples[-1].forward_speed == 0.5
+
+
+def test_speed_ramp_waits_for_a_slow_yaw_ramp(config, robot):
+    """With a slow yaw ramp (0.05 rad/s^2), going from 1.5 m/s at the turning limit
+    (0.808 rad/s) to 3 m/s (0.404 rad/s allowed) would exceed v x yaw rate while the yaw
+    rate comes down: the speed ramp waits the 8.08 s of the yaw ramp, and the product
+    never exceeds 1.212 m/s^2."""
+    slow = dataclasses.replace(config, max_yaw_acceleration=0.05)
+    planner = JumpPlanner(slow, robot)
+    planner.set_velocity_command(1.5, 5.0, 0.0)
+    limit = 0.7 * 9.81 * 0.15 / 0.85
+    assert planner.sample(30.0).yaw_rate == pytest.approx(limit / 1.5)
+    decision = planner.set_velocity_command(3.0, 5.0, 30.0)
+    assert decision.accepted and "the speed ramp waits 8.079 s" in decision.reason
+    assert planner.sample(38.0).forward_speed == pytest.approx(1.5)
+    peak = max(abs(s.forward_speed * s.yaw_rate) for s in run(planner, 30.0, 45.0))
+    assert peak <= limit * (1 + 1e-9)
+
+
+def test_yaw_rate_goes_to_zero_for_the_flight(config, robot):
+    """Jumping while turning at 0.5 rad/s (1 m/s): the yaw rate ramps to 0 by liftoff
+    (0.5 / 0.8 = 0.625 s, so the takeoff waits 0.625 - t01 = 0.625 - 0.1355 = 0.4895 s), is
+    0 in flight and in the buffer, and ramps back to 0.5 rad/s after the jump. A timed
+    jump while turning is refused: its distance is along a heading that turns."""
+    planner = cruising(config, robot, speed=1.0)
+    planner.set_velocity_command(1.0, 0.5, 0.0)
+    decision = planner.request_jump(jump(0.45), 10.0)
+    assert decision.accepted and "takeoff delayed 0.490 s" in decision.reason
+    plan = decision.plan
+    assert plan.t_start == pytest.approx(10.0 + 0.625 - plan.keys.takeoff_duration)
+    assert planner.sample(10.3).yaw_rate == pytest.approx(0.5 - 0.8 * 0.3)
+    assert planner.sample(plan.liftoff_time).yaw_rate == pytest.approx(0.0, abs=1e-12)
+    for t in np.linspace(plan.liftoff_time, plan.end_time - 1e-9, 30):
+        assert planner.sample(t).yaw_rate == pytest.approx(0.0, abs=1e-12)
+    assert planner.sample(plan.end_time + 0.25).yaw_rate == pytest.approx(0.2)
+    assert planner.sample(plan.end_time + 1.0).yaw_rate == pytest.approx(0.5)
+    assert planner.changed_from == 10.0
+    turning = cruising(config, robot, speed=1.0)
+    turning.set_velocity_command(1.0, 0.5, 0.0)
+    refused = turning.request_jump(jump(0.35, distance=2.0), 10.0)
+    assert not refused.accepted and "a timed jump needs a straight approach" in refused.reason

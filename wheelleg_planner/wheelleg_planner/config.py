@@ -52,6 +52,9 @@ class PlannerConfig:
     max_forward_acceleration: float  # speed ramp |a| bound [m/s²]
     max_forward_jerk: float  # speed ramp |da/dt| bound [m/s³]
     max_yaw_rate: float  # |cmd_vel yaw rate| is clamped to this [rad/s]
+    max_yaw_acceleration: float  # the yaw-rate reference ramps at this [rad/s²]
+    ground_friction: float  # mu of the wheels on the ground [-]
+    lateral_friction_fraction: float  # turning may use this share of mu g [-]
     max_jump_speed: float  # no jump above this forward speed
     min_timed_jump_speed: float  # no obstacle-timed jump below this forward speed
     max_takeoff_delay: float  # an obstacle-timed takeoff may wait at most this
@@ -96,7 +99,13 @@ class PlannerConfig:
             "0 < min_timed_jump_speed <= max_jump_speed violated: "
             f"{self.min_timed_jump_speed}, {self.max_jump_speed}",
         )
+        _require(
+            0.0 < self.lateral_friction_fraction <= 1.0,
+            f"0 < lateral_friction_fraction <= 1 violated: {self.lateral_friction_fraction}",
+        )
         for name in (
+            "max_yaw_acceleration",
+            "ground_friction",
             "max_forward_speed",
             "max_forward_acceleration",
             "max_forward_jerk",

@@ -21,11 +21,14 @@ speed the torso lands with (and zero acceleration) towards the same target.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from dataclasses import dataclass
 
-from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
+import numpy as np
+
+from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import BodyReferenceSample
 
 from .config import PlannerConfig, PlannerRobot
@@ -36,11 +39,20 @@ from .whole_body import flight_speed_pieces
 from .validation import (
     command_problem,
     grip_acceleration_limit,
+    lateral_limits,
     leg_loads,
     load_problem,
     reach_problem,
     speed_problem,
 )
+
+
+#: Relative tolerance of the turning rule (a yaw rate clamped to the limit is at it).
+LATERAL_TOLERANCE = 1e-9
+
+#: Time step [s] of the check of v x yaw rate along ramps (the product of a cubic and a
+#: linear ramp is smooth: at 1 ms it is within ~1e-6 m/s^2 of its peak).
+LATERAL_GRID = 0.001
 
 
 @dataclass(frozen=True)
@@ -101,7 +113,8 @@ class JumpPlanner:
         self._ramp = SpeedRamp(
             config.max_forward_acceleration, config.max_forward_jerk, start_time, 0.0
         )
-        self._yaw_rate = 0.0
+        self._yaw_target = 0.0  # the commanded yaw rate (clamped) [rad/s]
+        self._lateral = lateral_limits(config, robot)
         self._plan: JumpPlan | None = None
         self._jump_id = 0
         self._phase = Phase.STANCE
@@ -139,7 +152,14 @@ class JumpPlanner:
     def set_velocity_command(
         self, forward_speed: float, yaw_rate: float, t: float
     ) -> VelocityDecision:
-        """cmd_vel: forward speed [m/s] and yaw rate [rad/s] at t [s], clamped to the limits."""
+        """cmd_vel: forward speed [m/s] and yaw rate [rad/s] at t [s], clamped to the limits.
+
+        The speed ramps (jerk-limited), the yaw rate ramps at max_yaw_acceleration. The
+        yaw rate is clamped to max_yaw_rate and so that the lateral acceleration
+        |v x yaw rate| stays within the turning rule (validation.lateral_limits) at the
+        commanded speed; while both ramp, |v x yaw rate| is checked along them: if it would
+        exceed the limit, the yaw ramp waits for the speed to come down (turning harder)
+        or the speed ramp waits for the yaw rate to come down (turning less)."""
         self._advance(t)
         if not (math.isfinite(forward_speed) and math.isfinite(yaw_rate)):
             return VelocityDecision(
@@ -155,8 +175,82 @@ class JumpPlanner:
         if self._plan is not None:
             notes.append(f"deferred until jump {self._jump_id} ends")
             t = self._plan.end_time
-        self._apply_velocity(speed, yaw, t)
+        ramp, speed_tail, speed_from = self._speed_tail(speed, t, t)
+        fastest = max(abs(speed), 1e-9)
+        limit = self._lateral.acceleration
+        if abs(yaw) * fastest > limit * (1.0 + LATERAL_TOLERANCE):
+            allowed = math.copysign(limit / fastest, yaw)
+            notes.append(
+                f"yaw rate {yaw:g} rad/s clamped to {allowed:.3f} rad/s: at {fastest:.3f} m/s "
+                f"it would ask a lateral acceleration of {abs(yaw) * fastest:.3f} m/s^2 > "
+                f"{limit:.3f} m/s^2 allowed ({self._lateral.describe()})"
+            )
+            yaw = allowed
+        yaw_now = self._reference.yaw_rate.sample(t)[0]
+        alpha = self._config.max_yaw_acceleration
+        yaw_tail = _yaw_pieces(t, yaw_now, yaw, alpha)
+
+        def too_much(speed_from: float, speed_tail: PiecewiseCubic, yaw_tail: PiecewiseCubic
+                     ) -> bool:
+            peak = self._lateral_peak(speed_from, speed_tail, yaw_tail, t)
+            return peak > limit * (1.0 + LATERAL_TOLERANCE)
+
+        if too_much(speed_from, speed_tail, yaw_tail):
+            if abs(yaw) > abs(yaw_now):
+                # turning harder while the speed comes down: the yaw ramp starts once the
+                # speed is low enough (bisection: a later start never asks more)
+                early, late = t, max(speed_tail.knots[-1], t)
+                for _ in range(40):
+                    middle = 0.5 * (early + late)
+                    if too_much(speed_from, speed_tail, _yaw_then(t, yaw_now, middle, yaw, alpha)):
+                        early = middle
+                    else:
+                        late = middle
+                    if late - early < 1e-4:
+                        break
+                yaw_tail = _yaw_then(t, yaw_now, late, yaw, alpha)
+                notes.append(f"the yaw ramp waits {late - t:.3f} s for the speed to come down")
+            else:
+                # turning less while the speed rises: the speed ramp starts when the yaw
+                # rate has come down
+                wait = yaw_tail.knots[-1]
+                ramp, speed_tail, speed_from = self._speed_tail(speed, t, wait)
+                notes.append(f"the speed ramp waits {wait - t:.3f} s for the yaw rate to "
+                             f"come down to {yaw:.3f} rad/s")
+            if too_much(speed_from, speed_tail, yaw_tail):
+                peak = self._lateral_peak(speed_from, speed_tail, yaw_tail, t)
+                return VelocityDecision(
+                    False, f"v x yaw rate would reach {peak:.3f} m/s^2 > {limit:.3f} m/s^2 "
+                    f"while the references ramp ({self._lateral.describe()})")
+        self._ramp = ramp
+        self._yaw_target = yaw
+        reference = self._reference.with_channel("forward_speed", speed_from, speed_tail)
+        reference = reference.with_channel("yaw_rate", t, yaw_tail)
+        if (reference.forward_speed != self._reference.forward_speed
+                or reference.yaw_rate != self._reference.yaw_rate):
+            self._changed(reference, t)
         return VelocityDecision(True, "; ".join(notes))
+
+    def _speed_tail(self, speed: float, t: float, start: float
+                    ) -> tuple[SpeedRamp, PiecewiseCubic, float]:
+        """(the ramp, the speed reference from ``start`` on, ``start``) for a command of
+        ``speed`` [m/s] at t [s]: the ramp re-targeted at ``start`` >= t from the
+        reference's state there (a copy: nothing changes until the caller keeps it)."""
+        ramp = copy.deepcopy(self._ramp)
+        if speed != ramp.target or start != t:
+            v, a, _ = self._reference.forward_speed.sample(start)
+            ramp.set_target(speed, start, (v, a))
+            return ramp, ramp.pieces(), start
+        return ramp, self._reference.forward_speed.pruned(t), t
+
+    def _lateral_peak(self, speed_from: float, speed_tail: PiecewiseCubic,
+                      yaw_tail: PiecewiseCubic, t: float) -> float:
+        """max |v x yaw rate| [m/s^2] from t [s] until both references are constant, on a
+        LATERAL_GRID step (the speed spliced into the reference at ``speed_from``)."""
+        speed = self._reference.forward_speed.spliced(speed_from, speed_tail)
+        end = max(speed.knots[-1], yaw_tail.knots[-1], t)
+        times = np.append(np.arange(t, end, LATERAL_GRID), end)
+        return float(np.max(np.abs(_values(speed, times) * _values(yaw_tail, times))))
 
     def request_jump(self, command: JumpRequest, t: float) -> JumpDecision:
         """Plan a jump at t [s], timed for the obstacle if it has a distance."""
@@ -168,7 +262,17 @@ class JumpPlanner:
         self._jump_id += 1
         self._plan = plan
         takeoff, liftoff, touchdown, end = plan.boundaries()
-        reference = self._reference.with_channel(
+        changed_from = takeoff
+        reference = self._reference
+        if _max_abs_from(reference.yaw_rate, t) > 0.0 or self._yaw_target != 0.0:
+            # No yaw in flight (see _plan_jump): down to 0 from t, back up after the jump.
+            alpha = self._config.max_yaw_acceleration
+            down = _yaw_pieces(t, reference.yaw_rate.sample(t)[0], 0.0, alpha)
+            reference = reference.with_channel("yaw_rate", t, down)
+            reference = reference.with_channel(
+                "yaw_rate", end, _yaw_pieces(end, 0.0, self._yaw_target, alpha))
+            changed_from = t
+        reference = reference.with_channel(
             "torso_height", takeoff, plan.torso_height_pieces())
         reference = reference.with_channel("wheel_z", takeoff, plan.wheel_z_pieces())
         # The speed ramp pauses in flight: the ballistic torso speed from liftoff, the ramp
@@ -181,7 +285,7 @@ class JumpPlanner:
         ids = (self._jump_id,) * 3 + (0,)
         self._changed(reference.with_phases(
             takeoff, (takeoff, liftoff, touchdown, end),
-            (Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER, Phase.STANCE), ids), takeoff)
+            (Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER, Phase.STANCE), ids), changed_from)
         self._advance(t)
         return JumpDecision(True, self._summary(plan) + timing, plan, self._jump_id)
 
@@ -221,8 +325,26 @@ class JumpPlanner:
         problem = load_problem(plan, config, self._robot)
         if problem is not None:
             return problem
+        yaw_now = self._reference.yaw_rate.sample(t)[0]
+        yawing = _max_abs_from(self._reference.yaw_rate, t)
         if not command.has_distance:
-            return plan, ""
+            # The yaw rate is brought to 0 by liftoff: in flight the heading would turn on
+            # (angular momentum) while the velocity does not (no horizontal force), and the
+            # wheels would land sliding sideways at v sin(yaw rate x flight time) (at the
+            # turning limit ~1.4 m/s^2 x 0.53 s = 0.7 m/s), a lateral friction impulse at
+            # the ground that rolls the robot over its outer wheel.
+            down = abs(yaw_now) / config.max_yaw_acceleration
+            wait = max(down - plan.keys.takeoff_duration, 0.0)
+            if wait == 0.0:
+                return plan, ""
+            return dataclasses.replace(plan, t_start=t + wait), (
+                f", takeoff delayed {wait:.3f} s: the yaw rate {yaw_now:.3f} rad/s ramps to 0 "
+                f"by liftoff (max_yaw_acceleration {config.max_yaw_acceleration:g} rad/s^2)")
+        if yawing > 0.0:
+            return (
+                f"a timed jump needs a straight approach: the yaw rate reference reaches "
+                f"{yawing:.3f} rad/s (distance_to_obstacle is along the heading); command "
+                "yaw rate 0 first")
         if not self._ramp.settled_at(t):
             return (
                 f"forward speed still ramping ({speed:.3f} -> {self._ramp.target:.3f} m/s); "
@@ -280,20 +402,6 @@ class JumpPlanner:
             if phase is Phase.STANCE:
                 self._plan = plan = None
 
-    def _apply_velocity(self, speed: float, yaw_rate: float, t: float) -> None:
-        """Re-target the speed ramp and set the yaw rate from t [s] on."""
-        reference = self._reference
-        if speed != self._ramp.target:
-            v, a, _ = reference.forward_speed.sample(t)
-            self._ramp.set_target(speed, t, (v, a))
-            reference = reference.with_channel("forward_speed", t, self._ramp.pieces())
-        if yaw_rate != self._yaw_rate:
-            self._yaw_rate = yaw_rate
-            reference = reference.with_channel(
-                "yaw_rate", t, PiecewiseCubic.constant(t, yaw_rate))
-        if reference is not self._reference:
-            self._changed(reference, t)
-
     def _changed(self, reference: ReferencePlan, t: float) -> None:
         self._reference = reference
         self._revision += 1
@@ -313,3 +421,52 @@ class JumpPlanner:
 
 def _clamp(value: float, limit: float) -> float:
     return min(max(value, -limit), limit)
+
+
+def _yaw_pieces(t: float, start: float, target: float, acceleration: float) -> PiecewiseCubic:
+    """The yaw rate [rad/s] from t [s] on: from ``start`` to ``target`` at the constant
+    ``acceleration`` [rad/s^2] (linear), then ``target``."""
+    if start == target:
+        return PiecewiseCubic.constant(t, target)
+    duration = abs(target - start) / acceleration
+    slope = math.copysign(acceleration, target - start)
+    return PiecewiseCubic((t, t + duration), (start, slope, 0.0, 0.0, target, 0.0, 0.0, 0.0))
+
+
+def _yaw_then(t: float, start: float, begin: float, target: float, acceleration: float
+              ) -> PiecewiseCubic:
+    """The yaw rate [rad/s] from t [s] on: ``start`` until ``begin`` [s], then ramped to
+    ``target`` (see _yaw_pieces)."""
+    ramp = _yaw_pieces(begin, start, target, acceleration)
+    if begin <= t:
+        return ramp
+    return PiecewiseCubic((t,) + ramp.knots, (start, 0.0, 0.0, 0.0) + ramp.coefficients)
+
+
+def _values(channel: PiecewiseCubic, times: np.ndarray) -> np.ndarray:
+    """``channel``'s values at ``times`` [s] (vectorized PiecewiseCubic.sample)."""
+    knots = np.asarray(channel.knots)
+    c = np.asarray(channel.coefficients).reshape(-1, 4)
+    i = np.searchsorted(knots, times, side="right") - 1
+    before = i < 0
+    i = np.maximum(i, 0)
+    tau = np.where(before, 0.0, times - knots[i])
+    return ((c[i, 3] * tau + c[i, 2]) * tau + c[i, 1]) * tau + c[i, 0]
+
+
+def _max_abs_from(channel: PiecewiseCubic, t: float) -> float:
+    """max |y| of ``channel`` from t [s] on (each segment's extremes, the one holding t
+    from t)."""
+    best = abs(channel.sample(t)[0])
+    for start, end, c in channel.segments():
+        if end <= t:
+            continue
+        if start < t:  # re-expand around t
+            s_ = t - start
+            c0, c1, c2, c3 = c
+            c = (((c3 * s_ + c2) * s_ + c1) * s_ + c0, (3 * c3 * s_ + 2 * c2) * s_ + c1,
+                 3 * c3 * s_ + c2, c3)
+            start = t
+        low, high, _ = cubic_extremes(c, end - start)
+        best = max(best, abs(low), abs(high))
+    return best

@@ -20,6 +20,13 @@ the fraction f = min_wheel_load_fraction of the static load M g needs
 
 in every ground phase (takeoff, buffer, stance); below it the legs would pull the
 wheels towards the torso (below −g / (1 − kappa), off the ground).
+
+The turning rule: driving at v with yaw rate ω asks a lateral acceleration v ω of the
+ground. Friction gives at most mu g; with lateral_friction_fraction of it: a ≤ k mu g.
+In a steady turn the moment about the outer wheel's contact moves load to it: the inner
+wheel carries M g (1 − a h / (g w/2)) / 2 (h: the whole CoM's height, w: the track);
+keeping min_wheel_load_fraction f of its static load needs a ≤ (1 − f) g (w/2) / h
+(f = 0: the static tipping limit g (w/2) / h).
 """
 
 from __future__ import annotations
@@ -29,6 +36,7 @@ from dataclasses import dataclass
 
 from .config import PlannerConfig, PlannerRobot
 from .jump_plan import JumpPlan
+from .whole_body import stance_com_height
 
 
 #: Samples per buffer cubic of the torque rule (the torque is smooth along each cubic:
@@ -138,6 +146,46 @@ def grip_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> 
                     f"of {static:.0f} N static"
                 )
     return None
+
+
+@dataclass(frozen=True)
+class LateralLimits:
+    """What turning may ask of the ground (module docstring): [m/s²], [m]."""
+
+    friction: float  # lateral_friction_fraction mu g
+    tipping: float  # (1 − f) g (w/2) / h
+    com_height: float  # h, the whole CoM above the ground in stance at H0
+    track_width: float  # w
+    wheel_load_fraction: float  # f
+    friction_fraction: float
+    mu: float
+
+    @property
+    def acceleration(self) -> float:
+        """The lateral acceleration allowed, the lower of the two [m/s²]."""
+        return min(self.friction, self.tipping)
+
+    def describe(self) -> str:
+        """Both limits with their numbers, the binding one first."""
+        tipping = (f"tipping: (1 - min_wheel_load_fraction {self.wheel_load_fraction:g}) g "
+                   f"(track {self.track_width:.3f} m / 2) / CoM height {self.com_height:.3f} m "
+                   f"= {self.tipping:.3f} m/s^2")
+        friction = (f"friction: {self.friction_fraction:g} x mu {self.mu:g} x g = "
+                    f"{self.friction:.3f} m/s^2")
+        return "; ".join((tipping, friction) if self.tipping <= self.friction
+                         else (friction, tipping))
+
+
+def lateral_limits(config: PlannerConfig, robot: PlannerRobot) -> LateralLimits:
+    """The turning rule's limits for this robot standing at H0 (module docstring)."""
+    h = stance_com_height(robot, config.stand_height, config.wheel_x)
+    g, f = config.gravity, config.min_wheel_load_fraction
+    return LateralLimits(
+        friction=config.lateral_friction_fraction * config.ground_friction * g,
+        tipping=(1.0 - f) * g * (robot.track_width / 2.0) / h,
+        com_height=h, track_width=robot.track_width, wheel_load_fraction=f,
+        friction_fraction=config.lateral_friction_fraction, mu=config.ground_friction,
+    )
 
 
 def command_problem(
