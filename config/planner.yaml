@@ -67,9 +67,17 @@
                                     #   wheels would not cover an edge in the flight time)
       max_takeoff_delay: 5.0        # [s], an obstacle-timed takeoff waits at most this
                                     #   (velocity commands are held meanwhile)
-      obstacle_margin: 0.05         # [m], the obstacle's top is taken as H_pt - margin in
-                                    #   the timing check (JumpCommand: H_pt = obstacle +
-                                    #   margin); our choice
+      wheel_height_tracking_error: 0.013  # [m], the wheels may fly this much below their
+                                    #   plan (measured in the in-process loop: ~1.3 cm below
+                                    #   it on the way down, 0.45 m jumps at 2 m/s)
+      wheel_x_tracking_error: 0.0   # [m], ... and this far before or behind their modelled
+                                    #   x (whole-body ballistics; measured: 2-3 cm at
+                                    #   touchdown; up to 7 cm behind while rising, which only
+                                    #   brings them later, so higher, to the near edge)
+      required_obstacle_clearance: 0.03  # [m], the wheels keep at least this from the box
+                                    #   (disc to box, measured from ground truth). H_pt >=
+                                    #   top + 0.013 + 0.03 = top + 0.043 m; a deeper box gets
+                                    #   the smallest H_pt whose flight clears its depth
       timing_grid_step: 0.001       # [s], time grid of the clearance check and delay search
                                     #   (2 mm of travel at 2 m/s)
       # --- Beyond the paper -------------------------------------------------------------

@@ -10,4 +10,6 @@
       speed_commands: [2.0]              # forward speed [m/s]; the planner ramps 0 -> 2 m/s
                                          #   in 3 s (paper §4.1)
       jump_times: [3.35, 5.85]           # when each jump command is given [s] (paper §4.1)
-      jump_heights: [0.45, 0.45]         # H_pt, wheel clearance [m] (paper §4.1)
+      jump_clearances: [0.45, 0.45]      # H_pt [m], the wheels' lowest point at the apex
+                                         #   (paper §4.1), sent as JumpCommand.wheel_clearance
+                                         #   (no obstacle: obstacle_height 0)

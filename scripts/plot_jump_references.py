@@ -134,7 +134,7 @@ class ReferenceRecorder:
     def jump(self, height: float):
         """Send a jump; return its ACCEPTED status (RuntimeError if rejected)."""
         first = len(self.statuses)
-        self.pub_jump.publish(self.JumpCommand(obstacle_height=height))
+        self.pub_jump.publish(self.JumpCommand(wheel_clearance=height))  # H_pt, no obstacle
         answers = (self.JumpStatus.EVENT_ACCEPTED, self.JumpStatus.EVENT_REJECTED)
 
         def answer():

@@ -141,9 +141,11 @@ class InProcessLoop:
             decision = self.planner.set_velocity_command(value, 0.0, t)
             trace.events.append((t, "speed", f"{value:g} m/s: {decision.reason or 'ok'}"))
         else:
-            decision = self.planner.request_jump(JumpRequest(value, False, 0.0, 0.0), t)
+            # the scenario's jumps are wheel clearances H_pt (no obstacle given)
+            decision = self.planner.request_jump(
+                JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=value), t)
             verdict = "accepted" if decision.accepted else "rejected"
-            trace.events.append((t, "jump", f"{value:g} m {verdict}: {decision.reason}"))
+            trace.events.append((t, "jump", f"H_pt {value:g} m {verdict}: {decision.reason}"))
 
 
 def measurements(state: SimState, t: float) -> Measurements:

@@ -15,7 +15,13 @@ DT = 0.002  # 500 Hz control rate [s]
 
 
 def jump(H_pt: float, distance: float | None = None, depth: float = 0.0) -> JumpRequest:
-    return JumpRequest(H_pt, distance is not None, distance or 0.0, depth)
+    """A jump of explicit wheel clearance H_pt [m] (no obstacle top given)."""
+    return JumpRequest(0.0, distance is not None, distance or 0.0, depth, wheel_clearance=H_pt)
+
+
+def box(top: float, distance: float | None = None, depth: float = 0.0) -> JumpRequest:
+    """A jump over an obstacle of top ``top`` [m]: the planner chooses H_pt."""
+    return JumpRequest(top, distance is not None, distance or 0.0, depth)
 
 
 def cruising(config, robot, speed: float = 2.0) -> JumpPlanner:
@@ -90,7 +96,7 @@ def test_reference_fields(config, robot):
 def test_rejects_second_jump_while_planned_or_under_way(config, robot):
     """A jump request while one is planned (timed, waiting) or flying is rejected."""
     planner = cruising(config, robot)
-    timed = planner.request_jump(jump(0.45, distance=3.0), 4.0)
+    timed = planner.request_jump(box(0.30, distance=3.0), 4.0)
     assert timed.accepted and timed.plan.t_start > 4.5
     waiting = planner.request_jump(jump(0.30), 4.1)
     assert not waiting.accepted and "already planned or under way (phase STANCE)" in waiting.reason
@@ -103,10 +109,12 @@ def test_rejects_second_jump_while_planned_or_under_way(config, robot):
     "request_, message",
     [
         (JumpRequest(math.nan, False, 0.0, 0.0), "not a finite number"),
-        (JumpRequest(-0.1, False, 0.0, 0.0), "must be > 0"),
-        (JumpRequest(0.6, False, 0.0, 0.0), "outside the accepted range"),
-        (JumpRequest(0.45, True, 0.2, 0.0), "too close to take off in time"),
-        (JumpRequest(0.45, True, 1.5, 1.5), "obstacle too deep to clear at this speed"),
+        (JumpRequest(-0.1, False, 0.0, 0.0), "must be >= 0"),
+        (jump(0.6), "outside the accepted range"),
+        (box(0.45), "obstacle top 0.45 m needs H_pt 0.493 m > max_jump_height 0.45 m"),
+        (JumpRequest(0.30, False, 0.0, 0.0, wheel_clearance=0.33), "is below obstacle_height"),
+        (box(0.30, distance=0.2), "too close to take off in time"),
+        (box(0.30, distance=1.5, depth=1.5), "too short for the 1.5 m deep obstacle"),
     ],
 )
 def test_rejections_through_the_planner(config, robot, request_, message):
@@ -123,7 +131,7 @@ def test_rejects_too_fast_and_too_slow(config, robot):
     fast = cruising(config, robot, speed=2.8)
     assert "above max_jump_speed" in fast.request_jump(jump(0.35), 10.0).reason
     slow = cruising(config, robot, speed=0.1)
-    assert "speed too low" in slow.request_jump(jump(0.35, distance=1.0), 10.0).reason
+    assert "speed too low" in slow.request_jump(box(0.30, distance=1.0), 10.0).reason
     assert slow.request_jump(jump(0.35), 10.0).accepted  # untimed jumps do not need speed
 
 
@@ -134,11 +142,33 @@ def test_rejects_above_torque_limits(config, robot):
     assert not decision.accepted and "above what the torque limits allow" in decision.reason
 
 
-def test_timed_jump_needs_a_settled_speed(config, robot):
-    """While the speed ramps a timed jump is refused; an untimed one is accepted."""
+def test_timed_jump_while_the_speed_ramps(config, robot):
+    """A timed jump during the 0 -> 2 m/s ramp (at 1.5 s, 1.2 m/s) is timed on the ramp's
+    own distance: the wheels' contact point at liftoff is the ramp's integral, and the box
+    is cleared by the margins (checked on the sampled reference, massless legs: the
+    wheels fly at the liftoff speed)."""
     planner = cruising(config, robot)
-    assert "still ramping" in planner.request_jump(jump(0.35, distance=2.0), 1.0).reason
-    assert planner.request_jump(jump(0.35), 1.0).accepted
+    t0, d, depth, top = 1.5, 3.0, 0.1, 0.25
+    decision = planner.request_jump(box(top, distance=d, depth=depth), t0)
+    assert decision.accepted, decision.reason
+    plan = decision.plan
+    times = np.arange(t0, plan.end_time + 0.3, 1e-4)
+    samples = [planner.sample(t) for t in times]
+    speed = np.array([s.forward_speed for s in samples])
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * 1e-4)])
+    flight = (times >= plan.liftoff_time) & (times < plan.touchdown_time)
+    bottom = np.array([s.torso_height + s.wheel_z for s in samples]) - 0.013
+    assert planner.sample(plan.liftoff_time).forward_speed > 1.5  # still ramping then
+    assert _disc_to_box(x[flight], bottom[flight], d, depth, top) >= 0.03 - 1e-3
+    assert x[times < plan.liftoff_time][-1] < d - 0.15 - 0.03 + 1e-3
+    assert x[times >= plan.touchdown_time][0] > d + depth + 0.15 + 0.03 - 1e-3
+
+
+def _disc_to_box(axle_x, bottom, d, depth, top, R=0.15):
+    """Smallest distance [m] from the wheel discs (axle at (x, bottom + R)) to the box."""
+    dx = np.maximum(np.maximum(d - axle_x, axle_x - (d + depth)), 0.0)
+    dz = np.maximum(bottom + R - top, 0.0)
+    return float((np.hypot(dx, dz) - R).min())
 
 
 def test_velocity_command_deferred_during_a_jump(config, robot):
@@ -156,34 +186,55 @@ def test_velocity_command_deferred_during_a_jump(config, robot):
     assert planner.sample(plan.end_time + 5.0).forward_speed == pytest.approx(1.0)
 
 
-def test_timed_jump_clears_the_box(config, robot):
-    """At 2 m/s, a 0.30 m high 0.3 m deep box 1.5 m ahead: the sampled reference clears it.
-
-    H_pt 0.45 with obstacle_margin 0.15, so the timing uses a 0.30 m top. The wheel
-    disc (R 0.15 m, axle x = v·t, bottom = torso + wheel_z) is checked against the box
-    corners and top on the 500 Hz reference stream.
-    """
-    planner = cruising(dataclasses.replace(config, obstacle_margin=0.15), robot)
-    t0 = 4.0
-    decision = planner.request_jump(jump(0.45, distance=1.5, depth=0.3), t0)
+def test_timed_jump_clears_the_box(config, urdf_robot):
+    """At 2 m/s, a box of top 0.30 m, 0.2 m deep, 1.5 m ahead (URDF robot, legs of mass):
+    the planner picks the smallest H_pt that clears (0.433 m, above 0.30 + 0.043), and the
+    sampled reference (wheel x from the whole-CoM model, its bottom 1.3 cm lower) keeps
+    the disc >= 3 cm from the box; a 2 mm lower H_pt would not clear."""
+    planner = cruising(config, urdf_robot)
+    t0, d, depth, top = 4.0, 1.5, 0.2, 0.30
+    decision = planner.request_jump(box(top, distance=d, depth=depth), t0)
     assert decision.accepted, decision.reason
-    times = np.arange(t0, decision.plan.end_time + 0.5, DT)
-    samples = [planner.sample(t) for t in times]
-    axle_x = 2.0 * (times - t0)
-    axle_z = np.array([s.torso_height + s.wheel_z for s in samples]) + 0.15
-    top_x = np.linspace(1.5, 1.8, 151)
-    for x, z in zip(axle_x, axle_z):
-        nearest = np.clip(x, 1.5, 1.8)
-        if abs(nearest - x) < 0.15:
-            assert z - math.sqrt(0.15**2 - (nearest - x) ** 2) >= 0.30 - 1e-3
-        assert np.all(np.hypot(top_x - x, 0.30 - z) >= 0.15 - 1e-3)
+    plan = decision.plan
+    assert 0.343 < plan.keys.obstacle_height < 0.45
+    assert f"H_pt {plan.keys.obstacle_height:.3f} m (from 0.343)" in decision.reason
+    from wheelleg_planner.whole_body import com_offset
+
+    times = np.arange(plan.liftoff_time, plan.touchdown_time, 2e-4)
+    samples = [plan.sample(t) for t in times]
+    wz = np.array([s.wheel_z for s in samples])
+    c_x = com_offset(urdf_robot, 0.0, wz)[0]
+    v_lo = planner.sample(plan.liftoff_time).forward_speed
+    v_com = planner.sample(plan.touchdown_time).forward_speed  # the whole CoM's speed
+    x_lo = 2.0 * (plan.liftoff_time - t0)
+    x = x_lo + v_com * (times - plan.liftoff_time) - (c_x - c_x[0])
+    assert v_lo == pytest.approx(2.0)
+    bottom = np.array([s.wheel_bottom_height for s in samples]) - 0.013
+    assert _disc_to_box(x, bottom, d, depth, top) == pytest.approx(0.03, abs=3e-3)
+    lower = JumpPlanner(config, urdf_robot)
+    lower.set_velocity_command(2.0, 0.0, 0.0)
+    h = plan.keys.obstacle_height - 0.002
+    worse = lower.request_jump(JumpRequest(top, True, d, depth, wheel_clearance=h), t0)
+    assert not worse.accepted and f"needs wheel_clearance >= " in worse.reason
+
+
+def test_timed_rejections_name_what_would_work(config, urdf_robot):
+    """A rejected box says the speed at which it would clear (at max_jump_height), or that
+    none up to max_jump_speed does; too close says how far ahead it must be."""
+    planner = cruising(config, urdf_robot)
+    deep = planner.request_jump(box(0.30, distance=3.0, depth=0.3), 4.0)
+    assert not deep.accepted and "needs forward speed >= 2.2" in deep.reason
+    high = planner.request_jump(box(0.40, distance=3.0, depth=0.1), 4.0)
+    assert "no forward speed up to max_jump_speed 2.5 m/s clears it" in high.reason
+    close = planner.request_jump(box(0.30, distance=0.3, depth=0.1), 4.0)
+    assert "too close" in close.reason and "it must be at least" in close.reason
 
 
 def test_deterministic(config, robot):
     """The same calls give identical references."""
     def script() -> list:
         planner = cruising(config, robot)
-        planner.request_jump(jump(0.35, distance=2.5), 4.0)
+        planner.request_jump(box(0.25, distance=2.5, depth=0.1), 4.0)
         return run(planner, 3.5, 6.0)
 
     assert script() == script()

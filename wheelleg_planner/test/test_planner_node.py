@@ -149,9 +149,11 @@ class PlannerHarness:
         assert condition(), f"{what} not within {max_ticks} ticks"
 
     def jump(self, height: float, **fields):
-        """Send a jump command; return the planner's ACCEPTED/REJECTED answer to it."""
+        """Send a jump command of wheel clearance H_pt = ``height`` [m] (no obstacle top
+        unless in ``fields``); return the planner's ACCEPTED/REJECTED answer to it, which
+        echoes the H_pt (planned or asked)."""
         first = len(self.statuses)
-        self.pub_jump.publish(self.JumpCommand(obstacle_height=height, **fields))
+        self.pub_jump.publish(self.JumpCommand(wheel_clearance=height, **fields))
         answers = (self.JumpStatus.EVENT_ACCEPTED, self.JumpStatus.EVENT_REJECTED)
 
         def answer():
@@ -253,7 +255,8 @@ def test_jump_accepted_with_eq8_times_and_phase_sequence(planner):
         assert change.obstacle_height == 0.45 and change.accepted
 
     core = JumpPlanner(CONFIG, robot_from_urdf(planner.urdf), start_time=0.0)
-    assert core.request_jump(JumpRequest(0.45, False, 0.0, 0.0), t0).accepted
+    assert core.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=0.45),
+                             t0).accepted
     for ref in (r for r in refs if stamp_ns(r.header.stamp) > before):
         sample = core.sample(stamp_ns(ref.header.stamp) * 1e-9)
         assert ref.phase == sample.phase
@@ -284,8 +287,8 @@ def test_bad_jumps_and_a_jump_during_a_jump_are_rejected(launch, ros_client):
     planner.start_clock()
     cases = [
         (math.nan, "not a finite number"),
-        (-0.2, "must be > 0"),
-        (0.0, "must be > 0"),
+        (-0.2, "wheel_clearance must be >= 0"),
+        (0.0, "both are 0"),
         (0.1, "outside the accepted range [0.25, 0.6]"),
         (0.7, "outside the accepted range [0.25, 0.6]"),
         (0.55, "above what the torque limits allow (400.0 N·m x 0.9"),
@@ -296,6 +299,8 @@ def test_bad_jumps_and_a_jump_during_a_jump_are_rejected(launch, ros_client):
         assert reason in status.reason, (height, status.reason)
         assert status.jump_id == 0 and status.takeoff_duration == 0.0
 
+    low = planner.jump(0.34, obstacle_height=0.30)  # below the top + 0.043 m margin
+    assert low.event == low.EVENT_REJECTED and "is below obstacle_height 0.3 m" in low.reason
     accepted = planner.jump(0.35)
     assert accepted.accepted and accepted.jump_id == 1, accepted.reason
     planner.tick_until(lambda: planner.references[-1].phase == Phase.FLIGHT if planner.references
@@ -309,6 +314,31 @@ def test_bad_jumps_and_a_jump_during_a_jump_are_rejected(launch, ros_client):
                                                            Phase.BUFFER, Phase.STANCE]
     assert planner.jump(0.25).jump_id == 2, "after the jump, the next one is accepted"
     stop_cleanly(node)
+
+
+def test_obstacle_jump_answers_with_the_planned_clearance(planner):
+    """JumpCommand with the obstacle's top only (0.30 m, no distance): ACCEPTED with
+    H_pt = 0.30 + 0.013 + 0.03 = 0.343 m, which jump_status echoes in obstacle_height (the
+    H_pt of the answer) and the apex height is H_s + 0.343; a 0.45 m top is REJECTED,
+    echoing the top it asked for, with the largest obstacle this margin allows."""
+    first = len(planner.statuses)
+    planner.pub_jump.publish(planner.JumpCommand(obstacle_height=0.30))
+    planner.ros.spin_until(lambda: len(planner.statuses) > first, 5.0, "the answer")
+    status = planner.statuses[first]
+    assert status.event == status.EVENT_ACCEPTED, status.reason
+    assert status.obstacle_height == pytest.approx(0.343)
+    assert status.apex_height == pytest.approx(CONFIG.retracted_height + 0.343)
+    planner.tick_until(lambda: planner.phase_changes(1)
+                       and planner.phase_changes(1)[-1].phase == Phase.STANCE,
+                       JUMP_TICKS, "the return to stance")
+    assert all(c.obstacle_height == pytest.approx(0.343) for c in planner.phase_changes(1))
+    first = len(planner.statuses)
+    planner.pub_jump.publish(planner.JumpCommand(obstacle_height=0.45))
+    planner.ros.spin_until(lambda: len(planner.statuses) > first, 5.0, "the answer")
+    rejected = planner.statuses[first]
+    assert rejected.event == rejected.EVENT_REJECTED and rejected.obstacle_height == 0.45
+    assert "max obstacle at this margin 0.407 m" in rejected.reason
+    stop_cleanly(planner.node)
 
 
 def test_cmd_vel_ramps_forward_speed(planner):
@@ -354,8 +384,9 @@ def run_tool(harness: PlannerHarness | None, module: str, *args: str, timeout: f
 
 
 def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
-    """With the planner in namespace /robot1: `jump 0.6` prints `rejected: <reason>` and
-    exits 1; `jump 0.45 --follow` prints `accepted: ...` with the Eq. 8 times, then each
+    """With the planner in namespace /robot1: `jump 0.6` (an obstacle top of 0.6 m) prints
+    `rejected: <reason>` and exits 1; `jump --clearance 0.45 --follow` prints `accepted:
+    ...` with the H_pt and the Eq. 8 times, then each
     phase until stance, exits 0 and stamps its command with the /clock time; `drive 0.5`
     exits 0 and the planner's forward speed ramps up. The tools' publishers match the
     planner even though this test also subscribes to jump_command."""
@@ -366,13 +397,16 @@ def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
 
     rejected = run_tool(planner, "wheelleg_planner.jump_cli", "0.6", *ns)
     assert rejected.returncode == 1, rejected
-    assert rejected.stdout.startswith("rejected: obstacle_height 0.6 m is outside"), rejected
+    assert rejected.stdout.startswith("rejected: obstacle top 0.6 m needs H_pt 0.643 m > "
+                                      "max_jump_height 0.45 m"), rejected
 
-    accepted = run_tool(planner, "wheelleg_planner.jump_cli", "0.45", "--follow", *ns)
+    accepted = run_tool(planner, "wheelleg_planner.jump_cli", "--clearance", "0.45", "--follow",
+                        *ns)
     assert accepted.returncode == 0, accepted
     lines = accepted.stdout.splitlines()
     assert lines[0].startswith("accepted: jump 1: H_pt 0.450 m"), accepted
     assert "t01 0.1355 s" in lines[0] and "t12 0.2258 s" in lines[0], lines[0]
+    assert "; H_pt 0.450 m, takeoff at" in lines[0], lines[0]
     assert [line.split(" at ")[0] for line in lines[1:]] == [
         "phase takeoff", "phase flight", "phase buffer", "phase stance"], accepted
     # The tool waits for the planner only: this test's own jump_command reader may match

@@ -9,6 +9,7 @@ import pytest
 
 from wheelleg_planner.jump_plan import JumpPlan
 from wheelleg_planner.validation import (
+    clearance_range,
     command_problem,
     grip_acceleration_limit,
     grip_problem,
@@ -84,15 +85,19 @@ def test_reach(robot):
 @pytest.mark.parametrize(
     "fields, message",
     [
-        ((math.nan, False, 0.0, 0.0), "obstacle_height is not a finite number"),
-        ((0.35, True, math.inf, 0.0), "distance_to_obstacle is not a finite number"),
-        ((0.35, False, 0.0, -math.inf), "obstacle_depth is not a finite number"),
-        ((0.0, False, 0.0, 0.0), "obstacle_height must be > 0"),
-        ((-0.3, False, 0.0, 0.0), "obstacle_height must be > 0"),
-        ((0.20, False, 0.0, 0.0), "outside the accepted range [0.25, 0.45]"),
-        ((0.46, False, 0.0, 0.0), "outside the accepted range [0.25, 0.45]"),
-        ((0.35, True, -0.1, 0.0), "distance_to_obstacle must be >= 0"),
-        ((0.35, True, 1.0, -0.2), "obstacle_depth must be >= 0"),
+        ((math.nan, 0.0, False, 0.0, 0.0), "obstacle_height is not a finite number"),
+        ((0.0, math.inf, False, 0.0, 0.0), "wheel_clearance is not a finite number"),
+        ((0.35, 0.0, True, math.inf, 0.0), "distance_to_obstacle is not a finite number"),
+        ((0.35, 0.0, False, 0.0, -math.inf), "obstacle_depth is not a finite number"),
+        ((0.0, 0.0, False, 0.0, 0.0), "give obstacle_height (the obstacle's top) or "
+                                      "wheel_clearance (H_pt) > 0: both are 0"),
+        ((-0.3, 0.0, False, 0.0, 0.0), "obstacle_height must be >= 0"),
+        ((0.0, -0.3, False, 0.0, 0.0), "wheel_clearance must be >= 0"),
+        ((0.0, 0.20, False, 0.0, 0.0), "wheel_clearance 0.2 m is outside the accepted range "
+                                       "[0.25, 0.45]"),
+        ((0.0, 0.46, False, 0.0, 0.0), "outside the accepted range [0.25, 0.45]"),
+        ((0.35, 0.0, True, -0.1, 0.0), "distance_to_obstacle must be >= 0"),
+        ((0.35, 0.0, True, 1.0, -0.2), "obstacle_depth must be >= 0"),
     ],
 )
 def test_command_problems(fields, message, config):
@@ -103,8 +108,31 @@ def test_command_problems(fields, message, config):
 
 @pytest.mark.parametrize("H_pt", [0.25, 0.45])
 def test_command_accepted_at_range_ends(H_pt, config):
-    """The range ends are accepted; a negative distance is ignored without has_distance."""
-    assert command_problem(H_pt, False, -1.0, 0.0, config) is None
+    """The range ends are accepted; a negative distance is ignored without has_distance;
+    an obstacle top alone is any height > 0 (the margin is checked by clearance_range)."""
+    assert command_problem(0.0, H_pt, False, -1.0, 0.0, config) is None
+    assert command_problem(0.6, 0.0, False, 0.0, 0.0, config) is None
+
+
+def test_clearance_range(config):
+    """H_pt from the command (margin 0.013 + 0.03 = 0.043 m): an explicit wheel_clearance as
+    given; a top alone top + 0.043 (at least min_jump_height 0.25), up to max_jump_height
+    0.45 with a distance; an explicit H_pt below top + 0.043 or a top above 0.45 - 0.043 =
+    0.407 m without one are refused, naming the numbers."""
+    assert clearance_range(0.0, 0.45, False, config) == (0.45, 0.45)
+    assert clearance_range(0.30, 0.0, False, config) == pytest.approx((0.343, 0.343))
+    assert clearance_range(0.30, 0.0, True, config) == pytest.approx((0.343, 0.45))
+    assert clearance_range(0.10, 0.0, False, config) == (0.25, 0.25)
+    assert clearance_range(0.30, 0.40, True, config) == (0.40, 0.40)
+    assert clearance_range(0.30, 0.343, False, config) == (0.343, 0.343)
+    low = clearance_range(0.30, 0.34, False, config)
+    assert low == ("wheel_clearance 0.34 m is below obstacle_height 0.3 m + margin 0.043 m = "
+                   "wheel_height_tracking_error 0.013 + required_obstacle_clearance 0.03: at "
+                   "least 0.343 m")
+    high = clearance_range(0.45, 0.0, True, config)
+    assert high == ("obstacle top 0.45 m needs H_pt 0.493 m > max_jump_height 0.45 m (margin "
+                    "0.043 m = wheel_height_tracking_error 0.013 + required_obstacle_clearance "
+                    "0.03); max obstacle at this margin 0.407 m")
 
 
 def test_speed_problem(config):

@@ -58,7 +58,9 @@ class PlannerConfig:
     max_jump_speed: float  # no jump above this forward speed
     min_timed_jump_speed: float  # no obstacle-timed jump below this forward speed
     max_takeoff_delay: float  # an obstacle-timed takeoff may wait at most this
-    obstacle_margin: float  # obstacle top = H_pt - margin in the timing check [m]
+    wheel_height_tracking_error: float  # wheels may fly this much below the plan [m]
+    wheel_x_tracking_error: float  # ... and this far off their modelled x [m]
+    required_obstacle_clearance: float  # the wheel disc keeps this from the box [m]
     timing_grid_step: float  # time step of the numerical clearance check
     whole_body_ballistics: bool  # plan with the legs' mass (see JumpKeyPoints); False: Eq. 8
 
@@ -90,9 +92,14 @@ class PlannerConfig:
             0.0 < self.torque_safety_factor <= 1.0,
             f"0 < torque_safety_factor <= 1 violated: {self.torque_safety_factor}",
         )
+        for name in ("wheel_height_tracking_error", "wheel_x_tracking_error",
+                     "required_obstacle_clearance"):
+            _require(getattr(self, name) >= 0.0, f"{name} >= 0 violated: {getattr(self, name)}")
+        margin = self.wheel_height_tracking_error + self.required_obstacle_clearance
         _require(
-            0.0 <= self.obstacle_margin < h_min,
-            f"0 <= obstacle_margin < min_jump_height violated: {self.obstacle_margin}, {h_min}",
+            margin < h_max,
+            "wheel_height_tracking_error + required_obstacle_clearance < max_jump_height "
+            f"violated: {margin}, {h_max}",
         )
         _require(
             0.0 < self.min_timed_jump_speed <= self.max_jump_speed,

@@ -5,7 +5,21 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from wheelleg_common.plan import cubic_extremes
+import numpy as np
+
+from wheelleg_common.plan import PiecewiseCubic, cubic_extremes
+
+
+def piecewise_values(channel: PiecewiseCubic, times) -> np.ndarray:
+    """``channel``'s values at ``times`` [s] (an array): PiecewiseCubic.sample's value,
+    vectorized (before the first knot: the first knot's value)."""
+    times = np.asarray(times, dtype=float)
+    knots = np.asarray(channel.knots)
+    c = np.asarray(channel.coefficients).reshape(-1, 4)
+    i = np.searchsorted(knots, times, side="right") - 1
+    tau = np.where(i < 0, 0.0, times - knots[np.maximum(i, 0)])
+    i = np.maximum(i, 0)
+    return ((c[i, 3] * tau + c[i, 2]) * tau + c[i, 1]) * tau + c[i, 0]
 
 
 @dataclass(frozen=True)
@@ -55,6 +69,13 @@ class CubicSegment:
         a, b, c, d = self.coefficients
         low, high, _ = cubic_extremes((d, c, b, a), self.duration)
         return low, high
+
+    def sample_many(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`sample` at an array of times t [s] (clamped to [0, T])."""
+        a, b, c, d = self.coefficients
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
+        return (((a * t + b) * t + c) * t + d, (3.0 * a * t + 2.0 * b) * t + c,
+                6.0 * a * t + 2.0 * b)
 
     def peak_acceleration(self) -> float:
         """max |y''| over [0, T]; y'' is linear in t, so one of the ends."""

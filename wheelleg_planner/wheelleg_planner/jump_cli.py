@@ -1,10 +1,15 @@
 """``jump HEIGHT``: send one jump command to the planner and print its answer.
 
+HEIGHT is the obstacle's top above the ground (JumpCommand.obstacle_height): the planner
+chooses the wheel clearance H_pt over it; ``--clearance H`` asks for an explicit H_pt
+(JumpCommand.wheel_clearance; alone, HEIGHT 0, or with HEIGHT as a check).
+
 Publishes a wheelleg_msgs/JumpCommand on ``jump_command`` once the planner's
 subscription has matched, waits for the planner's jump_status answer to it (the first
-ACCEPTED or REJECTED event that arrives after publishing with the same obstacle_height)
-and prints ``accepted: ...`` or ``rejected: <reason>``. With ``--follow`` it then prints
-each phase change of that jump until the robot is back in stance.
+ACCEPTED or REJECTED event after publishing whose H_pt fits the command: see
+:func:`answers`) and prints ``accepted: ...`` or ``rejected: <reason>``. With
+``--follow`` it then prints each phase change of that jump until the robot is back in
+stance.
 """
 
 from __future__ import annotations
@@ -45,8 +50,8 @@ CLOCK_WAIT = 1.0
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="jump",
-        usage="%(prog)s [-h] HEIGHT [--distance D] [--depth L] [--timeout S] [--follow] "
-        "[--ros-args ...]",
+        usage="%(prog)s [-h] [HEIGHT] [--clearance H] [--distance D] [--depth L] "
+        "[--timeout S] [--follow] [--ros-args ...]",
         description=(
             "Ask the wheelleg planner for a jump (wheelleg_msgs/JumpCommand on\n"
             "jump_command) and print its answer from jump_status:\n"
@@ -54,25 +59,33 @@ def build_parser() -> argparse.ArgumentParser:
             "  rejected: <reason>"
         ),
         epilog=(
-            "The planner accepts HEIGHT in [planner.min_jump_height,\n"
-            "planner.max_jump_height] of config/planner.yaml (0.25-0.45 m) if no jump is\n"
-            "under way, the forward speed is at most planner.max_jump_speed and the knee\n"
-            "torques of takeoff and buffer stay within the URDF's knee limit x\n"
-            "planner.torque_safety_factor; with --distance, the takeoff must also be\n"
-            "timeable at the current (constant) speed.\n\n"
+            "HEIGHT is the obstacle's top; the planner flies the wheels' lowest point to\n"
+            "H_pt = HEIGHT + 0.043 m at the apex (planner.wheel_height_tracking_error +\n"
+            "planner.required_obstacle_clearance of config/planner.yaml), and with\n"
+            "--distance to the smallest H_pt that clears the box's depth at the speed.\n"
+            "--clearance H asks for H_pt = H in [planner.min_jump_height,\n"
+            "planner.max_jump_height] (0.25-0.45 m). A jump is refused while one is under\n"
+            "way, above planner.max_jump_speed, beyond the knee torque and grip rules or\n"
+            "(--distance) when no takeoff time clears the box; the reason says what would\n"
+            "work.\n\n"
             "Exit status: 0 accepted (with --follow: and back in stance), 1 rejected,\n"
             "2 no planner or no answer within --timeout (or bad usage), 130 interrupted.\n\n"
             + EPILOG_COMMON
             + "\nExamples:\n"
-            "  jump 0.45\n"
-            "  jump 0.35 --distance 2.0 --depth 0.3 --follow\n"
-            "  jump 0.45 --ros-args -r __ns:=/robot1\n"
+            "  jump --clearance 0.45              # the paper's jump: wheels 0.45 m up\n"
+            "  jump 0.30 --distance 2.0 --depth 0.2 --follow   # over a 0.30 m box\n"
+            "  jump 0.30 --ros-args -r __ns:=/robot1\n"
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
-        "height", type=float, metavar="HEIGHT",
-        help="wheel clearance H_pt at the apex [m] (the obstacle height plus any margin)",
+        "height", type=float, metavar="HEIGHT", nargs="?", default=0.0,
+        help="the obstacle's top above the ground [m] (default 0: none, give --clearance)",
+    )
+    parser.add_argument(
+        "--clearance", type=float, default=0.0, metavar="H",
+        help="explicit wheel clearance H_pt at the apex [m] (default 0: the planner "
+        "chooses it from HEIGHT)",
     )
     parser.add_argument(
         "--distance", type=float, metavar="D",
@@ -96,8 +109,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def same_height(a: float, b: float) -> bool:
-    """Equal obstacle heights; NaN matches NaN (the planner echoes the command's value)."""
+    """Equal heights; NaN matches NaN (the planner echoes the command's value)."""
     return a == b or (math.isnan(a) and math.isnan(b))
+
+
+def answers(status: JumpStatus, height: float, clearance: float) -> bool:
+    """Whether ``status`` (ACCEPTED or REJECTED) can answer a command of obstacle top
+    ``height`` and wheel clearance ``clearance``: its obstacle_height field is the H_pt
+    planned (accepted: the clearance asked, or above the top) or asked (rejected: the
+    clearance if not 0, else the top)."""
+    if status.event == JumpStatus.EVENT_REJECTED:
+        return same_height(status.obstacle_height, clearance if clearance != 0.0 else height)
+    if clearance != 0.0:
+        return same_height(status.obstacle_height, clearance)
+    return status.obstacle_height > height
 
 
 def stamp_s(stamp) -> float:
@@ -107,7 +132,7 @@ def stamp_s(stamp) -> float:
 def describe_plan(status: JumpStatus) -> str:
     """The plan times of an ACCEPTED status, one line."""
     return (
-        f"takeoff at {stamp_s(status.takeoff_time):.3f} s, t01 {status.takeoff_duration:.4f} s, "
+        f"H_pt {status.obstacle_height:.3f} m, takeoff at {stamp_s(status.takeoff_time):.3f} s, t01 {status.takeoff_duration:.4f} s, "
         f"t12 {status.rise_duration:.4f} s, t23 {status.fall_duration:.4f} s, "
         f"buffer {status.buffer_duration:.3f} s, v1 {status.liftoff_speed:.3f} m/s, "
         f"v3 {status.touchdown_speed:.3f} m/s, apex {status.apex_height:.3f} m"
@@ -150,6 +175,7 @@ def _jump(cli: CliNode, args: argparse.Namespace) -> int:
         command.header.stamp = clocks[-1].clock
     # else: stamp zero = "now" for the planner
     command.obstacle_height = args.height
+    command.wheel_clearance = args.clearance
     command.has_distance = args.distance is not None
     command.distance_to_obstacle = args.distance if args.distance is not None else 0.0
     command.obstacle_depth = args.depth
@@ -164,7 +190,7 @@ def _jump(cli: CliNode, args: argparse.Namespace) -> int:
             status = statuses[index]
             if status.event in (
                 JumpStatus.EVENT_ACCEPTED, JumpStatus.EVENT_REJECTED
-            ) and same_height(status.obstacle_height, args.height):
+            ) and answers(status, args.height, args.clearance):
                 return index
         return None
 

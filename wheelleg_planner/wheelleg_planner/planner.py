@@ -32,11 +32,23 @@ from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import BodyReferenceSample
 
 from .config import PlannerConfig, PlannerRobot
+from .cubic import piecewise_values
 from .jump_plan import JumpPlan, Phase
-from .obstacle_timing import WheelHeightProfile, time_takeoff
+from .obstacle_timing import (
+    CLEARANCE_RESOLUTION,
+    SPEED_RESOLUTION,
+    Box,
+    ClearanceMargins,
+    FlightProfile,
+    GroundMotion,
+    TakeoffTiming,
+    choose_clearance,
+    time_takeoff,
+)
 from .speed_ramp import SpeedRamp
 from .whole_body import flight_speed_pieces
 from .validation import (
+    clearance_range,
     command_problem,
     grip_acceleration_limit,
     lateral_limits,
@@ -59,14 +71,19 @@ LATERAL_GRID = 0.001
 class JumpRequest:
     """A jump command (wheelleg_msgs/JumpCommand).
 
+    obstacle_height: the obstacle's top above the ground [m]; 0 = none given.
+    wheel_clearance: H_pt [m], the wheels' lowest point above the ground at the apex;
+        0 = the planner chooses it (obstacle_height + margin; with a distance, the
+        smallest that clears the depth). At least one of the two must be > 0.
     distance_to_obstacle: from the wheels' contact point to the obstacle's near edge
-    along the heading [m], at the time passed to :meth:`JumpPlanner.request_jump`.
+        along the heading [m], at the time passed to :meth:`JumpPlanner.request_jump`.
     """
 
-    obstacle_height: float  # H_pt, wheel clearance at the apex [m]
+    obstacle_height: float  # top of the obstacle [m]; 0 = not given
     has_distance: bool  # time the takeoff for the obstacle; else jump at once
     distance_to_obstacle: float  # [m]
     obstacle_depth: float  # along the heading [m]; 0 = thin
+    wheel_clearance: float = 0.0  # H_pt [m]; 0 = chosen by the planner
 
 
 @dataclass(frozen=True)
@@ -115,6 +132,7 @@ class JumpPlanner:
         )
         self._yaw_target = 0.0  # the commanded yaw rate (clamped) [rad/s]
         self._lateral = lateral_limits(config, robot)
+        self._flyable: float | None = None  # see _highest_flyable
         self._plan: JumpPlan | None = None
         self._jump_id = 0
         self._phase = Phase.STANCE
@@ -250,7 +268,7 @@ class JumpPlanner:
         speed = self._reference.forward_speed.spliced(speed_from, speed_tail)
         end = max(speed.knots[-1], yaw_tail.knots[-1], t)
         times = np.append(np.arange(t, end, LATERAL_GRID), end)
-        return float(np.max(np.abs(_values(speed, times) * _values(yaw_tail, times))))
+        return float(np.max(np.abs(piecewise_values(speed, times) * piecewise_values(yaw_tail, times))))
 
     def request_jump(self, command: JumpRequest, t: float) -> JumpDecision:
         """Plan a jump at t [s], timed for the obstacle if it has a distance."""
@@ -294,6 +312,7 @@ class JumpPlanner:
         config = self._config
         problem = command_problem(
             command.obstacle_height,
+            command.wheel_clearance,
             command.has_distance,
             command.distance_to_obstacle,
             command.obstacle_depth,
@@ -301,6 +320,10 @@ class JumpPlanner:
         )
         if problem is not None:
             return problem
+        heights = clearance_range(command.obstacle_height, command.wheel_clearance,
+                                  command.has_distance, config)
+        if isinstance(heights, str):
+            return heights
         if self._plan is not None:
             return (
                 f"jump {self._jump_id} is already planned or under way "
@@ -310,11 +333,82 @@ class JumpPlanner:
         problem = speed_problem(speed, self._ramp.target, config)
         if problem is not None:
             return problem
+        low, high = heights
+        if not command.has_distance:
+            plan = self._build(low, t)
+            if isinstance(plan, str):
+                return plan
+            # The yaw rate is brought to 0 by liftoff: in flight the heading would turn on
+            # (angular momentum) while the velocity does not (no horizontal force), and the
+            # wheels would land sliding sideways at v sin(yaw rate x flight time) (at the
+            # turning limit ~1.4 m/s^2 x 0.53 s = 0.7 m/s), a lateral friction impulse at
+            # the ground that rolls the robot over its outer wheel.
+            yaw_now = self._reference.yaw_rate.sample(t)[0]
+            down = abs(yaw_now) / config.max_yaw_acceleration
+            wait = max(down - plan.keys.takeoff_duration, 0.0)
+            if wait == 0.0:
+                return plan, ""
+            return dataclasses.replace(plan, t_start=t + wait), (
+                f", takeoff delayed {wait:.3f} s: the yaw rate {yaw_now:.3f} rad/s ramps to 0 "
+                f"by liftoff (max_yaw_acceleration {config.max_yaw_acceleration:g} rad/s^2)")
+        yawing = _max_abs_from(self._reference.yaw_rate, t)
+        if yawing > 0.0:
+            return (
+                f"a timed jump needs a straight approach: the yaw rate reference reaches "
+                f"{yawing:.3f} rad/s (distance_to_obstacle is along the heading); command "
+                "yaw rate 0 first")
+        margins = self._margins()
+        # no obstacle top given: the box is taken as high as the given H_pt clears
+        top = command.obstacle_height if command.obstacle_height > 0.0 else (
+            command.wheel_clearance - margins.vertical)
+        box = Box(command.distance_to_obstacle, command.obstacle_depth, top)
+        # far enough ahead for the longest wait, the takeoff and the flight
+        horizon = config.max_takeoff_delay + 2.0
+        ground = GroundMotion.from_reference(self._reference.forward_speed, t, horizon,
+                                             config.timing_grid_step)
+        if high > low:  # the search stays below what the knees and the grip allow
+            high = max(min(high, self._highest_flyable()), low)
+        chosen, found, timing = choose_clearance(
+            low, high, lambda h: self._time(h, t, ground, box, margins))
+        if chosen is None:
+            return self._timing_rejection(found, timing, box, low, high, speed, t, margins)
+        plan = found
+        summary = (f", obstacle top {box.top:.3f} m, {box.depth:g} m deep: H_pt {chosen:.3f} m "
+                   f"(from {low:.3f}), {timing.reason}")
+        return dataclasses.replace(plan, t_start=t + timing.delay), summary
+
+    def _highest_flyable(self) -> float:
+        """The highest H_pt [m] up to max_jump_height whose plan passes the reach, grip and
+        torque rules (to CLEARANCE_RESOLUTION; they only get harder with the height)."""
+        if self._flyable is None:
+            config = self._config
+            low, high = config.min_jump_height, config.max_jump_height
+            if not isinstance(self._build(high, 0.0), str):
+                self._flyable = high
+            else:
+                while high - low > CLEARANCE_RESOLUTION:
+                    middle = 0.5 * (low + high)
+                    if isinstance(self._build(middle, 0.0), str):
+                        high = middle
+                    else:
+                        low = middle
+                self._flyable = low
+        return self._flyable
+
+    def _margins(self) -> ClearanceMargins:
+        c = self._config
+        return ClearanceMargins(c.wheel_height_tracking_error, c.wheel_x_tracking_error,
+                                c.required_obstacle_clearance)
+
+    def _build(self, H_pt: float, t: float) -> JumpPlan | str:
+        """The plan of a jump of wheel clearance H_pt [m] from t [s], or why the robot
+        cannot fly it (reach, grip, knee torque)."""
+        config = self._config
         plan = JumpPlan.create(
             config.stand_height,
             config.liftoff_height,
             config.retracted_height,
-            command.obstacle_height,
+            H_pt,
             config.gravity,
             config.buffer_dip,
             grip_acceleration_limit(config, self._robot),
@@ -323,47 +417,69 @@ class JumpPlanner:
             self._robot.leg_momentum_factor if config.whole_body_ballistics else 0.0,
         )
         problem = load_problem(plan, config, self._robot)
-        if problem is not None:
-            return problem
-        yaw_now = self._reference.yaw_rate.sample(t)[0]
-        yawing = _max_abs_from(self._reference.yaw_rate, t)
-        if not command.has_distance:
-            # The yaw rate is brought to 0 by liftoff: in flight the heading would turn on
-            # (angular momentum) while the velocity does not (no horizontal force), and the
-            # wheels would land sliding sideways at v sin(yaw rate x flight time) (at the
-            # turning limit ~1.4 m/s^2 x 0.53 s = 0.7 m/s), a lateral friction impulse at
-            # the ground that rolls the robot over its outer wheel.
-            down = abs(yaw_now) / config.max_yaw_acceleration
-            wait = max(down - plan.keys.takeoff_duration, 0.0)
-            if wait == 0.0:
-                return plan, ""
-            return dataclasses.replace(plan, t_start=t + wait), (
-                f", takeoff delayed {wait:.3f} s: the yaw rate {yaw_now:.3f} rad/s ramps to 0 "
-                f"by liftoff (max_yaw_acceleration {config.max_yaw_acceleration:g} rad/s^2)")
-        if yawing > 0.0:
-            return (
-                f"a timed jump needs a straight approach: the yaw rate reference reaches "
-                f"{yawing:.3f} rad/s (distance_to_obstacle is along the heading); command "
-                "yaw rate 0 first")
-        if not self._ramp.settled_at(t):
-            return (
-                f"forward speed still ramping ({speed:.3f} -> {self._ramp.target:.3f} m/s); "
-                "a timed jump needs a constant speed"
-            )
-        timing = time_takeoff(
-            WheelHeightProfile.from_plan(plan, config.timing_grid_step),
-            speed,
-            command.distance_to_obstacle,
-            command.obstacle_depth,
-            self._robot.wheel_radius,
-            command.obstacle_height - config.obstacle_margin,
-            config.min_timed_jump_speed,
-            config.max_takeoff_delay,
-            config.timing_grid_step,
-        )
-        if not timing.accepted:
-            return timing.reason
-        return dataclasses.replace(plan, t_start=t + timing.delay), f", {timing.reason}"
+        return plan if problem is None else problem
+
+    def _time(self, H_pt: float, t: float, ground: GroundMotion, box: Box,
+              margins: ClearanceMargins) -> tuple[JumpPlan, TakeoffTiming] | str:
+        """The plan of H_pt [m] and its takeoff timing over ``box`` (or why no plan)."""
+        plan = self._build(H_pt, t)
+        if isinstance(plan, str):
+            return plan
+        config = self._config
+        profile = FlightProfile.from_plan(plan, self._body_model(), config.timing_grid_step)
+        return plan, time_takeoff(profile, ground, box, self._robot.wheel_radius, margins,
+                                  config.min_timed_jump_speed, config.max_takeoff_delay,
+                                  config.timing_grid_step)
+
+    def _timing_rejection(self, reason: str, timing: TakeoffTiming | None, box: Box,
+                          low: float, high: float, speed: float, t: float,
+                          margins: ClearanceMargins) -> str:
+        """The rejection of a timed jump, with what would work: the speeds at which the
+        box would clear (no takeoff time clears it at this speed), how far ahead it must be
+        (too close)."""
+        if timing is None or timing.kind not in ("depth", "close"):
+            return reason
+        heights = f"H_pt {high:.3f} m" if low == high else f"H_pt up to {high:.3f} m"
+        if timing.kind == "close":
+            needed = box.distance - timing.delay * max(speed, 0.0)
+            return f"{reason}: at {speed:.3f} m/s it must be at least {needed:.2f} m ahead"
+        config = self._config
+        if low == high:  # an explicit wheel_clearance: would a higher one do?
+            higher, _, _ = choose_clearance(
+                low, config.max_jump_height,
+                lambda h: self._time(h, t, GroundMotion.from_reference(
+                    self._reference.forward_speed, t, config.max_takeoff_delay + 2.0,
+                    config.timing_grid_step), box, margins))
+            if higher is not None:
+                return (f"{reason} with {heights}: needs wheel_clearance >= {higher:.3f} m at "
+                        "this speed (0: the planner chooses)")
+
+        def clears(v: float) -> bool:
+            # at a constant speed v, from far enough ahead that only the depth matters
+            far = Box(v * 1.0 + 2.0, box.depth, box.top)
+            ground = GroundMotion.constant(v, config.max_takeoff_delay + 2.0)
+            outcome = self._time(high, t, ground, far, margins)
+            return not isinstance(outcome, str) and outcome[1].accepted
+
+        fastest = config.max_jump_speed
+        if not clears(fastest):
+            hint = (f"no forward speed up to max_jump_speed {fastest:g} m/s clears it with "
+                    f"{heights}")
+        else:
+            slow, fast = config.min_timed_jump_speed, fastest
+            if clears(slow):
+                fast = slow
+            while fast - slow > SPEED_RESOLUTION:  # a faster flight is longer: bisection
+                middle = 0.5 * (slow + fast)
+                if clears(middle):
+                    fast = middle
+                else:
+                    slow = middle
+            hint = f"needs forward speed >= {fast:.2f} m/s (with {heights})"
+            if fast <= speed:
+                hint = (f"clears from {fast:.2f} m/s at a constant speed (with {heights}); "
+                        f"the speed changes on the way ({speed:.3f} m/s now)")
+        return f"{reason} with {heights}: {hint}"
 
     def _body_model(self) -> PlannerRobot | None:
         """The robot whose legs' mass the flight's physics uses: None (massless legs, the
@@ -441,17 +557,6 @@ def _yaw_then(t: float, start: float, begin: float, target: float, acceleration:
     if begin <= t:
         return ramp
     return PiecewiseCubic((t,) + ramp.knots, (start, 0.0, 0.0, 0.0) + ramp.coefficients)
-
-
-def _values(channel: PiecewiseCubic, times: np.ndarray) -> np.ndarray:
-    """``channel``'s values at ``times`` [s] (vectorized PiecewiseCubic.sample)."""
-    knots = np.asarray(channel.knots)
-    c = np.asarray(channel.coefficients).reshape(-1, 4)
-    i = np.searchsorted(knots, times, side="right") - 1
-    before = i < 0
-    i = np.maximum(i, 0)
-    tau = np.where(before, 0.0, times - knots[i])
-    return ((c[i, 3] * tau + c[i, 2]) * tau + c[i, 1]) * tau + c[i, 0]
 
 
 def _max_abs_from(channel: PiecewiseCubic, t: float) -> float:

@@ -11,7 +11,10 @@ limit for the planner's torque rule). Publishes
 - ``body_reference`` (wheelleg_msgs/BodyReference): the plan sampled at
   ``reference_rate`` (sim time), for people and plots;
 - ``jump_status`` (wheelleg_msgs/JumpStatus): every accepted or rejected command, and
-  each phase change once the clock has passed it (stamped with the plan's time).
+  each phase change once the clock has passed it (stamped with the plan's time). Its
+  ``obstacle_height`` field is the H_pt the answer is about: the planned H_pt of an
+  accepted jump (and of its phase changes), the commanded H_pt of a rejected one: the
+  command's wheel_clearance if it is not 0, else its obstacle_height (as sent, NaN too).
 
 A command takes effect ``command_lead`` s after the planner's clock (the latest
 ``/clock`` with ``use_sim_time``), so that the new plan reaches the controller before
@@ -92,7 +95,7 @@ class PlannerNode(Node):
         self.pending_twist: Twist | None = None  # cmd_vel that came before the first tick
         self.published_revision = 0
         self.phase_events: list[PhaseChange] = []  # planned, published once the clock is there
-        self.jump_heights: dict[int, float] = {}  # H_pt of accepted jumps not yet over
+        self.jump_heights: dict[int, float] = {}  # planned H_pt of accepted jumps not yet over
         self.sim_time = bool(self.get_parameter("use_sim_time").value)
         # Plan times are seconds from this origin: 0 on sim time, the start on wall time.
         self.origin_ns = 0 if self.sim_time else self.get_clock().now().nanoseconds
@@ -219,7 +222,7 @@ class PlannerNode(Node):
                        f"max_schedule_ahead {self.config.max_schedule_ahead:g} s); a command "
                        "for now has a zero stamp or the clock's time")
         if problem is not None:
-            self.get_logger().warning(f"jump {msg.obstacle_height:g} m rejected: {problem}")
+            self.get_logger().warning(f"jump {_describe(msg)} rejected: {problem}")
             self._publish_decision(msg, JumpDecision(False, problem, None, 0))
             return
         # Stamped in the future: planned now for its stamp (the plan reaches the
@@ -238,17 +241,16 @@ class PlannerNode(Node):
             has_distance=msg.has_distance,
             distance_to_obstacle=distance,
             obstacle_depth=msg.obstacle_depth,
+            wheel_clearance=msg.wheel_clearance,
         )
         decision = self.planner.request_jump(request, t)
         # One call site per severity: rclpy refuses a call site whose severity changes.
         if decision.accepted:
-            self.get_logger().info(f"jump {msg.obstacle_height:g} m accepted: {decision.reason}")
-            self.jump_heights[decision.jump_id] = msg.obstacle_height
+            self.get_logger().info(f"jump {_describe(msg)} accepted: {decision.reason}")
+            self.jump_heights[decision.jump_id] = decision.plan.keys.obstacle_height
             self._publish_plan()
         else:
-            self.get_logger().warning(
-                f"jump {msg.obstacle_height:g} m rejected: {decision.reason}"
-            )
+            self.get_logger().warning(f"jump {_describe(msg)} rejected: {decision.reason}")
         self._publish_decision(msg, decision)
 
     def _publish_decision(self, cmd: JumpCommand, decision: JumpDecision) -> None:
@@ -259,9 +261,11 @@ class PlannerNode(Node):
         status.reason = decision.reason
         status.jump_id = decision.jump_id
         status.phase = int(self.planner.phase) if self.planner is not None else 0
-        status.obstacle_height = cmd.obstacle_height  # as sent, NaN too: users match on it
+        # The H_pt of the answer: planned, or asked (as sent, NaN too: users match on it)
+        status.obstacle_height = asked_clearance(cmd)
         plan = decision.plan
         if plan is not None:
+            status.obstacle_height = plan.keys.obstacle_height
             keys = plan.keys
             status.takeoff_time = Time(nanoseconds=self._ros_ns(plan.t_start)).to_msg()
             status.takeoff_duration = keys.takeoff_duration
@@ -311,6 +315,24 @@ class PlannerNode(Node):
         if decision.reason:
             self.get_logger().info(f"cmd_vel: {decision.reason}")
         self._publish_plan()
+
+
+def asked_clearance(cmd: JumpCommand) -> float:
+    """The H_pt a command asks for, as JumpStatus echoes it for a rejection: its
+    wheel_clearance unless that is 0, else its obstacle_height."""
+    return cmd.wheel_clearance if cmd.wheel_clearance != 0.0 else cmd.obstacle_height
+
+
+def _describe(cmd: JumpCommand) -> str:
+    """'(obstacle top 0.35 m, H_pt 0.45 m, 2 m ahead, 0.3 m deep)' for the log."""
+    parts = []
+    if cmd.obstacle_height != 0.0:
+        parts.append(f"obstacle top {cmd.obstacle_height:g} m")
+    if cmd.wheel_clearance != 0.0:
+        parts.append(f"H_pt {cmd.wheel_clearance:g} m")
+    if cmd.has_distance:
+        parts.append(f"{cmd.distance_to_obstacle:g} m ahead, {cmd.obstacle_depth:g} m deep")
+    return "(" + ", ".join(parts or ["no height"]) + ")"
 
 
 def _stamp_ns(stamp) -> int:

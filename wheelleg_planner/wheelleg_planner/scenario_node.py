@@ -87,9 +87,9 @@ class ScenarioNode(Node):
             else:
                 cmd = JumpCommand()
                 cmd.header.stamp = Time(nanoseconds=round(due * 1e9)).to_msg()
-                cmd.obstacle_height = float(value)
+                cmd.wheel_clearance = float(value)  # the paper's H_pt; no obstacle given
                 self.pub_jump.publish(cmd)
-                self.get_logger().info(f"t={now:.3f} s: jump {value:g} m due at {due:g} s")
+                self.get_logger().info(f"t={now:.3f} s: jump H_pt {value:g} m due at {due:g} s")
         if now >= self.config.scenario.duration:
             self.finished = True
 

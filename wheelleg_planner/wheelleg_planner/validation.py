@@ -34,6 +34,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .config import PlannerConfig, PlannerRobot
 from .jump_plan import JumpPlan
 from .whole_body import stance_com_height
@@ -91,6 +93,19 @@ def knee_torque(leg_force: float, torso_z: float, robot: PlannerRobot) -> float:
     return leg_force * L1 * L2 * sin_q / d
 
 
+def knee_torques(leg_force: np.ndarray, torso_z: np.ndarray, robot: PlannerRobot
+                 ) -> np.ndarray:
+    """:func:`knee_torque` for arrays (ValueError when the leg cannot reach one)."""
+    for z in (float(np.min(torso_z)), float(np.max(torso_z))):
+        problem = reach_problem(z, robot)
+        if problem is not None:
+            raise ValueError(problem)
+    L1, L2 = robot.thigh_length, robot.shank_length
+    d = torso_z - robot.torso_height / 2.0 - robot.wheel_radius
+    cos_q = (d * d - L1 * L1 - L2 * L2) / (2.0 * L1 * L2)
+    return leg_force * L1 * L2 * np.sqrt(np.maximum(1.0 - cos_q * cos_q, 0.0)) / d
+
+
 def leg_loads(plan: JumpPlan, robot: PlannerRobot) -> LegLoads:
     """Worst-case loads of the takeoff and the buffer of ``plan``."""
     keys = plan.keys
@@ -98,12 +113,13 @@ def leg_loads(plan: JumpPlan, robot: PlannerRobot) -> LegLoads:
     takeoff_force = (weight + robot.torso_mass * keys.takeoff_acceleration) / 2.0
     buffer_force, buffer_torque = 0.0, -math.inf
     for segment in (plan.compression, plan.extension):
-        for i in range(BUFFER_TORQUE_SAMPLES + 1):
-            z, _, ddz = segment.sample(segment.duration * i / BUFFER_TORQUE_SAMPLES)
-            force = (weight + robot.torso_mass * abs(ddz)) / 2.0
-            torque = knee_torque(force, z, robot)
-            if torque > buffer_torque:
-                buffer_force, buffer_torque = force, torque
+        z, _, ddz = segment.sample_many(np.linspace(0.0, segment.duration,
+                                                    BUFFER_TORQUE_SAMPLES + 1))
+        force = (weight + robot.torso_mass * np.abs(ddz)) / 2.0
+        torque = knee_torques(force, z, robot)
+        i = int(np.argmax(torque))
+        if torque[i] > buffer_torque:
+            buffer_force, buffer_torque = float(force[i]), float(torque[i])
     return LegLoads(
         takeoff_force=takeoff_force,
         takeoff_knee_torque=knee_torque(takeoff_force, keys.stand_height, robot),
@@ -190,25 +206,34 @@ def lateral_limits(config: PlannerConfig, robot: PlannerRobot) -> LateralLimits:
 
 def command_problem(
     obstacle_height: float,
+    wheel_clearance: float,
     has_distance: bool,
     distance: float,
     depth: float,
     config: PlannerConfig,
 ) -> str | None:
-    """Malformed or out-of-range jump command fields."""
+    """Malformed or out-of-range jump command fields (wheelleg_msgs/JumpCommand): every
+    field finite, heights and depth >= 0, at least one height > 0, an explicit
+    wheel_clearance within [min_jump_height, max_jump_height], a distance >= 0 when given."""
     fields = {
         "obstacle_height": obstacle_height,
+        "wheel_clearance": wheel_clearance,
         "distance_to_obstacle": distance,
         "obstacle_depth": depth,
     }
     for name, value in fields.items():
         if not math.isfinite(value):
             return f"{name} is not a finite number ({value})"
-    if obstacle_height <= 0.0:
-        return f"obstacle_height must be > 0, got {obstacle_height} m"
-    if not config.min_jump_height <= obstacle_height <= config.max_jump_height:
+    for name in ("obstacle_height", "wheel_clearance"):
+        if fields[name] < 0.0:
+            return f"{name} must be >= 0, got {fields[name]} m"
+    if obstacle_height == 0.0 and wheel_clearance == 0.0:
+        return ("give obstacle_height (the obstacle's top) or wheel_clearance (H_pt) > 0: "
+                "both are 0")
+    if wheel_clearance > 0.0 and not (
+            config.min_jump_height <= wheel_clearance <= config.max_jump_height):
         return (
-            f"obstacle_height {obstacle_height} m is outside the accepted range "
+            f"wheel_clearance {wheel_clearance} m is outside the accepted range "
             f"[{config.min_jump_height}, {config.max_jump_height}] m"
         )
     if has_distance and distance < 0.0:
@@ -216,6 +241,32 @@ def command_problem(
     if depth < 0.0:
         return f"obstacle_depth must be >= 0, got {depth} m"
     return None
+
+
+def clearance_range(obstacle_height: float, wheel_clearance: float, has_distance: bool,
+                    config: PlannerConfig) -> tuple[float, float] | str:
+    """(lowest, highest) H_pt [m] the planner may fly for a valid command, or why none:
+    an explicit wheel_clearance is flown as given (rejected below obstacle_height + the
+    vertical margin); an obstacle top alone gives H_pt from top + margin (at least
+    min_jump_height) up to max_jump_height with a distance (the timing picks the
+    smallest that clears the depth), exactly top + margin without one."""
+    margin = config.wheel_height_tracking_error + config.required_obstacle_clearance
+    needed = obstacle_height + margin
+    detail = (f"margin {margin:.3f} m = wheel_height_tracking_error "
+              f"{config.wheel_height_tracking_error:g} + required_obstacle_clearance "
+              f"{config.required_obstacle_clearance:g}")
+    if obstacle_height > 0.0:
+        if wheel_clearance > 0.0 and wheel_clearance < needed * (1.0 - 1e-12):
+            return (f"wheel_clearance {wheel_clearance:g} m is below obstacle_height "
+                    f"{obstacle_height:g} m + {detail}: at least {needed:.3f} m")
+        if wheel_clearance == 0.0 and needed > config.max_jump_height * (1.0 + 1e-12):
+            return (f"obstacle top {obstacle_height:g} m needs H_pt {needed:.3f} m > "
+                    f"max_jump_height {config.max_jump_height:g} m ({detail}); max obstacle at "
+                    f"this margin {config.max_jump_height - margin:.3f} m")
+    if wheel_clearance > 0.0:
+        return wheel_clearance, wheel_clearance
+    low = max(needed, config.min_jump_height)
+    return low, config.max_jump_height if has_distance else low
 
 
 #: Relative tolerance of the speed comparison: a reference that sits on max_jump_speed up
