@@ -211,8 +211,8 @@ def test_delayed_controller_applies_the_previous_ticks_torques():
 
 
 def test_jump_requests_for_the_planner_api_in_place():
-    """A box: timed, its top (+ the planner's margin, current API) and depth; a plain
-    jump: its H_pt at once."""
+    """A box: timed, its top and depth, H_pt the planner's (before wheel_clearance: the
+    top + the planner's margin); a plain jump: its H_pt at once, no obstacle."""
     config = rb.LoopConfig.from_files().planner
     box = rb.jump_request(config, top=0.3, distance=1.5, depth=0.2)
     plain = rb.jump_request(config, h_pt=0.35)
@@ -220,7 +220,7 @@ def test_jump_requests_for_the_planner_api_in_place():
     assert not plain.has_distance
     if "wheel_clearance" in {f.name for f in dataclasses.fields(JumpRequest)}:
         assert box.obstacle_height == 0.3 and box.wheel_clearance == 0.0
-        assert plain.wheel_clearance == 0.35
+        assert plain.obstacle_height == 0.0 and plain.wheel_clearance == 0.35
     else:
         assert box.obstacle_height == pytest.approx(0.3 + config.obstacle_margin)
         assert plain.obstacle_height == 0.35

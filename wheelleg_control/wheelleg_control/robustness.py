@@ -41,6 +41,7 @@ from wheelleg_common.rotations import quat_to_matrix, quat_to_rpy
 from wheelleg_common.scenario import Scenario
 from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_scenario
 from wheelleg_control.metrics import FALL_HEIGHT, FALL_PITCH
+from wheelleg_control.whole_body_controller import WholeBodyController
 from wheelleg_planner.config import PlannerRobot
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 from wheelleg_sim.description_files import urdf_path
@@ -164,6 +165,7 @@ class JumpRecord:
     touchdown: float = math.nan
     end: float = math.nan
     distance: float = math.nan  # to the box's near edge at t [m] (BoxJump)
+    label: str = "jump"  # what was asked, for the notes
 
 
 @dataclass(frozen=True)
@@ -202,6 +204,7 @@ class Run:
     world_friction: float
     controller_friction: float | None
     stopped: str = ""  # why the run ended before ``duration`` ('' if it did not)
+    setup: tuple[str, ...] = ()  # how the loop was set up beyond the case's configs
 
     @property
     def z(self) -> np.ndarray:
@@ -342,7 +345,7 @@ def _jumps_figure(run: Run, expected: int) -> Figure:
 
 
 def _rejections(run: Run) -> list[str]:
-    return [f"t = {j.t:.2f} s: jump {j.asked:.2f} m rejected: {j.reason}"
+    return [f"t = {j.t:.2f} s: {j.label} rejected: {j.reason}"
             for j in run.jumps if not j.accepted]
 
 
@@ -488,8 +491,8 @@ def judge_repeated(run: Run, jumps: int, spacing: float, ratio: float, roll_floo
             ("peak |roll| per jump", peaks, "mrad", 1e3, roll_floor),
             ("|lateral drift| per jump", drifts, "mm", 1e3, drift_floor)):
         first, last, ok = not_growing(values, ratio, floor)
-        figures.append(Figure(f"{name}, first / last third", f"{first * scale:.2f} / "
-                              f"{last * scale:.2f}", unit,
+        figures.append(Figure(f"{name}, first / last 3", f"{first * scale:.3g} / "
+                              f"{last * scale:.3g}", unit,
                               f"last <= {ratio:g} x first + {floor * scale:g}", ok))
     figures.append(Figure("yaw at the end", float(run.rpy[-1, 2]), "rad", "(not judged)"))
     figures.append(Figure("y at the end", float(run.position[-1, 1]) * 1e3, "mm",
@@ -558,8 +561,10 @@ def _ramp_time(speed: float, config: LoopConfig) -> float:
 def _paper_script() -> tuple[tuple[Event, ...], float]:
     """config/scenario.yaml (the paper's §4.1: 0 -> 2 m/s, 0.45 m jumps at 3.35, 5.85 s)."""
     s: Scenario = load_scenario()
+    clearances = getattr(s, "jump_clearances", None)  # H_pt [m] (before: jump_heights)
+    clearances = s.jump_heights if clearances is None else clearances
     script = [Velocity(t, v) for t, v in zip(s.speed_command_times, s.speed_commands)]
-    script += [Jump(t, h) for t, h in zip(s.jump_times, s.jump_heights)]
+    script += [Jump(t, h) for t, h in zip(s.jump_times, clearances)]
     return tuple(script), s.duration
 
 
@@ -581,7 +586,8 @@ def _prepare_box(case: Case, config: LoopConfig, height: float, depth: float) ->
     """The box case at the slowest of BOX_SPEEDS whose timed jump a planner of its own
     accepts (the fastest if none does): the box placed BOX_LEAD ahead of where the
     reference's travel puts the wheels at the command."""
-    notes = []
+    notes: list[str] = []
+    rejected: list[tuple[list[float], str]] = []  # (speeds, reason), same reasons merged
     for speed in BOX_SPEEDS:
         t_cmd = _ramp_time(speed, config) + SETTLE
         planner = _planner(config)
@@ -589,9 +595,16 @@ def _prepare_box(case: Case, config: LoopConfig, height: float, depth: float) ->
         decision = planner.request_jump(jump_request(config.planner, top=height,
                                                      distance=BOX_LEAD, depth=depth), t_cmd)
         if decision.accepted:
-            notes.append(f"speed {speed:g} m/s (the planner's answer beforehand: accepted)")
+            notes.append(f"run at {speed:g} m/s: the slowest the planner accepts")
             break
-        notes.append(f"at {speed:g} m/s the planner rejects: {decision.reason}")
+        if speed == BOX_SPEEDS[-1]:
+            break  # the last one's answer is the run's own
+        if rejected and rejected[-1][1] == decision.reason:
+            rejected[-1][0].append(speed)
+        else:
+            rejected.append(([speed], decision.reason))
+    notes[:0] = [f"at {', '.join(f'{v:g}' for v in speeds)} m/s the planner rejects: {reason}"
+                 for speeds, reason in rejected]
     x0 = config.sim.initial_wheel_x + _axle_travel(speed, t_cmd, config) + BOX_LEAD
     return dataclasses.replace(
         case, duration=t_cmd + BOX_LEAD / speed + 2.5,
@@ -831,27 +844,25 @@ class DelayedController:
 def jump_request(planner_config: Any, *, h_pt: float | None = None,
                  top: float | None = None, distance: float = 0.0,
                  depth: float = 0.0) -> JumpRequest:
-    """A JumpRequest for an explicit wheel clearance ``h_pt`` (a jump at once) or for an
-    obstacle ``top`` [m] high, ``distance`` ahead and ``depth`` deep (timed).
+    """A JumpRequest for an explicit wheel clearance ``h_pt`` (a jump at once, no
+    obstacle) or for an obstacle ``top`` [m] high, ``distance`` ahead and ``depth`` deep
+    (timed; the planner chooses H_pt).
 
-    Against both JumpRequest APIs: the current one (obstacle_height = H_pt; for a box
-    H_pt = top + planner.obstacle_margin, as wheelleg_msgs/JumpCommand says) and the
-    ANNOUNCED one (issue 8: obstacle_height = the obstacle's top, wheel_clearance = an
-    explicit H_pt or 0 for the planner's choice with its margin; for an explicit H_pt
-    without an obstacle, obstacle_height = H_pt - margin is our guess, unverified)."""
+    With JumpRequest.wheel_clearance (issue 8's JumpCommand: obstacle_height = the
+    obstacle's top, 0 = none; wheel_clearance = H_pt, 0 = the planner's choice):
+    (0, h_pt) or (top, 0). Before it (obstacle_height = H_pt): h_pt, or for a box
+    top + planner.obstacle_margin, as that JumpCommand said."""
     names = {f.name for f in dataclasses.fields(JumpRequest)}
-    margin = float(getattr(planner_config, "obstacle_margin", 0.0))
     timed = top is not None
     values: dict[str, Any] = {"has_distance": timed, "distance_to_obstacle": distance,
                               "obstacle_depth": depth}
-    if "wheel_clearance" in names:  # the announced API
-        if timed:
-            values.update(obstacle_height=top, wheel_clearance=0.0)
-        else:
-            values.update(obstacle_height=max(h_pt - margin, 0.0), wheel_clearance=h_pt)
+    if "wheel_clearance" in names:
+        values.update(obstacle_height=top if timed else 0.0,
+                      wheel_clearance=0.0 if timed else h_pt)
     else:
+        margin = float(getattr(planner_config, "obstacle_margin", 0.0))
         values["obstacle_height"] = top + margin if timed else h_pt
-    return JumpRequest(**{k: v for k, v in values.items() if k in names})
+    return JumpRequest(**values)
 
 
 def configure(case: Case, base: LoopConfig) -> LoopConfig:
@@ -944,7 +955,9 @@ class _Player:
             distance = box.x0 - contact_x
             request = jump_request(self.loop.config.planner, top=box.height,
                                    distance=distance, depth=box.depth)
-            self._jumped(t, box.height, planner.request_jump(request, t), distance)
+            self._jumped(t, box.height, planner.request_jump(request, t), distance,
+                         f"timed jump over the box (top {box.height:.2f} m, {distance:.3f} m "
+                         "ahead)")
             if not self.jumps[-1].accepted:
                 raise _Stop(f"box jump rejected at {t:.2f} s")
         elif isinstance(event, Push):
@@ -955,14 +968,17 @@ class _Player:
         else:  # pragma: no cover
             raise TypeError(f"unknown event {event!r}")
 
-    def _jumped(self, t: float, asked: float, decision: Any, distance: float = math.nan) -> None:
+    def _jumped(self, t: float, asked: float, decision: Any, distance: float = math.nan,
+                label: str = "") -> None:
         plan = decision.plan
+        label = label or f"jump of H_pt {asked:.2f} m"
         if plan is None:
-            self.jumps.append(JumpRecord(t, asked, False, decision.reason, distance=distance))
+            self.jumps.append(JumpRecord(t, asked, False, decision.reason, distance=distance,
+                                         label=label))
             return
         self.jumps.append(JumpRecord(
             t, asked, True, decision.reason, plan.keys.obstacle_height, plan.t_start,
-            plan.liftoff_time, plan.touchdown_time, plan.end_time, distance))
+            plan.liftoff_time, plan.touchdown_time, plan.end_time, distance, label))
         accepted = len([j for j in self.jumps if j.accepted])
         for push in [p for p in self.anchored if p.after_touchdown == accepted]:
             self.anchored.remove(push)
@@ -1031,12 +1047,23 @@ class _Player:
 
 
 def play(case: Case, base: LoopConfig | None = None) -> Run:
-    """Play ``case`` in a fresh in-process loop; its ground-truth record."""
-    loop = InProcessLoop(configure(case, base or LoopConfig.from_files()))
+    """Play ``case`` in a fresh in-process loop; its ground-truth record. Should the loop
+    give its controller another config than the case's (e.g. the world's friction, where
+    the case keeps the controller untold), the controller is made again with the case's."""
+    config = configure(case, base or LoopConfig.from_files())
+    loop = InProcessLoop(config)
+    setup = []
     try:
+        used = getattr(loop.controller, "config", config.controller)
+        if used != config.controller:
+            loop.controller = WholeBodyController(config.controller, config.urdf.read_text())
+            setup.append("the loop configured its controller otherwise: made again with "
+                         "the case's ControllerConfig")
         if case.latency_ticks:
             loop.controller = DelayedController(loop.controller, case.latency_ticks)
-        return _Player(loop, case).play()
+        run = _Player(loop, case).play()
+        run.setup = tuple(setup)
+        return run
     finally:
         loop.close()
 
@@ -1047,6 +1074,7 @@ def judge(case: Case, run: Run) -> tuple[str, tuple[Figure, ...], tuple[str, ...
     notes = [f"t = {t:.2f} s: cmd_vel {v:g} m/s, {w:g} rad/s: {reason}"
              for t, v, w, ok, reason in run.velocity if reason or not ok]
     notes += _rejections(run)
+    notes += run.setup
     if run.stopped:
         notes.append(f"stopped: {run.stopped}")
     box_rejected = bool(run.boxes) and bool(run.jumps) and not run.jumps[0].accepted
