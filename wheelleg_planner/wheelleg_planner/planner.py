@@ -463,8 +463,7 @@ class JumpPlanner:
 
         fastest = config.max_jump_speed
         if not clears(fastest):
-            hint = (f"no forward speed up to max_jump_speed {fastest:g} m/s clears it with "
-                    f"{heights}")
+            hint = f"no forward speed up to max_jump_speed {fastest:g} m/s clears it"
         else:
             slow, fast = config.min_timed_jump_speed, fastest
             if clears(slow):
@@ -475,10 +474,10 @@ class JumpPlanner:
                     fast = middle
                 else:
                     slow = middle
-            hint = f"needs forward speed >= {fast:.2f} m/s (with {heights})"
+            hint = f"needs forward speed >= {fast:.2f} m/s"
             if fast <= speed:
-                hint = (f"clears from {fast:.2f} m/s at a constant speed (with {heights}); "
-                        f"the speed changes on the way ({speed:.3f} m/s now)")
+                hint = (f"clears from {fast:.2f} m/s at a constant speed; the speed changes on "
+                        f"the way ({speed:.3f} m/s now)")
         return f"{reason} with {heights}: {hint}"
 
     def _body_model(self) -> PlannerRobot | None:
