@@ -63,17 +63,22 @@
       # --- Jump command limits and obstacle timing ------------------------------------
       max_jump_speed: 2.5           # [m/s], no jump above this forward speed; the paper
                                     #   jumps at 2 m/s, a margin above it
-      min_timed_jump_speed: 0.3     # [m/s], no obstacle-timed jump below this speed (the
-                                    #   wheels would not cover an edge in the flight time)
+      min_timed_jump_speed: 0.3     # [m/s], no obstacle-timed jump below this liftoff speed
+                                    #   (the wheels would not cover an edge in the flight
+                                    #   time; in practice boxes need >= 1.4 m/s, README)
       max_takeoff_delay: 5.0        # [s], an obstacle-timed takeoff waits at most this
                                     #   (velocity commands are held meanwhile)
       wheel_height_tracking_error: 0.013  # [m], the wheels may fly this much below their
                                     #   plan (measured in the in-process loop: ~1.3 cm below
                                     #   it on the way down, 0.45 m jumps at 2 m/s)
       wheel_x_tracking_error: 0.0   # [m], ... and this far before or behind their modelled
-                                    #   x (whole-body ballistics; measured: 2-3 cm at
-                                    #   touchdown; up to 7 cm behind while rising, which only
-                                    #   brings them later, so higher, to the near edge)
+                                    #   x (the box is widened by it at both ends). 0: measured
+                                    #   against the whole-body model, the wheels lag in x (up
+                                    #   to 7 cm rising, 2-3 cm at touchdown) as they lag in
+                                    #   height, so that their path (height at a given x) lies
+                                    #   0.4-5 cm above the planned one; the height error above
+                                    #   covers the rest. > 0 for a controller that tracks x
+                                    #   worse (0.03 costs ~2 cm of clearance over a box)
       required_obstacle_clearance: 0.03  # [m], the wheels keep at least this from the box
                                     #   (disc to box, measured from ground truth). H_pt >=
                                     #   top + 0.013 + 0.03 = top + 0.043 m; a deeper box gets
