@@ -56,10 +56,15 @@
       lateral_friction_fraction: 0.5  # [-], turning (lateral acceleration v x yaw rate) may
                                     #   use at most this share of mu g: the rest is left for
                                     #   the forward force of the speed loop and the ramp, and
-                                    #   for a ground less grippy than the simulator's. The
-                                    #   tipping limit (1 - min_wheel_load_fraction) g (track/2)
-                                    #   / h_com (inner wheel >= 30 % of its static load; track
-                                    #   and CoM height from the URDF: 1.39 m/s^2) is lower
+                                    #   for a ground less grippy than the simulator's
+      max_turn_lean: 0.2            # [rad], the controller leans into a turn by atan(a / g)
+                                    #   (roll_balance.py), here at most 0.2 rad (the legs'
+                                    #   lengths differ by 0.3 m x sin 0.2 = 6 cm): the
+                                    #   tipping limit is g tan(0.2) + (1 -
+                                    #   min_wheel_load_fraction) g (track/2) / h_com (the
+                                    #   inner wheel keeps 30 % of its load beyond the lean;
+                                    #   track and CoM height from the URDF) = 1.99 + 1.39 =
+                                    #   3.37 m/s^2, below the friction share 4.9 m/s^2
       # --- Jump command limits and obstacle timing ------------------------------------
       max_jump_speed: 2.5           # [m/s], no jump above this forward speed; the paper
                                     #   jumps at 2 m/s, a margin above it

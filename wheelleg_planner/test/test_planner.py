@@ -37,15 +37,16 @@ def run(planner: JumpPlanner, t0: float, t1: float) -> list:
 
 def test_velocity_command_clamped_and_nan_rejected(config, robot):
     """cmd_vel is clamped to max_forward_speed / max_yaw_rate and by the turning rule (at
-    3 m/s the massless-leg robot, CoM at 0.85 m, may turn at 0.7 g 0.15 / 0.85 / 3 =
-    0.40394 rad/s); NaN is rejected with a reason."""
+    3 m/s the massless-leg robot, CoM at 0.85 m, leaning up to 0.2 rad, may turn at
+    (g tan(0.2) + 0.7 g 0.15 / 0.85) / 3 = 1.06688 rad/s); NaN is rejected with a reason."""
     planner = JumpPlanner(config, robot)
     decision = planner.set_velocity_command(5.0, -4.0, 0.0)
     assert decision.accepted
     assert "clamped to 3.0 m/s" in decision.reason and "clamped to -1.5 rad/s" in decision.reason
-    assert "clamped to -0.404 rad/s: at 3.000 m/s" in decision.reason
+    assert "clamped to -1.067 rad/s: at 3.000 m/s" in decision.reason
     assert planner.sample(20.0).forward_speed == pytest.approx(3.0)
-    assert planner.sample(20.0).yaw_rate == pytest.approx(-0.7 * 9.81 * 0.15 / 0.85 / 3.0)
+    limit = 9.81 * math.tan(0.2) + 0.7 * 9.81 * 0.15 / 0.85
+    assert planner.sample(20.0).yaw_rate == pytest.approx(-limit / 3.0)
     rejected = planner.set_velocity_command(math.nan, 0.0, 20.0)
     assert not rejected.accepted and "not finite" in rejected.reason
     assert planner.sample(30.0).forward_speed == pytest.approx(3.0)
@@ -351,15 +352,17 @@ def test_yaw_rate_is_ramped(config, robot):
 
 
 def test_turning_is_limited_by_tipping_and_friction(config, urdf_robot):
-    """URDF robot, CoM 0.7431 m high in stance, track 0.30 m: the inner wheel keeps 30 % of
-    its load while v x yaw rate <= 0.7 x 9.81 x 0.15 / 0.7431 = 1.3861 m/s^2, below the
-    friction share 0.5 x 1.0 x 9.81 = 4.905 m/s^2: at 2 m/s at most 0.693 rad/s. With
-    mu 0.2 friction binds instead (0.981 m/s^2 -> 0.4905 rad/s). The reason says why."""
+    """Without the controller's lean (max_turn_lean 0): URDF robot, CoM 0.7431 m high in
+    stance, track 0.30 m: the inner wheel keeps 30 % of its load while v x yaw rate <= 0.7
+    x 9.81 x 0.15 / 0.7431 = 1.3861 m/s^2, below the friction share 0.5 x 1.0 x 9.81 =
+    4.905 m/s^2: at 2 m/s at most 0.693 rad/s. With mu 0.2 friction binds instead (0.981
+    m/s^2 -> 0.4905 rad/s). The reason says why."""
+    config = dataclasses.replace(config, max_turn_lean=0.0)
     planner = JumpPlanner(config, urdf_robot)
     decision = planner.set_velocity_command(2.0, 1.0, 0.0)
     assert decision.accepted
     assert "yaw rate 1 rad/s clamped to 0.693 rad/s: at 2.000 m/s" in decision.reason
-    assert "lateral acceleration of 2.000 m/s^2 > 1.386 m/s^2 allowed (tipping:" in decision.reason
+    assert "lateral acceleration of 2.000 m/s^2 > 1.386 m/s^2 allowed (tipping: g tan(max_turn_lean 0 rad)" in decision.reason
     assert "CoM height 0.743 m" in decision.reason
     h = 0.85 - 5.45 / 51  # test_whole_body.test_com_offset_by_hand
     assert planner.sample(10.0).yaw_rate == pytest.approx(0.7 * 9.81 * 0.15 / h / 2.0)
@@ -377,11 +380,11 @@ def test_turning_is_limited_by_tipping_and_friction(config, urdf_robot):
 
 
 def test_speed_ramp_waits_for_a_slow_yaw_ramp(config, robot):
-    """With a slow yaw ramp (0.05 rad/s^2), going from 1.5 m/s at the turning limit
+    """Without the lean (max_turn_lean 0), with a slow yaw ramp (0.05 rad/s^2), going from 1.5 m/s at the turning limit
     (0.808 rad/s) to 3 m/s (0.404 rad/s allowed) would exceed v x yaw rate while the yaw
     rate comes down: the speed ramp waits the 8.08 s of the yaw ramp, and the product
     never exceeds 1.212 m/s^2."""
-    slow = dataclasses.replace(config, max_yaw_acceleration=0.05)
+    slow = dataclasses.replace(config, max_yaw_acceleration=0.05, max_turn_lean=0.0)
     planner = JumpPlanner(slow, robot)
     planner.set_velocity_command(1.5, 5.0, 0.0)
     limit = 0.7 * 9.81 * 0.15 / 0.85
@@ -415,3 +418,17 @@ def test_yaw_rate_goes_to_zero_for_the_flight(config, robot):
     turning.set_velocity_command(1.0, 0.5, 0.0)
     refused = turning.request_jump(jump(0.35, distance=2.0), 10.0)
     assert not refused.accepted and "a timed jump needs a straight approach" in refused.reason
+
+
+def test_the_lean_into_a_turn_raises_the_tipping_limit(config, urdf_robot):
+    """Leaning up to max_turn_lean 0.2 rad (the controller's roll_balance.py) moves the CoM
+    h tan(0.2) to the inside: the limit grows by g tan(0.2) = 1.989 m/s^2 to 3.375 m/s^2:
+    2 m/s at 1 rad/s (2 m/s^2) is not clamped; 3 m/s at 1.5 rad/s is, to 1.125 rad/s."""
+    planner = JumpPlanner(config, urdf_robot)
+    assert planner.set_velocity_command(2.0, 1.0, 0.0).reason == ""
+    h = 0.85 - 5.45 / 51  # test_whole_body.test_com_offset_by_hand
+    limit = 9.81 * math.tan(0.2) + 0.7 * 9.81 * 0.15 / h
+    decision = planner.set_velocity_command(3.0, 1.5, 5.0)
+    assert f"clamped to {limit / 3.0:.3f} rad/s: at 3.000 m/s" in decision.reason
+    assert f"> {limit:.3f} m/s^2 allowed (tipping: g tan(max_turn_lean 0.2 rad)" in decision.reason
+    assert planner.sample(20.0).yaw_rate == pytest.approx(limit / 3.0)

@@ -55,6 +55,7 @@ class PlannerConfig:
     max_yaw_acceleration: float  # the yaw-rate reference ramps at this [rad/s²]
     ground_friction: float  # mu of the wheels on the ground [-]
     lateral_friction_fraction: float  # turning may use this share of mu g [-]
+    max_turn_lean: float  # the controller leans into a turn at most this much [rad]
     max_jump_speed: float  # no jump above this forward speed
     min_timed_jump_speed: float  # no obstacle-timed jump below this forward speed
     max_takeoff_delay: float  # an obstacle-timed takeoff may wait at most this
@@ -109,6 +110,10 @@ class PlannerConfig:
         _require(
             0.0 < self.lateral_friction_fraction <= 1.0,
             f"0 < lateral_friction_fraction <= 1 violated: {self.lateral_friction_fraction}",
+        )
+        _require(
+            0.0 <= self.max_turn_lean < 0.5 * math.pi,
+            f"0 <= max_turn_lean < pi/2 violated: {self.max_turn_lean}",
         )
         for name in (
             "max_yaw_acceleration",

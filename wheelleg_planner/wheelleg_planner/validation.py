@@ -23,10 +23,13 @@ wheels towards the torso (below −g / (1 − kappa), off the ground).
 
 The turning rule: driving at v with yaw rate ω asks a lateral acceleration v ω of the
 ground. Friction gives at most mu g; with lateral_friction_fraction of it: a ≤ k mu g.
-In a steady turn the moment about the outer wheel's contact moves load to it: the inner
-wheel carries M g (1 − a h / (g w/2)) / 2 (h: the whole CoM's height, w: the track);
-keeping min_wheel_load_fraction f of its static load needs a ≤ (1 − f) g (w/2) / h
-(f = 0: the static tipping limit g (w/2) / h).
+In a steady turn the moment about the outer wheel's contact moves load to it; the
+controller leans into the turn (wheelleg_control/roll_balance.py), which moves the CoM
+h tan(lean) to the inside and takes g tan(lean) of a off that moment. Leaning at most
+max_turn_lean, the inner wheel carries M g (1 − (a − g tan(lean)) h / (g w/2)) / 2 (h:
+the whole CoM's height, w: the track); keeping min_wheel_load_fraction f of its static
+load needs a ≤ g tan(max_turn_lean) + (1 − f) g (w/2) / h (lean 0, f = 0: the static
+tipping limit g (w/2) / h).
 """
 
 from __future__ import annotations
@@ -169,7 +172,8 @@ class LateralLimits:
     """What turning may ask of the ground (module docstring): [m/s²], [m]."""
 
     friction: float  # lateral_friction_fraction mu g
-    tipping: float  # (1 − f) g (w/2) / h
+    tipping: float  # g tan(max_turn_lean) + (1 − f) g (w/2) / h
+    max_lean: float  # max_turn_lean [rad]
     com_height: float  # h, the whole CoM above the ground in stance at H0
     track_width: float  # w
     wheel_load_fraction: float  # f
@@ -183,7 +187,8 @@ class LateralLimits:
 
     def describe(self) -> str:
         """Both limits with their numbers, the binding one first."""
-        tipping = (f"tipping: (1 - min_wheel_load_fraction {self.wheel_load_fraction:g}) g "
+        tipping = (f"tipping: g tan(max_turn_lean {self.max_lean:g} rad) + "
+                   f"(1 - min_wheel_load_fraction {self.wheel_load_fraction:g}) g "
                    f"(track {self.track_width:.3f} m / 2) / CoM height {self.com_height:.3f} m "
                    f"= {self.tipping:.3f} m/s^2")
         friction = (f"friction: {self.friction_fraction:g} x mu {self.mu:g} x g = "
@@ -198,7 +203,9 @@ def lateral_limits(config: PlannerConfig, robot: PlannerRobot) -> LateralLimits:
     g, f = config.gravity, config.min_wheel_load_fraction
     return LateralLimits(
         friction=config.lateral_friction_fraction * config.ground_friction * g,
-        tipping=(1.0 - f) * g * (robot.track_width / 2.0) / h,
+        tipping=(g * math.tan(config.max_turn_lean)
+                 + (1.0 - f) * g * (robot.track_width / 2.0) / h),
+        max_lean=config.max_turn_lean,
         com_height=h, track_width=robot.track_width, wheel_load_fraction=f,
         friction_fraction=config.lateral_friction_fraction, mu=config.ground_friction,
     )
