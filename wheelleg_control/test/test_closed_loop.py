@@ -31,7 +31,7 @@ RUNS = {
     "stand": (Scenario(5.0, (), (), (), ()), {}),
     "ramp": (Scenario(6.0, (0.0,), (2.0,), (), ()), {}),
     "ramp_lean_off": (Scenario(6.0, (0.0,), (2.0,), (), ()), {"lean": False}),
-    "jump035": (Scenario(6.2, (0.0,), (2.0,), (3.35,), (0.35,)), {}),
+    "jump035": (Scenario(6.4, (0.0,), (2.0,), (3.35,), (0.35,)), {}),
     "jump035_flywheel_off": (Scenario(4.5, (0.0,), (2.0,), (3.35,), (0.35,)),
                              {"flywheel": False}),
     "default": (None, {}),
