@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.reference import Phase
@@ -48,3 +49,20 @@ def test_a_run_that_stands_did_not_fall():
     m = compute_metrics(_series(), [], np.full(len(JOINT_NAMES), 100.0))
     assert not m.fell and m.fall_time is None
     assert format_table(m).splitlines()[2].split()[1] == "no"
+
+
+def test_flight_speed_error_is_against_the_speed_at_liftoff():
+    """The paper's flight figure compares the torso's speed with the desired speed held
+    for the jump: here 2 m/s before liftoff, the torso at 1.9 m/s in flight while the
+    (whole-body) reference says 1.85: 0.10 m/s against liftoff, 0.05 against the model."""
+    s = _series()
+    mode = np.zeros(len(s.t), dtype=int)
+    mode[400:600] = int(Phase.FLIGHT)
+    ref_speed = np.full(len(s.t), 2.0)
+    ref_speed[400:600] = 1.85
+    speed = np.full(len(s.t), 2.0)
+    speed[400:600] = 1.9
+    m = compute_metrics(RunSeries(**{**s.__dict__, "mode": mode, "ref_speed": ref_speed,
+                                     "speed": speed}), [], np.ones(6))
+    assert m.speed_error_flight == pytest.approx(0.10)
+    assert m.speed_error_flight_model == pytest.approx(0.05)

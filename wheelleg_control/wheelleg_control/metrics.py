@@ -56,7 +56,12 @@ class Metrics:
     speed_error_ramp: float  # max |v - v_ref| in stance during the speed ramp [m/s]
     speed_error_stance: float  # ... in stance away from jumps (no recovery window) [m/s]
     speed_error_recovery: float  # ... in stance within RECOVERY_WINDOW after touchdown
-    speed_error_flight: float  # ... in flight [m/s]
+    # in flight, against the speed held at liftoff (the paper's Fig. 9: the torso's speed
+    # against the desired 2 m/s) [m/s]
+    speed_error_flight: float
+    # in flight, against the planner's whole-body reference (the ballistic whole CoM
+    # with the legs' swing, wheelleg_planner/whole_body.py) [m/s]
+    speed_error_flight_model: float
     height_error_takeoff: float  # max |z - z_ref| in takeoff [m]
     height_error_constant: float  # ... in stance at constant H0 away from jumps [m]
     jump_clearance: list[float]  # highest wheel bottom of each flight [m]
@@ -99,6 +104,13 @@ def truncate(s: RunSeries, end: int) -> RunSeries:
     return RunSeries(**{f.name: getattr(s, f.name)[:end] for f in fields(RunSeries)})
 
 
+def _flight_speed_error(s: RunSeries, flights: list[tuple[int, int]]) -> float:
+    """max |v - v_liftoff| over the flights, v_liftoff the reference speed of the tick
+    before each flight (the speed the planner held for the jump) [m/s]."""
+    errors = [s.speed[a:b] - s.ref_speed[max(a - 1, 0)] for a, b in flights]
+    return _max_abs(np.concatenate(errors)) if errors else float("nan")
+
+
 def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.ndarray) -> Metrics:
     """Metrics of one run. The speed ramp ends when the reference first reaches its
     largest value. A fallen run is scored only up to the fall (what follows, a robot
@@ -134,7 +146,8 @@ def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.n
         speed_error_ramp=_max_abs(speed_error[ramp]),
         speed_error_stance=_max_abs(speed_error[cruise]),
         speed_error_recovery=_max_abs(speed_error[stance & recovering]),
-        speed_error_flight=_max_abs(speed_error[flight]),
+        speed_error_flight=_flight_speed_error(s, flights),
+        speed_error_flight_model=_max_abs(speed_error[flight]),
         height_error_takeoff=_max_abs(height_error[takeoff]),
         height_error_constant=_max_abs(height_error[constant_height]),
         jump_clearance=[float(np.max(s.wheel_bottom[a:b])) for a, b in flights],
@@ -164,6 +177,7 @@ def format_table(m: Metrics) -> str:
         ("speed error, stance, cruising", f"{m.speed_error_stance:.3f} m/s", "< 0.04 m/s"),
         ("speed error, stance, 1 s after landing", f"{m.speed_error_recovery:.3f} m/s", "-"),
         ("speed error, flight", f"{m.speed_error_flight:.3f} m/s", "0.08 m/s"),
+        ("speed error, flight, vs whole-body ref.", f"{m.speed_error_flight_model:.3f} m/s", "-"),
         ("torso height error, takeoff", mm(m.height_error_takeoff), "48 mm"),
         ("torso height error, constant H0", mm(m.height_error_constant), "0.2 mm"),
     ]
