@@ -249,6 +249,7 @@ def _slip_ratio(world: SimWorld, other: int) -> float:
     wheels spin under 60 N m (far beyond what mu F_z / R allows) for 30 ms."""
     q_ref = world.state().q.copy()
     hold_legs(world, q_ref, 30, wheel_torque=60.0)
+    assert np.all(world.state().wheel_slip > 0.3)  # ground truth: spinning, not rolling
     ratios = []
     for link in world._wheel_ids:
         for c in pb.getContactPoints(bodyA=world.robot_id, bodyB=other, linkIndexA=link,
@@ -263,7 +264,8 @@ def test_ground_friction_applies_to_the_ground_and_the_obstacles(
         make_world: MakeWorld, sim_config: SimConfig) -> None:
     """world.ground_friction = 0.5 is the friction of the wheels on the ground and on an
     obstacle's top (Bullet multiplies the two bodies' coefficients; the robot's are 1): a
-    spinning wheel's friction force is 0.5 of its normal force on each."""
+    spinning wheel's friction force is 0.5 of its normal force on each (and the state's
+    ground-truth wheel_slip says it spins: > 0.3 m/s after 30 ms)."""
     config = dataclasses.replace(sim_config, ground_friction=0.5, obstacle_x=(2.0,),
                                  obstacle_depth=(2.0,), obstacle_width=(2.0,),
                                  obstacle_height=(0.2,))

@@ -20,8 +20,6 @@ from wheelleg_sim.world import ImuNoise, SimConfig, SimState, SimWorld
 MakeWorld = Callable[..., SimWorld]
 DEG = math.pi / 180.0
 G0 = 9.80665  # standard gravity, the data sheet's g [m/s^2]
-KP = np.array([5000.0, 5000.0, 0.0] * 2)  # joint PD holding hips and knees [N m/rad]
-KD = np.array([50.0, 50.0, 0.0] * 2)  # [N m s/rad]
 QUIET = dict(gyro_noise_density=0.0, gyro_bias=0.0, gyro_bias_walk=0.0,
              accel_noise_density=0.0, accel_bias=0.0, accel_bias_walk=0.0)
 

@@ -175,7 +175,8 @@ def test_positive_wheel_torque_rolls_forward(make_world: MakeWorld,
     REP-103: a positive wheel joint rotation about +y moves the robot forward. The torso
     tips backwards meanwhile (an inverted pendulum driven at its base), so the check is
     on the axles. The sphere wheels roll without slipping: the axle travel equals
-    R times the wheel's absolute pitch change (within the contact's compliance).
+    R times the wheel's absolute pitch change (within the contact's compliance), and the
+    state's ground-truth wheel_slip is below 1 cm/s.
     """
     travel = {}
     for torque in (0.0, 2.0, -2.0):
@@ -191,6 +192,7 @@ def test_positive_wheel_torque_rolls_forward(make_world: MakeWorld,
                 rolled = geometry.wheel_radius * (wheel_pitch(end, side) - wheel_pitch(start, side))
                 assert travel[torque][side] == pytest.approx(rolled, rel=0.03)
             assert np.all(end.wheel_contact_force > 10.0)  # still on the ground
+            assert np.all(np.abs(end.wheel_slip) < 0.01)  # ground truth: rolling
     assert np.all(travel[2.0] > travel[0.0] + 0.1)
     assert np.all(travel[-2.0] < travel[0.0] - 0.1)
 

@@ -156,6 +156,10 @@ class SimState:
     imu_linear_acceleration: np.ndarray  # accelerometer: specific force, base frame [m/s^2]
     wheel_contact_force: np.ndarray  # total normal contact force on each wheel [N]
     wheel_centers: np.ndarray  # axle (wheel centre) of each wheel in the world, 2 x 3 [m]
+    # per wheel: rolling speed (R x spin rate about the heading's lateral axis) minus the
+    # axle's speed along the heading, i.e. the contact point sliding backwards [m/s];
+    # ground truth, for evaluation (meaningful while the wheel touches the ground)
+    wheel_slip: np.ndarray
 
 
 class SimWorld:
@@ -550,8 +554,17 @@ class SimWorld:
             if self._steps else 0.0
             for wheel in self._wheel_ids
         ]
-        centers = [state[0] for state in pb.getLinkStates(
-            robot, list(self._wheel_ids), physicsClientId=client)]
+        wheels = pb.getLinkStates(robot, list(self._wheel_ids), computeLinkVelocity=1,
+                                  physicsClientId=client)
+        centers = [state[0] for state in wheels]
+        # ground truth slip: rolling speed R w (w about the heading's lateral axis) minus
+        # the axle's speed along the heading = the contact point's speed, backwards
+        cos_yaw, sin_yaw = world_from_base[0, 0], world_from_base[1, 0]
+        norm = math.hypot(cos_yaw, sin_yaw) or 1.0
+        cos_yaw, sin_yaw = cos_yaw / norm, sin_yaw / norm
+        radius = self.geometry.wheel_radius
+        slip = [radius * (-sin_yaw * w[7][0] + cos_yaw * w[7][1])
+                - (cos_yaw * w[6][0] + sin_yaw * w[6][1]) for w in wheels]
         return SimState(
             time=self.time,
             q=_frozen(q),
@@ -566,6 +579,7 @@ class SimWorld:
             imu_linear_acceleration=_frozen(specific_force),
             wheel_contact_force=_frozen(contact),
             wheel_centers=_frozen(centers),
+            wheel_slip=_frozen(slip),
         )
 
 
