@@ -1,7 +1,15 @@
 """The state estimator (estimator.py): hand cases from synthetic sensor samples, and the
-estimate against the simulator's ground truth in the in-process loop."""
+estimate against the simulator's ground truth in the in-process loop.
+
+The hand cases check the kinematics and the IMU alone: the sensor filters (gyro bias,
+roll from the ground, pitch from the balance, forward speed and vertical bias filters)
+are off there (SENSOR_FILTERS_OFF), so that each number follows from one sample; the
+filters have their own tests (test_estimator_filters.py). The closed-loop cases run the
+project's configuration, filters on."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -17,11 +25,17 @@ DT = 0.002  # 500 Hz
 LEVEL = np.array([0.0, 0.0, 0.0, 1.0])
 
 
+#: EstimatorConfig changes that turn every sensor filter off: the estimate of one sample.
+SENSOR_FILTERS_OFF = dict(gyro_bias_time=0.0, roll_ground_time=0.0, pitch_balance_time=0.0,
+                          speed_crossover=0.0, vertical_crossover=0.0)
+
+
 @pytest.fixture
 def estimator(urdf, geometry) -> StateEstimator:
     config = load_controller_config()
-    return StateEstimator(config.estimator, TorsoFrameModel(urdf, geometry.wheel_radius),
-                          config.gravity, geometry.torso_mass)
+    return StateEstimator(dataclasses.replace(config.estimator, **SENSOR_FILTERS_OFF),
+                          TorsoFrameModel(urdf, geometry.wheel_radius), config.gravity,
+                          geometry.torso_mass)
 
 
 def sample(t, q, dq=np.zeros(6), tau=np.zeros(6), orientation=LEVEL, gyro=np.zeros(3),
@@ -197,8 +211,10 @@ def drive_trace():
 
 def test_estimate_matches_ground_truth_while_driving(drive_trace):
     """Over 2 s of driving to 1 m/s (ideal IMU, the default): |est - true| of the torso height
-    < 1e-4 m, forward speed < 1e-4 m/s, pitch < 1e-6 rad (measured: 1.0e-5 m, 7.4e-6 m/s and
-    0: the pitch is the IMU's own quaternion), and both wheels in contact throughout."""
+    < 1e-4 m, forward speed < 1e-3 m/s, pitch < 1e-3 rad (measured: 3.8e-5 m, 2.2e-4 m/s,
+    5.7e-4 rad: the pitch-from-balance correction moves the IMU's exact pitch while the
+    robot accelerates, its angular momentum changing; with the sensor filters off the
+    pitch is the IMU's own, 1.0e-5 m, 7.4e-6 m/s and 0), and both wheels in contact."""
     a = drive_trace
     errors = {
         "height": np.max(np.abs(a["est_height"] - a["z"])),
@@ -210,8 +226,8 @@ def test_estimate_matches_ground_truth_while_driving(drive_trace):
           f"{a['speed'][-1]:.3f} m/s")
     assert a["speed"][-1] > 0.9  # it did drive
     assert errors["height"] < 1e-4
-    assert errors["speed"] < 1e-4
-    assert errors["pitch"] < 1e-6
+    assert errors["speed"] < 1e-3
+    assert errors["pitch"] < 1e-3
     assert np.all(a["est_contact"])
 
 
@@ -248,9 +264,11 @@ def _touchdowns(a):
 
 def test_estimate_through_a_jump(jump_trace):
     """Through a 0.35 m jump: in flight the height and vertical speed come from integrating the
-    IMU, yet stay within 3 mm and 0.01 m/s of the truth (measured 0.6 mm, 4e-3 m/s), the
-    forward speed within 0.01 m/s except in the 10 ms after touchdown, where the wheels slip
-    in the ~5 kN impact (measured 0.05 m/s for one tick; bound 0.08). Both
+    IMU, yet stay within 3 mm and 0.01 m/s of the truth (measured 0.5 mm, 4e-3 m/s), the
+    forward speed within 0.01 m/s except in the 10 ms after touchdown and within 0.02 m/s
+    then (measured 9.5e-3 m/s: the wheels slip in the ~5 kN impact, their odometry is left
+    out beyond slip_threshold, the last 0.1 m/s of it is not; with all of it, 0.05 m/s for
+    one tick). Both
     wheels are seen off the ground only inside the planned flight and for > 80 % of it
     (measured 0.278-0.666 s of 0.276-0.696 s); the liftoff is seen within 10 ms of Bullet's."""
     a = jump_trace
@@ -271,7 +289,7 @@ def test_estimate_through_a_jump(jump_trace):
     assert in_air.sum() > 150
     assert errors["height"] < 3e-3 and errors["vz"] < 0.01
     assert speed_error < 0.01
-    assert np.max(speed_errors) < 0.08
+    assert np.max(speed_errors) < 0.02
     assert t[in_air][0] >= t[planned][0] and t[in_air][-1] <= t[planned][-1] + 0.05
     assert np.mean(in_air[planned]) > 0.8
     assert abs(t[in_air][0] - t[true_air][0]) < 0.01
