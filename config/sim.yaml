@@ -80,7 +80,8 @@
       # axis, gyro and accelerometer: true + turn-on bias (drawn per run) + in-run bias
       # random walk + white noise, clipped at full scale; orientation as a 6-axis AHRS
       # gives it (roll/pitch err by the accelerometer bias / g plus low-passed gyro
-      # noise, yaw drifts with the gyro's z bias). See world.ImuNoise.
+      # noise, yaw drifts with the gyro's z bias). See world.ImuNoise. What the
+      # estimator does about each error: wheelleg_control/estimator.py (EstimatorConfig).
       imu_noise_model: "ideal"
       # Bosch BMI088 (drones, robotics), data sheet BST-BMI088-DS001 (rev. 1.3-1.9),
       # gyroscope and accelerometer tables, typical values. White noise per sample:
