@@ -69,10 +69,10 @@ def _onsets(flags: np.ndarray) -> np.ndarray:
 
 def _check_flags(r: dict) -> tuple[int, list[float]]:
     """Every slip declared follows a true slip beyond the threshold within slip_time and
-    the tick before; every true slip lasting slip_time is declared within slip_time of
-    its start, or of the estimator's touchdown if that comes later (a wheel's slip is
-    only judged on the ground: at a landing the contact is seen up to 2 ticks after
-    Bullet's). Returns (declared onsets, delays from the true slip's start [s])."""
+    the tick before; every true slip lasting slip_time on the ground as the estimator
+    sees it (at a landing its contact comes up to 2 ticks after Bullet's) is declared
+    within slip_time of its start there. Returns (declared onsets, delays from the true
+    slip's start [s])."""
     cfg = r["config"]
     dt = r["t"][1] - r["t"][0]
     window = int(round(cfg.slip_time / dt)) + 1
@@ -84,10 +84,11 @@ def _check_flags(r: dict) -> tuple[int, list[float]]:
             count += 1
             assert beyond[max(0, k - window):k + 1].any(), f"false slip at {r['t'][k]:.3f} s"
         for k in _onsets(beyond):
-            run_length = np.argmin(beyond[k:]) if not beyond[k:].all() else len(beyond) - k
-            if run_length * dt < cfg.slip_time - 1e-9:
-                continue
             seen = k + int(np.argmax(contact[k:]))  # the estimator's contact from here
+            judged = beyond[seen:] & contact[seen:]
+            run_length = np.argmin(judged) if not judged.all() else len(judged)
+            if run_length * dt < cfg.slip_time - 1e-9:  # too short to be declared
+                continue
             assert flag[seen:seen + window].any(), f"slip at {r['t'][k]:.3f} s not declared"
             delays.append((seen + np.argmax(flag[seen:]) - k) * dt)
     return count, delays
