@@ -15,8 +15,11 @@
                                     #   retracted in flight; DESIGN.md §3
       min_jump_height: 0.25         # smallest H_pt [m]; must exceed H1 - H_s = 0.20 so that
                                     #   v1 > 0 (Eq. 8); paper Fig. 4 uses 0.25/0.35/0.45
-      max_jump_height: 0.45         # largest H_pt [m]; paper §4 / Fig. 4 top value (the
-                                    #   knee torque rule alone would allow ~0.50 m)
+      max_jump_height: 0.515        # largest H_pt [m]: where the knee torque rule binds
+                                    #   (buffer 359 of the 360 N m allowed); the paper flies
+                                    #   up to 0.45 (Fig. 4). Flown in the in-process loop at
+                                    #   0-2.5 m/s, no fall; needed by a 0.45 m box top (H_pt
+                                    #   top + 0.043 m margin = 0.493 m)
       buffer_dip: 0.17              # [m], the buffer's lowest torso CoM is H0 - dip (DESIGN.md
                                     #   §3: the 0.17 m dip of the 0.45 m jump). The buffer is
                                     #   two Eq. 9 cubics, (H0, -v3) -> (H0 - dip, 0) -> (H0, 0)

@@ -15,7 +15,7 @@ from wheelleg_planner.config import PlannerConfig, load_planner_config
 def test_yaml_loads_every_field(config):
     """config/planner.yaml gives every PlannerConfig field, with the DESIGN.md §3 constants."""
     assert (config.stand_height, config.liftoff_height, config.retracted_height) == (0.85, 1.0, 0.8)
-    assert (config.min_jump_height, config.max_jump_height) == (0.25, 0.45)
+    assert (config.min_jump_height, config.max_jump_height) == (0.25, 0.515)
     assert (config.buffer_dip, config.min_wheel_load_fraction) == (0.17, 0.3)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -112,7 +113,7 @@ def test_rejects_second_jump_while_planned_or_under_way(config, robot):
         (JumpRequest(math.nan, False, 0.0, 0.0), "not a finite number"),
         (JumpRequest(-0.1, False, 0.0, 0.0), "must be >= 0"),
         (jump(0.6), "outside the accepted range"),
-        (box(0.45), "obstacle top 0.45 m needs H_pt 0.493 m > max_jump_height 0.45 m"),
+        (box(0.50), "obstacle top 0.5 m needs H_pt 0.543 m > max_jump_height 0.515 m"),
         (JumpRequest(0.30, False, 0.0, 0.0, wheel_clearance=0.33), "is below obstacle_height"),
         (box(0.30, distance=0.2), "too close to take off in time"),
         (box(0.30, distance=1.5, depth=1.5), "too short for the 1.5 m deep obstacle"),
@@ -134,6 +135,19 @@ def test_rejects_too_fast_and_too_slow(config, robot):
     slow = cruising(config, robot, speed=0.1)
     assert "speed too low" in slow.request_jump(box(0.30, distance=1.0), 10.0).reason
     assert slow.request_jump(jump(0.35), 10.0).accepted  # untimed jumps do not need speed
+
+
+def test_max_jump_height_is_where_the_knee_binds(config, robot, urdf_robot):
+    """max_jump_height 0.515 m is where the knee torque rule binds (400 N·m x 0.9 = 360):
+    the buffer needs 359 N·m with the URDF's legs (357 massless); with the range opened to
+    0.6 m, 0.52 m is refused by the torque rule (buffer 362.2 / 360.1 N·m)."""
+    for model, buffer, above in ((urdf_robot, 359, 362.2), (robot, 357, 360.1)):
+        decision = cruising(config, model).request_jump(jump(0.515), 4.0)
+        assert decision.accepted, decision.reason
+        assert f"buffer {buffer} N·m (allowed 360)" in decision.reason
+        wider = cruising(dataclasses.replace(config, max_jump_height=0.6), model)
+        refused = wider.request_jump(jump(0.52), 4.0)
+        assert not refused.accepted and f"buffer needs {above} N·m" in refused.reason
 
 
 def test_rejects_above_torque_limits(config, robot):
@@ -220,15 +234,50 @@ def test_timed_jump_clears_the_box(config, urdf_robot):
 
 
 def test_timed_rejections_name_what_would_work(config, urdf_robot):
-    """A rejected box says the speed at which it would clear (at max_jump_height), or that
-    none up to max_jump_speed does; too close says how far ahead it must be."""
+    """At 2 m/s a rejected box says the speed at which it would clear (at max_jump_height
+    0.515 m): 0.35 x 0.3 m from 2.15 m/s, 0.45 x 0.1 m from 2.25 m/s; or that none up to
+    max_jump_speed does (0.45 x 0.3 m), and which shallower box of that top or lower top
+    of that depth would clear at 2.5 m/s; too close says how far ahead it must be."""
     planner = cruising(config, urdf_robot)
-    deep = planner.request_jump(box(0.30, distance=3.0, depth=0.3), 4.0)
-    assert not deep.accepted and "needs forward speed >= 2.2" in deep.reason
-    high = planner.request_jump(box(0.40, distance=3.0, depth=0.1), 4.0)
-    assert "no forward speed up to max_jump_speed 2.5 m/s clears it" in high.reason
+    deep = planner.request_jump(box(0.35, distance=3.0, depth=0.3), 4.0)
+    assert not deep.accepted and deep.reason.endswith(
+        "with H_pt up to 0.515 m: needs forward speed >= 2.15 m/s"), deep.reason
+    tall = planner.request_jump(box(0.45, distance=3.0, depth=0.1), 4.0)
+    assert not tall.accepted and tall.reason.endswith("needs forward speed >= 2.25 m/s")
+    high = planner.request_jump(box(0.45, distance=3.0, depth=0.3), 4.0)
+    assert not high.accepted and high.reason.endswith(
+        "no forward speed up to max_jump_speed 2.5 m/s clears it; at 2.5 m/s clears a "
+        "0.45 m top up to 0.13 m deep or a 0.3 m deep box up to a 0.39 m top"), high.reason
     close = planner.request_jump(box(0.30, distance=0.3, depth=0.1), 4.0)
     assert "too close" in close.reason and "it must be at least" in close.reason
+
+
+PROPOSAL = re.compile(r"at 2\.5 m/s clears a (?P<top>[0-9.]+) m top up to (?P<depth>[0-9.]+) "
+                      r"m deep or a (?P<deep>[0-9.]+) m deep box up to a (?P<high>[0-9.]+) m top$")
+
+
+@pytest.mark.parametrize("top, depth", [(0.45, 0.3), (0.45, 0.2), (0.40, 0.3), (0.47, 0.1)])
+def test_refused_box_proposals_clear(config, urdf_robot, top, depth):
+    """The boxes a refused box's rejection proposes (the deepest box of its top, the
+    highest top of its depth, to 0.01 m) are accepted by the planner at max_jump_speed
+    2.5 m/s from the distance the proposal was checked at (v x 1 s + 2 m = 4.5 m), and
+    1 cm more (deeper, higher) is refused: the proposal is the limit, not rounded past it
+    (a finer bisection rounded to the cm proposed 0.47 x 0.03 m, which does not clear)."""
+    refused = cruising(config, urdf_robot, speed=2.5).request_jump(
+        box(top, distance=4.5, depth=depth), 6.0)
+    assert not refused.accepted
+    proposal = PROPOSAL.search(refused.reason)
+    assert proposal is not None, refused.reason
+    assert float(proposal["top"]) == top and float(proposal["deep"]) == depth
+    shallower, lower = float(proposal["depth"]), float(proposal["high"])
+    assert shallower < depth and lower < top
+    for size, fits in (((top, shallower), True), ((top, shallower + 0.01), False),
+                       ((lower, depth), True), ((lower + 0.01, depth), False)):
+        planner = cruising(config, urdf_robot, speed=2.5)
+        assert planner.sample(6.0).forward_speed == pytest.approx(2.5)
+        high, deep = (round(x, 2) for x in size)
+        decision = planner.request_jump(box(high, distance=4.5, depth=deep), 6.0)
+        assert decision.accepted == fits, (size, decision.reason)
 
 
 def test_deterministic(config, robot):

@@ -27,7 +27,7 @@ PERIOD_NS = 2_000_000  # /clock step: one control period at 500 Hz
 # the node runs with whole_body_ballistics off (see start_planner): so does the core here
 CONFIG = dataclasses.replace(load_planner_config(config_dir() / "planner.yaml"),
                              whole_body_ballistics=False)
-JUMP_TICKS = 600  # > 1.05 s (the longest jump, 0.45 m) in ticks
+JUMP_TICKS = 650  # > 1.213 s (the longest jump, 0.515 m, massless legs) in ticks
 
 
 def stamp_ns(stamp) -> int:
@@ -319,8 +319,9 @@ def test_bad_jumps_and_a_jump_during_a_jump_are_rejected(launch, ros_client):
 def test_obstacle_jump_answers_with_the_planned_clearance(planner):
     """JumpCommand with the obstacle's top only (0.30 m, no distance): ACCEPTED with
     H_pt = 0.30 + 0.013 + 0.03 = 0.343 m, which jump_status echoes in obstacle_height (the
-    H_pt of the answer) and the apex height is H_s + 0.343; a 0.45 m top is REJECTED,
-    echoing the top it asked for, with the largest obstacle this margin allows."""
+    H_pt of the answer) and the apex height is H_s + 0.343; a 0.50 m top (H_pt 0.543 >
+    max_jump_height 0.515) is REJECTED, echoing the top it asked for, with the largest
+    obstacle this margin allows (0.515 - 0.043 = 0.472 m)."""
     first = len(planner.statuses)
     planner.pub_jump.publish(planner.JumpCommand(obstacle_height=0.30))
     planner.ros.spin_until(lambda: len(planner.statuses) > first, 5.0, "the answer")
@@ -333,11 +334,11 @@ def test_obstacle_jump_answers_with_the_planned_clearance(planner):
                        JUMP_TICKS, "the return to stance")
     assert all(c.obstacle_height == pytest.approx(0.343) for c in planner.phase_changes(1))
     first = len(planner.statuses)
-    planner.pub_jump.publish(planner.JumpCommand(obstacle_height=0.45))
+    planner.pub_jump.publish(planner.JumpCommand(obstacle_height=0.50))
     planner.ros.spin_until(lambda: len(planner.statuses) > first, 5.0, "the answer")
     rejected = planner.statuses[first]
-    assert rejected.event == rejected.EVENT_REJECTED and rejected.obstacle_height == 0.45
-    assert "max obstacle at this margin 0.407 m" in rejected.reason
+    assert rejected.event == rejected.EVENT_REJECTED and rejected.obstacle_height == 0.50
+    assert "max obstacle at this margin 0.472 m" in rejected.reason
     stop_cleanly(planner.node)
 
 
@@ -398,7 +399,7 @@ def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
     rejected = run_tool(planner, "wheelleg_planner.jump_cli", "0.6", *ns)
     assert rejected.returncode == 1, rejected
     assert rejected.stdout.startswith("rejected: obstacle top 0.6 m needs H_pt 0.643 m > "
-                                      "max_jump_height 0.45 m"), rejected
+                                      "max_jump_height 0.515 m"), rejected
 
     accepted = run_tool(planner, "wheelleg_planner.jump_cli", "--clearance", "0.45", "--follow",
                         *ns)

@@ -94,8 +94,8 @@ def test_reach(robot):
         ((-0.3, 0.0, False, 0.0, 0.0), "obstacle_height must be >= 0"),
         ((0.0, -0.3, False, 0.0, 0.0), "wheel_clearance must be >= 0"),
         ((0.0, 0.20, False, 0.0, 0.0), "wheel_clearance 0.2 m is outside the accepted range "
-                                       "[0.25, 0.45]"),
-        ((0.0, 0.46, False, 0.0, 0.0), "outside the accepted range [0.25, 0.45]"),
+                                       "[0.25, 0.515]"),
+        ((0.0, 0.52, False, 0.0, 0.0), "outside the accepted range [0.25, 0.515]"),
         ((0.35, 0.0, True, -0.1, 0.0), "distance_to_obstacle must be >= 0"),
         ((0.35, 0.0, True, 1.0, -0.2), "obstacle_depth must be >= 0"),
     ],
@@ -106,7 +106,7 @@ def test_command_problems(fields, message, config):
     assert problem is not None and message in problem
 
 
-@pytest.mark.parametrize("H_pt", [0.25, 0.45])
+@pytest.mark.parametrize("H_pt", [0.25, 0.515])
 def test_command_accepted_at_range_ends(H_pt, config):
     """The range ends are accepted; a negative distance is ignored without has_distance;
     an obstacle top alone is any height > 0 (the margin is checked by clearance_range)."""
@@ -117,11 +117,12 @@ def test_command_accepted_at_range_ends(H_pt, config):
 def test_clearance_range(config):
     """H_pt from the command (margin 0.013 + 0.03 = 0.043 m): an explicit wheel_clearance as
     given; a top alone top + 0.043 (at least min_jump_height 0.25), up to max_jump_height
-    0.45 with a distance; an explicit H_pt below top + 0.043 or a top above 0.45 - 0.043 =
-    0.407 m without one are refused, naming the numbers."""
-    assert clearance_range(0.0, 0.45, False, config) == (0.45, 0.45)
+    0.515 with a distance (a 0.45 m top: 0.493 m); an explicit H_pt below top + 0.043 or a
+    top above 0.515 - 0.043 = 0.472 m without one are refused, naming the numbers."""
+    assert clearance_range(0.0, 0.515, False, config) == (0.515, 0.515)
     assert clearance_range(0.30, 0.0, False, config) == pytest.approx((0.343, 0.343))
-    assert clearance_range(0.30, 0.0, True, config) == pytest.approx((0.343, 0.45))
+    assert clearance_range(0.30, 0.0, True, config) == pytest.approx((0.343, 0.515))
+    assert clearance_range(0.45, 0.0, True, config) == pytest.approx((0.493, 0.515))
     assert clearance_range(0.10, 0.0, False, config) == (0.25, 0.25)
     assert clearance_range(0.30, 0.40, True, config) == (0.40, 0.40)
     assert clearance_range(0.30, 0.343, False, config) == (0.343, 0.343)
@@ -129,10 +130,10 @@ def test_clearance_range(config):
     assert low == ("wheel_clearance 0.34 m is below obstacle_height 0.3 m + margin 0.043 m = "
                    "wheel_height_tracking_error 0.013 + required_obstacle_clearance 0.03: at "
                    "least 0.343 m")
-    high = clearance_range(0.45, 0.0, True, config)
-    assert high == ("obstacle top 0.45 m needs H_pt 0.493 m > max_jump_height 0.45 m (margin "
+    high = clearance_range(0.50, 0.0, True, config)
+    assert high == ("obstacle top 0.5 m needs H_pt 0.543 m > max_jump_height 0.515 m (margin "
                     "0.043 m = wheel_height_tracking_error 0.013 + required_obstacle_clearance "
-                    "0.03); max obstacle at this margin 0.407 m")
+                    "0.03); max obstacle at this margin 0.472 m")
 
 
 def test_speed_problem(config):

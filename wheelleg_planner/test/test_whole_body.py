@@ -61,7 +61,7 @@ def test_liftoff_com_speed_by_hand(urdf_robot):
     assert flight_horizontal(plan, None, np.array([0.0, 0.3])).com_speed_offset == 0.0
 
 
-@pytest.mark.parametrize("H_pt", [0.25, 0.35, 0.45])
+@pytest.mark.parametrize("H_pt", [0.25, 0.35, 0.45, 0.515])
 def test_flight_speed_pieces(urdf_robot, H_pt):
     """The flight's torso speed reference (8 Hermite cubics per flight half) is within
     1e-4 m/s of v_lo - (dc_x/dt - dc_x/dt(lo)) and continuous at liftoff; it ends on

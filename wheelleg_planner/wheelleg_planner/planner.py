@@ -454,9 +454,9 @@ class JumpPlanner:
                 return (f"{reason} with {heights}: needs wheel_clearance >= {higher:.3f} m at "
                         "this speed (0: the planner chooses)")
 
-        def clears(v: float) -> bool:
+        def clears(v: float, depth: float = box.depth, top: float = box.top) -> bool:
             # at a constant speed v, from far enough ahead that only the depth matters
-            far = Box(v * 1.0 + 2.0, box.depth, box.top)
+            far = Box(v * 1.0 + 2.0, depth, top)
             ground = GroundMotion.constant(v, config.max_takeoff_delay + 2.0)
             outcome = self._time(high, t, ground, far, margins)
             return not isinstance(outcome, str) and outcome[1].accepted
@@ -464,6 +464,17 @@ class JumpPlanner:
         fastest = config.max_jump_speed
         if not clears(fastest):
             hint = f"no forward speed up to max_jump_speed {fastest:g} m/s clears it"
+            # what would clear at that speed: a shallower box of this top, a lower top of
+            # this depth (a box clears or not monotonically in each; this box does not)
+            deepest = _largest(lambda d: clears(fastest, depth=d), box.depth)
+            highest = _largest(lambda h: clears(fastest, top=h), box.top)
+            works = []
+            if deepest is not None:
+                works.append(f"a {box.top:g} m top up to {deepest:.2f} m deep")
+            if highest is not None:
+                works.append(f"a {box.depth:g} m deep box up to a {highest:.2f} m top")
+            if works:
+                hint += f"; at {fastest:g} m/s clears " + " or ".join(works)
         else:
             slow, fast = config.min_timed_jump_speed, fastest
             if clears(slow):
@@ -574,3 +585,28 @@ def _max_abs_from(channel: PiecewiseCubic, t: float) -> float:
         low, high, _ = cubic_extremes(c, end - start)
         best = max(best, abs(low), abs(high))
     return best
+
+
+#: Resolution of the box sizes a rejection proposes [m]: it proposes multiples of it.
+BOX_RESOLUTION = 0.01
+
+
+def _largest(ok, above: float) -> float | None:
+    """The largest multiple of BOX_RESOLUTION in [0, above) with ok(x), for an ok that holds
+    up to some x and fails beyond it (and at ``above``); None if ok(0) fails. Bisection on
+    the grid: the value returned is one ok was called with, so a proposal rounded to the
+    resolution is one that was checked (rounding a finer bisection could round up, past
+    the limit). About log2(above / BOX_RESOLUTION) + 1 calls."""
+    def at(i: int) -> float:
+        return round(i * BOX_RESOLUTION, 9)
+
+    low, high = 0, math.ceil(above / BOX_RESOLUTION - 1e-9) - 1  # at(high) < above
+    if high < 0 or not ok(at(low)):
+        return None
+    while low < high:  # ok(at(low)); every index above high fails
+        middle = (low + high + 1) // 2
+        if ok(at(middle)):
+            low = middle
+        else:
+            high = middle - 1
+    return at(low)

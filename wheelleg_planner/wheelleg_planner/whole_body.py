@@ -73,7 +73,8 @@ DERIVATIVE_STEP = 1e-4
 
 #: Hermite cubics per flight half (liftoff -> apex, apex -> touchdown) of the flight's
 #: torso speed reference: 8 give < 1e-4 m/s of error against the exact speed for the
-#: 0.25-0.45 m jumps (6.4e-5 m/s for 0.45 m; wheelleg_planner/test/test_whole_body.py).
+#: 0.25-0.515 m jumps (6.4e-5 m/s for 0.45 m, 9.7e-5 for max_jump_height 0.515 m;
+#: wheelleg_planner/test/test_whole_body.py).
 FLIGHT_SPEED_SEGMENTS = 8
 
 
