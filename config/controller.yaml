@@ -36,6 +36,24 @@
                                    #   is still; just after liftoff it rises fast)
         filter_time: 0.005         # low-pass time constant of differentiated rates [s]
         accel_filter_time: 0.02    # low-pass of the forward acceleration fed to Eq. 12 [s]
+        # Sensor filters and slip detection (estimator.py's EstimatorConfig says why each
+        # value; sized for sim.yaml's BMI088 IMU preset at 500 Hz; a time constant or
+        # crossover of 0 turns that filter off)
+        gyro_bias_time:            2.0     # [s] gyro bias estimate time constant
+        roll_ground_time:          1.0     # [s] roll from the axle line (flat ground)
+        roll_ground_limit:         0.1     # [rad] larger roll errors are uneven ground: left out
+        pitch_balance_time:        1.0     # [s] pitch from the balance on the wheels
+        pitch_balance_limit:       0.1     # [rad] largest pitch error taken from one sample
+        pitch_balance_deadband:    0.001   # [m] lean off the balance not blamed on the IMU
+        pitch_balance_max_accel:   1.0     # [m/s^2] learnt only below this torso acceleration
+        pitch_balance_max_speed:   0.05    # [m/s] ... and vertical speed
+        pitch_balance_max_lean_rate: 0.05  # [m/s] ... and lean rate
+        speed_crossover:           10.0    # [rad/s] odometry below, accelerometer above
+        vertical_crossover:        2.0     # [rad/s] stance filter learning the vertical accel bias
+        slip_threshold:            0.1     # [m/s] |rolling - axle ground speed|: 20 sigma of BMI088 noise
+        slip_time:                 0.01    # [s] slip declared / cleared after this long
+        slip_recovery_time:        0.5     # [s] no odometry this long: speed reset to it
+        standstill_rate:           0.05    # [rad/s] standstill start: joint rates below this; 0 = off
       wrench:                      # Eq. 12
         speed_lambda: 50.0         # lambda of s = de + lambda e [1/s]: k_s lambda = 500 N
                                    #   per m/s of speed error (ramp error 0.05 m/s)

@@ -55,9 +55,9 @@ class EstimatorConfig:
     ripple drives that loop into a 250 Hz limit cycle).
 
     Sensor filters (module docstring): each one off with its time constant or crossover
-    at 0, and all off is the estimator of the ideal sensors exactly. The defaults (here
-    until config/controller.yaml's estimator block carries them) are sized for the
-    BMI088 preset of config/sim.yaml at the 500 Hz control rate: see the comments."""
+    at 0, and all off is the estimator of the ideal sensors exactly. The values in
+    config/controller.yaml are sized for the BMI088 preset of config/sim.yaml at the
+    500 Hz control rate: see the comments here."""
 
     contact_on: float
     contact_off: float
@@ -67,61 +67,61 @@ class EstimatorConfig:
     accel_filter_time: float
     # Gyro bias estimate, time constant [s]: the BMI088's 1 deg/s turn-on offset is known
     # to 5 % within 6 s; its walk (8e-5 rad/s over a run) is far slower.
-    gyro_bias_time: float = 2.0
+    gyro_bias_time: float
     # Roll from the axle-to-axle line with both wheels rolling on flat ground, time
     # constant [s] (an accelerometer bias of 20 mg tilts the AHRS by 0.02 rad).
-    roll_ground_time: float = 1.0
+    roll_ground_time: float
     # ... a larger roll error than this [rad] is uneven ground, not the sensor: left out.
-    roll_ground_limit: float = 0.1
+    roll_ground_limit: float
     # Pitch from the balance on the wheels, time constant [s]: on average the whole CoM
     # leans ahead of the wheel contacts by (h + R + 2 I_w / (M R)) a / g (h its height
     # above the axles, a the forward acceleration; the AHRS cannot tell an accelerometer
     # bias from a tilt: 20 mg is 0.02 rad, i.e. 12 mm of lean). What it corrects is the
     # balance point: an unmodelled CoM offset (a payload) is corrected alike.
-    pitch_balance_time: float = 1.0
+    pitch_balance_time: float
     # ... largest error taken from one sample [rad]
-    pitch_balance_limit: float = 0.1
+    pitch_balance_limit: float
     # ... a lean off the balance by less than this is not the IMU's [m]: the URDF's CoM
     # and the balance model (rolling friction, the legs' momentum) are not better known
     # (1 mm is 1.7 mrad of pitch); the excess beyond it is corrected.
-    pitch_balance_deadband: float = 0.001
+    pitch_balance_deadband: float
     # ... learnt only while quasi-static (the angular momentum then changes little):
     # torso vertical and forward acceleration [m/s^2], vertical speed [m/s] and lean
     # rate [m/s] below these (not in takeoffs, flights, landings, buffers, speed steps).
     # Measured in the paper scenario with ideal sensors: the correction stays below
     # 0.6 mrad; with a 0.036 rad error (BMI088, seed 3) it is 2.6 mrad off after 5 s.
-    pitch_balance_max_accel: float = 1.0
-    pitch_balance_max_speed: float = 0.05
-    pitch_balance_max_lean_rate: float = 0.05
+    pitch_balance_max_accel: float
+    pitch_balance_max_speed: float
+    pitch_balance_max_lean_rate: float
     # Forward speed: complementary filter (damping 1), wheel odometry below this natural
     # frequency, the integrated accelerometer (its bias estimated) above [rad/s]. The
     # odometry carries the gyro's white noise on the torso's lever about the axles
     # (5.5e-3 rad/s x 0.85 m = 4.7e-3 m/s per sample); 10 rad/s leaves 1.5e-4 m/s of
     # tick-to-tick noise (measured, BMI088).
-    speed_crossover: float = 10.0
+    speed_crossover: float
     # Vertical speed filter in stance, only to learn the accelerometer's vertical bias
     # for the flight integration (0.3 m/s^2 of bias is 2.4 cm of height error after a
     # 0.4 s flight) [rad/s]. Slow: landing impacts perturb it less.
-    vertical_crossover: float = 2.0
+    vertical_crossover: float
     # Slip: |wheel rolling speed - axle ground speed| beyond which a wheel's odometry is
     # left out and, after slip_time, the wheel is declared slipping [m/s]. Its noise at
     # 500 Hz (measured): 4.8e-3 m/s with the BMI088 (5.3e-3 with 19-bit encoders):
     # 0.1 is 20 sigma, and 5 % of the 2 m/s cruise. 14-bit encoders differentiated over
     # 2 ms make 0.074 m/s: then raise it to ~0.4 (5 sigma).
-    slip_threshold: float = 0.1
+    slip_threshold: float
     # ... declared (and cleared) after this long beyond (below) the threshold [s]:
     # 5 ticks; touchdown's 4-6 ms of wheel-speed matching is not reported.
-    slip_time: float = 0.01
+    slip_time: float
     # ... with no wheel's odometry used for this long the speed is reset to the odometry
     # (the IMU-propagated speed has drifted off) [s].
-    slip_recovery_time: float = 0.5
+    slip_recovery_time: float
     # Standstill start: if the first sample after a reset shows the robot standing still
     # (every joint rate below this [rad/s], both wheels loaded), the gyro bias starts at
     # its reading (a still torso reads its bias, plus one sample of white noise: 5.5e-3
     # rad/s for the BMI088, against its 1 deg/s offset), the roll correction at the axle
     # line's and the pitch correction at the balance's (a robot standing still on its
     # wheels has its CoM over them). 0 = off.
-    standstill_rate: float = 0.05
+    standstill_rate: float
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.contact_off < self.contact_on:
