@@ -772,6 +772,16 @@ def all_cases() -> tuple[Case, ...]:
         functools.partial(judge_repeated, jumps=10, spacing=1.5, ratio=1.5,
                           roll_floor=0.01, drift_floor=0.01)))
 
+    cases.append(Case(
+        "jumps_10x0.35_asymmetric", "repeated jumps",
+        f"As jumps_10x0.35 with a left/right asymmetry the controller is not told of: 1 kg "
+        f"0.1 m left of the torso CoM (SimWorld.set_payload; the world is otherwise exactly "
+        f"symmetric, so round-off alone seeds nothing measurable). On main before issue 8 a "
+        f"round-off asymmetry grew ~3.8x per jump. Pass: as jumps_10x0.35.",
+        jumps[-1].t + 2.0, (Payload(0.0, 1.0, (0.0, 0.1, 0.0)), Velocity(0.0, 1.5)) + jumps,
+        functools.partial(judge_repeated, jumps=10, spacing=1.5, ratio=1.5,
+                          roll_floor=0.01, drift_floor=0.01)))
+
     # jump from standstill, jump in the ramp -----------------------------------------------
     landing = ("Pass: accepted, no fall, |speed - reference| <= 0.2 m/s (ground-truth "
                "speed along the heading) from 1 s after the planned touchdown to the end.")
