@@ -88,7 +88,12 @@
         flywheel_gain: 1.0         # k of tau_w = -k N_y [-]
         min_flight_time: 0.05      # contact believed only this long after liftoff [s]
       yaw:                         # N_z of Eq. 12 by differential wheel torque (yaw_control.py)
-        rate_gain: 15.0            # k_w [N m s/rad]: 14 rad/s on the robot's ~1.07 kg m^2
+        rate_gain: 40.0            # k_w [N m s/rad]: 37 rad/s on the robot's ~1.07 kg m^2.
+                                   #   Stiff because a rolled robot steers: its wheels roll
+                                   #   on their cambered rims, and at speed the turn's
+                                   #   centripetal moment rolls it further. Measured, a 1 N
+                                   #   x 0.2 s side nudge in the 0 -> 2 m/s ramp grew the yaw
+                                   #   rate to 2.8e-2 rad/s with 15, stays below 5e-3 with 40
         integral_gain: 50.0        # k_i [N m/rad]: takes up the wheels' scrub in a turn
         moment_max: 40.0           # |N_z| bound [N m]: 40 / 0.3 m track = 133 N of
                                    #   differential traction, ~0.27 mu of the 500 N weight

@@ -144,7 +144,7 @@ class WholeBodyController:
         wrench[5] = self.yaw.moment(ref.yaw_rate, ref.yaw_acceleration, est.yaw_rate, dt,
                                     grounded=stance)
         if stance:
-            wrench[3] += self._lateral_moment(est, est.forward_speed * est.yaw_rate)
+            wrench[3] += self._lateral_moment(est, ref.forward_speed * ref.yaw_rate)
             tau, x, result = self._stance(m, est, wrench, ref.forward_acceleration)
             n_y = 0.0
         else:
