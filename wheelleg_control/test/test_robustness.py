@@ -228,14 +228,16 @@ def test_jump_requests_for_the_planner_api_in_place():
 
 def test_case_list():
     """Unique names; every description says what passes; the fast subset covers a turn,
-    a push, IMU noise, low friction, latency and a box; payloads are 20 % of the torso."""
+    a push, IMU noise, low friction, latency and a box; the payload cases carry 20 % of the
+    torso."""
     cases = rb.all_cases()
     assert len({c.name for c in cases}) == len(cases)
     assert all("Pass" in c.description for c in cases)
     groups = {c.group for c in rb.fast_cases()}
     assert groups == {"turning", "pushes", "IMU noise", "low friction", "latency", "boxes"}
     assert len(rb.fast_cases()) == 6
-    payloads = [e.mass for c in cases for e in c.script if isinstance(e, rb.Payload)]
+    payloads = [e.mass for c in cases for e in c.script
+                if isinstance(e, rb.Payload) and c.group == "payload"]
     assert sorted(set(payloads)) == [-8.0, 8.0]
     assert [c.name for c in rb.select(["turn_v1_*"])] == ["turn_v1_w0", "turn_v1_w0.5",
                                                           "turn_v1_w1"]
