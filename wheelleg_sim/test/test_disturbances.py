@@ -14,22 +14,10 @@ import pybullet as pb
 import pytest
 
 from wheelleg_common.description import RobotGeometry
-from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
+from leg_hold import WHEELS, hold_legs
 from wheelleg_sim.world import SimConfig, SimWorld
 
 MakeWorld = Callable[..., SimWorld]
-WHEELS = [JOINT_NAMES.index(f"{side}_wheel") for side in LEG_SIDES]
-KP = np.array([5000.0, 5000.0, 0.0] * 2)  # joint PD holding hips and knees [N m/rad]
-KD = np.array([50.0, 50.0, 0.0] * 2)  # [N m s/rad]
-
-
-def hold_legs(world: SimWorld, q_ref: np.ndarray, steps: int, wheel_torque: float = 0.0):
-    for _ in range(steps):
-        state = world.state()
-        tau = KP * (q_ref - state.q) - KD * state.dq
-        tau[WHEELS] = wheel_torque
-        world.apply_torques(tau)
-        world.step()
 
 
 def bodies(world: SimWorld) -> list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
@@ -146,7 +134,7 @@ def _static_loads(world: SimWorld) -> np.ndarray:
                                                 physicsClientId=world.client_id)[0]
     pb.createConstraint(world.robot_id, -1, -1, -1, pb.JOINT_PRISMATIC, [0.0, 0.0, 1.0],
                         [0.0, 0.0, 0.0], position, physicsClientId=world.client_id)
-    hold_legs(world, world.state().q.copy(), 3000)
+    hold_legs(world, world.state().q.copy(), 0.0, 3000)
     assert np.linalg.norm(world.state().base_linear_velocity) < 1e-6  # at rest
     return world.state().wheel_contact_force.copy()
 
@@ -248,7 +236,7 @@ def _slip_ratio(world: SimWorld, other: int) -> float:
     """|friction| / normal force of the wheels' contacts with body ``other`` while the
     wheels spin under 60 N m (far beyond what mu F_z / R allows) for 30 ms."""
     q_ref = world.state().q.copy()
-    hold_legs(world, q_ref, 30, wheel_torque=60.0)
+    hold_legs(world, q_ref, 60.0, 30)
     assert np.all(world.state().wheel_slip > 0.3)  # ground truth: spinning, not rolling
     ratios = []
     for link in world._wheel_ids:

@@ -12,23 +12,11 @@ import pytest
 from wheelleg_common.description import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
 from wheelleg_common.params import ParameterError, read_params_file, config_dir
+from leg_hold import WHEELS, hold_legs
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
 
 MakeWorld = Callable[..., SimWorld]
-WHEELS = [JOINT_NAMES.index(f"{side}_wheel") for side in LEG_SIDES]
 # Joint-space PD that holds hip and knee; stable with Bullet's explicit joint torques at 1 kHz.
-KP = np.array([5000.0, 5000.0, 0.0] * 2)  # [N m/rad]
-KD = np.array([50.0, 50.0, 0.0] * 2)  # [N m s/rad]
-
-
-def hold_legs(world: SimWorld, q_ref: np.ndarray, wheel_torque: float, steps: int) -> None:
-    """Step with hip/knee held at q_ref by the PD and a constant torque on both wheels."""
-    for _ in range(steps):
-        state = world.state()
-        tau = KP * (q_ref - state.q) - KD * state.dq
-        tau[WHEELS] = wheel_torque
-        world.apply_torques(tau)
-        world.step()
 
 
 def axle_positions(world: SimWorld) -> np.ndarray:
