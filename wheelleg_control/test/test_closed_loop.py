@@ -263,3 +263,20 @@ def test_obstacle_timed_jump_clears_a_box():
     assert not touches, f"the robot touched the box at t = {touches[:3]}"
     assert a["x"][-1] > box_x + 2.0, "drove on past the box"
     assert np.all(a["z"] > 0.5) and abs(a["z"][-1] - H0) < 0.01
+
+
+def test_landings_keep_the_wheels_loaded():
+    """Issue 8: in the default scenario each wheel keeps >= 30 % of its static load through
+    the second after each touchdown (the buffer ends at the planner's grip limit, z'' =
+    -8.0 m/s^2; the old single-cubic buffer ended at -14.1 and left 29 of 250 N). Measured:
+    81.7 N of 248.9 N (33 %). Ground-truth contact forces; the touchdown tick itself (the
+    wheel just touching) is left out."""
+    a, events = run("default")
+    t, force = a["t"], a["contact_force"]
+    static = float(np.mean(force[(t > 0.2) & (t < 0.5)]))
+    for nth in range(2):
+        touchdown = phase_time(events, "buffer", nth)
+        window = (t >= touchdown + 0.01) & (t < touchdown + 1.0)
+        lowest = float(force[window].min())
+        print(f"landing {nth + 1}: lowest wheel load {lowest:.1f} N of {static:.1f} N static")
+        assert lowest >= 0.3 * static
