@@ -1,0 +1,231 @@
+"""A robust sim-time source: /clock read by the node itself, checked before it moves the
+node's ROS clock.
+
+rclpy's own TimeSource (rclpy/time_source.py, jazzy) subscribes ``/clock`` when
+``use_sim_time`` is true and passes every message to ``Time.from_msg``: a stamp with
+``sec = -1`` raises ("Seconds value must not be negative") out of the callback and the
+node dies; a single ``/clock`` at 1e9 s moves the clock there, and every later real tick
+moves it back. :class:`SimClock` takes that job over:
+
+- it keeps the meaning of ``use_sim_time`` (``-p use_sim_time:=true`` = sim time; the
+  ROSClock of the node is made active by rclpy as before), destroys the /clock
+  subscription rclpy's TimeSource made (found through the public ``node.subscriptions``:
+  the one on /clock whose callback belongs to a TimeSource; no monkeypatching) and
+  subscribes /clock itself;
+- each /clock goes through :class:`ClockGate` (pure, no rclpy): malformed stamps
+  (negative seconds, nanoseconds outside [0, 1e9)), forward steps larger than
+  ``max_jump`` and backward steps are refused, counted and logged (throttled) through
+  :class:`~wheelleg_common.input_faults.InputFaults`; an accepted time is set on the
+  node's ROSClock with ``set_ros_time_override`` as TimeSource does, so timers and
+  ``get_clock().now()`` work as with rclpy's own handling;
+- a simulator never jumps: a restart (back to ~0), a looping bag replay or a wrong first
+  clock is followed once ``resync_count`` consecutive refused ticks form a timeline of
+  their own (each later than the one before, by at most ``max_jump``), with a warning.
+  One stray message, or a stranger repeating one stamp, never moves the clock;
+- ``use_sim_time`` is read once: a later change is refused (set-parameters answers
+  unsuccessful with the reason), so that rclpy's TimeSource never subscribes again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from wheelleg_common.input_faults import NANOSECONDS, InputFaults, stamp_problem
+
+CLOCK_TOPIC = "/clock"
+USE_SIM_TIME = "use_sim_time"
+
+
+@dataclass(frozen=True)
+class SimClockConfig:
+    """Parameters of the /clock check (a node's ``sim_clock.*``).
+
+    max_jump: largest forward step of /clock from the last accepted one [s of sim time];
+        a larger one is refused (a simulator publishes every 10 ms of sim time and never
+        catches up: a 1e9 s step is a stranger's or a bug).
+    resync_count: this many consecutive refused ticks that form a timeline of their own
+        (each later than the previous by at most max_jump) are followed [-]: a restarted
+        simulator, a looping bag, a wrong first clock.
+    """
+
+    max_jump: float
+    resync_count: int
+
+    def __post_init__(self) -> None:
+        if not self.max_jump > 0:
+            raise ValueError(f"sim_clock.max_jump must be > 0 s, got {self.max_jump}")
+        if not self.resync_count >= 1:
+            raise ValueError(f"sim_clock.resync_count must be >= 1, got {self.resync_count}")
+
+
+@dataclass(frozen=True)
+class ClockVerdict:
+    """What :meth:`ClockGate.check` made of one /clock.
+
+    t_ns: the accepted time [ns], None if refused.
+    new: accepted and later than the previous accepted time (or the first, or a resync);
+        False for a repeat of the same time (a lockstep simulator republishes its start).
+    kind: refusal kind for InputFaults ('stamp', 'jump', 'backward'), '' if accepted.
+    reason: why it was refused, or what the resync did; '' otherwise.
+    resynced: accepted as the new timeline after resync_count refused ticks.
+    """
+
+    t_ns: int | None
+    new: bool = False
+    kind: str = ""
+    reason: str = ""
+    resynced: bool = False
+
+    @property
+    def accepted(self) -> bool:
+        return self.t_ns is not None
+
+
+class ClockGate:
+    """The /clock check, without rclpy (see the module doc)."""
+
+    def __init__(self, config: SimClockConfig) -> None:
+        self.config = config
+        self.max_jump_ns = round(config.max_jump * NANOSECONDS)
+        self.last_ns: int | None = None  # the last accepted time
+        self._candidate_ns: int | None = None  # the latest refused tick
+        self._candidate_count = 0  # refused ticks in a row that form one timeline
+
+    def check(self, sec: int, nanosec: int) -> ClockVerdict:
+        """Judge a builtin_interfaces/Time (sec, nanosec) of /clock; never raises."""
+        problem = stamp_problem(sec, nanosec)
+        if problem is not None:
+            return ClockVerdict(None, kind="stamp", reason=problem)
+        t_ns = sec * NANOSECONDS + nanosec
+        if self.last_ns is None:
+            return self._accept(t_ns, new=True)
+        step = t_ns - self.last_ns
+        if 0 <= step <= self.max_jump_ns:
+            return self._accept(t_ns, new=step > 0)
+        self._follow_candidate(t_ns)
+        if self._candidate_count >= self.config.resync_count:
+            old = self.last_ns
+            self._accept(t_ns, new=True)
+            return ClockVerdict(t_ns, True, resynced=True, reason=(
+                f"clock moved from {old * 1e-9:.3f} s to {t_ns * 1e-9:.3f} s after "
+                f"{self.config.resync_count} consecutive ticks on that timeline "
+                "(a restarted simulator, a replay or a wrong first clock)"))
+        seconds, last = t_ns * 1e-9, self.last_ns * 1e-9
+        if step > 0:
+            return ClockVerdict(None, kind="jump", reason=(
+                f"/clock {seconds:.3f} s jumps {step * 1e-9:.3f} s ahead of the last "
+                f"accepted {last:.3f} s (more than sim_clock.max_jump "
+                f"{self.config.max_jump:g} s)"))
+        return ClockVerdict(None, kind="backward", reason=(
+            f"/clock {seconds:.3f} s is {-step * 1e-9:.3f} s before the last accepted "
+            f"{last:.3f} s (followed after sim_clock.resync_count "
+            f"{self.config.resync_count} ticks of a timeline of its own)"))
+
+    def _accept(self, t_ns: int, new: bool) -> ClockVerdict:
+        self.last_ns = t_ns
+        self._candidate_ns, self._candidate_count = None, 0
+        return ClockVerdict(t_ns, new)
+
+    def _follow_candidate(self, t_ns: int) -> None:
+        """Count a refused tick towards a timeline of its own: it counts if later than
+        the previous refused one by at most max_jump; the same time again leaves the
+        count; anything else starts a new candidate timeline."""
+        previous = self._candidate_ns
+        if previous is not None and t_ns == previous:
+            return
+        if previous is not None and 0 < t_ns - previous <= self.max_jump_ns:
+            self._candidate_count += 1
+        else:
+            self._candidate_count = 1
+        self._candidate_ns = t_ns
+
+
+class SimClock:
+    """The node's /clock reader in place of rclpy's TimeSource (see the module doc).
+
+    ``SimClock(node, config, faults, on_time=None, qos=None)``: with ``use_sim_time``
+    true, subscribes /clock with ``qos`` (default: rclpy's, best effort, depth 1) and
+    calls ``on_time(t_ns)`` after the node's clock has moved to each new accepted time
+    (not for repeats). Refusals are counted in ``faults`` under topic '/clock', kinds
+    'stamp', 'jump', 'backward'. With ``use_sim_time`` false it does nothing but keep
+    the parameter fixed (``enabled`` False): the node runs on the wall clock.
+    """
+
+    def __init__(self, node: Any, config: SimClockConfig, faults: InputFaults,
+                 on_time: Callable[[int], None] | None = None, qos: Any = None) -> None:
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from rosgraph_msgs.msg import Clock
+
+        self.node = node
+        self.gate = ClockGate(config)
+        self.faults = faults
+        self.on_time = on_time
+        parameter = node.get_parameter(USE_SIM_TIME) if node.has_parameter(USE_SIM_TIME) else None
+        self.enabled = bool(parameter is not None and parameter.value is True)
+        node.add_on_set_parameters_callback(self._on_set_parameters)
+        self.subscription = None
+        if not self.enabled:
+            return
+        dropped = drop_time_source_subscription(node)
+        if dropped == 0:
+            node.get_logger().warning(
+                "use_sim_time: rclpy's TimeSource had no /clock subscription to take over")
+        if not node.get_clock().ros_time_is_active:
+            raise RuntimeError("use_sim_time is true but rclpy did not make the node's "
+                               "ROS clock use ROS time")
+        if qos is None:
+            qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.subscription = node.create_subscription(Clock, CLOCK_TOPIC, self._on_clock, qos)
+
+    @property
+    def last_ns(self) -> int | None:
+        """The last accepted /clock [ns], None before the first."""
+        return self.gate.last_ns
+
+    def _on_clock(self, msg: Any) -> None:
+        verdict = self.gate.check(msg.clock.sec, msg.clock.nanosec)
+        if not verdict.accepted:
+            line = self.faults.refuse(CLOCK_TOPIC, verdict.kind, verdict.reason)
+            if line is not None:
+                self.node.get_logger().warning(line)
+            return
+        if verdict.resynced:
+            self.node.get_logger().warning(f"{CLOCK_TOPIC}: {verdict.reason}")
+        if not verdict.new:
+            return
+        from rclpy.clock_type import ClockType
+        from rclpy.time import Time
+
+        self.node.get_clock().set_ros_time_override(
+            Time(nanoseconds=verdict.t_ns, clock_type=ClockType.ROS_TIME))
+        if self.on_time is not None:
+            self.on_time(verdict.t_ns)
+
+    def _on_set_parameters(self, parameters: list) -> Any:
+        from rcl_interfaces.msg import SetParametersResult
+
+        for parameter in parameters:
+            if parameter.name == USE_SIM_TIME and parameter.value is not self.enabled:
+                return SetParametersResult(
+                    successful=False,
+                    reason=f"use_sim_time is read at start ({self.enabled}): restart the "
+                           "node with -p use_sim_time:=true/false to change it")
+        return SetParametersResult(successful=True)
+
+
+def drop_time_source_subscription(node: Any) -> int:
+    """Destroy the /clock subscription(s) of rclpy's TimeSource on ``node``; how many.
+
+    Found through public API: the node's subscriptions on /clock whose callback is a
+    bound method of a ``rclpy.time_source.TimeSource``. The TimeSource keeps its
+    (destroyed) handle; it would only touch it again on a use_sim_time change, which
+    SimClock refuses."""
+    from rclpy.time_source import TimeSource
+
+    ours = [sub for sub in node.subscriptions
+            if sub.topic_name == CLOCK_TOPIC
+            and isinstance(getattr(sub.callback, "__self__", None), TimeSource)]
+    for sub in ours:
+        node.destroy_subscription(sub)
+    return len(ours)
