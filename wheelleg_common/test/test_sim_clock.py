@@ -132,8 +132,10 @@ def test_sim_clock_drives_the_node_clock_and_survives_bad_clocks(ros_domain, ros
         faults = InputFaults()
         times: list[int] = []
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        resyncs: list[tuple[int, int]] = []
         clock = SimClock(node, SimClockConfig(max_jump=1.0, resync_count=3), faults,
-                         on_time=times.append, qos=reliable)
+                         on_time=times.append, qos=reliable,
+                         on_resync=lambda old, new: resyncs.append((old, new)))
         assert clock.enabled
         subs = [s for s in node.subscriptions if s.topic_name == "/clock"]
         assert len(subs) == 1 and subs[0] is clock.subscription
@@ -164,6 +166,14 @@ def test_sim_clock_drives_the_node_clock_and_survives_bad_clocks(ros_domain, ros
         assert times == [S, S + 20_000_000]
         assert faults.totals() == {"/clock jump": 1, "/clock stamp": 1}
         spin_until(lambda: fired, "a sim-time timer")
+        send(1, 20_000_000)  # a repeat goes to on_time too (a lockstep start state)
+        spin_until(lambda: len(times) == 3, "the repeated tick")
+        for k in (1, 2, 3):  # a restarted simulator: followed on its third tick
+            send(0, k * 10_000_000)
+        spin_until(lambda: resyncs, "the resync")
+        assert resyncs == [(S + 20_000_000, 30_000_000)] and times[-1] == 30_000_000
+        assert node.get_clock().now().nanoseconds == 30_000_000
+        assert faults.totals()["/clock backward"] == 2
         result = node.set_parameters([Parameter("use_sim_time", value=False)])[0]
         assert not result.successful and "read at start" in result.reason
         assert node.get_parameter("use_sim_time").value is True
@@ -188,6 +198,12 @@ def test_sim_clock_without_sim_time_subscribes_nothing(ros_domain):
         clock = SimClock(node, SimClockConfig(max_jump=1.0, resync_count=3), InputFaults())
         assert not clock.enabled and clock.subscription is None
         assert not [s for s in node.subscriptions if s.topic_name == "/clock"]
+        reader = SimClock(node, SimClockConfig(max_jump=1.0, resync_count=3), InputFaults(),
+                          read_without_sim_time=True)
+        assert not reader.enabled
+        assert [s for s in node.subscriptions if s.topic_name == "/clock"] == [
+            reader.subscription]
+        node.destroy_subscription(reader.subscription)
         result = node.set_parameters([Parameter("use_sim_time", value=True)])[0]
         assert not result.successful  # rclpy's TimeSource would subscribe /clock again
         assert not [s for s in node.subscriptions if s.topic_name == "/clock"]

@@ -144,16 +144,28 @@ class ClockGate:
 class SimClock:
     """The node's /clock reader in place of rclpy's TimeSource (see the module doc).
 
-    ``SimClock(node, config, faults, on_time=None, qos=None)``: with ``use_sim_time``
-    true, subscribes /clock with ``qos`` (default: rclpy's, best effort, depth 1) and
-    calls ``on_time(t_ns)`` after the node's clock has moved to each new accepted time
-    (not for repeats). Refusals are counted in ``faults`` under topic '/clock', kinds
-    'stamp', 'jump', 'backward'. With ``use_sim_time`` false it does nothing but keep
-    the parameter fixed (``enabled`` False): the node runs on the wall clock.
+    ``SimClock(node, config, faults, on_time=None, qos=None, on_resync=None,
+    read_without_sim_time=False)``: with ``use_sim_time`` true (``enabled``), takes
+    /clock over from rclpy's TimeSource and moves the node's ROS clock to each accepted
+    time, so that ``node.get_clock().now()`` and timers run on sim time. /clock is
+    subscribed with ``qos`` (default: rclpy's, best effort, depth 1). Each accepted
+    /clock, repeats of the same time included (a lockstep simulator republishes its
+    start state), then goes to ``on_time(t_ns)``; a resync (the clock followed to a
+    timeline of its own, see :class:`ClockGate`) first to ``on_resync(old_ns, new_ns)``.
+    Refusals are counted in ``faults`` under topic '/clock', kinds 'stamp', 'jump',
+    'backward', and logged (throttled) at WARN.
+
+    With ``use_sim_time`` false the node runs on the wall clock; /clock is read (and
+    checked the same way) only with ``read_without_sim_time``, for a node that follows
+    sim time itself without a ROS clock on it (the scenario player). Either way
+    ``use_sim_time`` cannot change after start (rclpy's TimeSource would subscribe
+    again).
     """
 
     def __init__(self, node: Any, config: SimClockConfig, faults: InputFaults,
-                 on_time: Callable[[int], None] | None = None, qos: Any = None) -> None:
+                 on_time: Callable[[int], None] | None = None, qos: Any = None,
+                 on_resync: Callable[[int, int], None] | None = None,
+                 read_without_sim_time: bool = False) -> None:
         from rclpy.qos import QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
 
@@ -161,19 +173,20 @@ class SimClock:
         self.gate = ClockGate(config)
         self.faults = faults
         self.on_time = on_time
+        self.on_resync = on_resync
         parameter = node.get_parameter(USE_SIM_TIME) if node.has_parameter(USE_SIM_TIME) else None
         self.enabled = bool(parameter is not None and parameter.value is True)
         node.add_on_set_parameters_callback(self._on_set_parameters)
         self.subscription = None
-        if not self.enabled:
+        if self.enabled:
+            if drop_time_source_subscription(node) == 0:
+                node.get_logger().warning(
+                    "use_sim_time: rclpy's TimeSource had no /clock subscription to take over")
+            if not node.get_clock().ros_time_is_active:
+                raise RuntimeError("use_sim_time is true but rclpy did not make the node's "
+                                   "ROS clock use ROS time")
+        elif not read_without_sim_time:
             return
-        dropped = drop_time_source_subscription(node)
-        if dropped == 0:
-            node.get_logger().warning(
-                "use_sim_time: rclpy's TimeSource had no /clock subscription to take over")
-        if not node.get_clock().ros_time_is_active:
-            raise RuntimeError("use_sim_time is true but rclpy did not make the node's "
-                               "ROS clock use ROS time")
         if qos is None:
             qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.subscription = node.create_subscription(Clock, CLOCK_TOPIC, self._on_clock, qos)
@@ -184,21 +197,23 @@ class SimClock:
         return self.gate.last_ns
 
     def _on_clock(self, msg: Any) -> None:
+        previous = self.gate.last_ns
         verdict = self.gate.check(msg.clock.sec, msg.clock.nanosec)
         if not verdict.accepted:
             line = self.faults.refuse(CLOCK_TOPIC, verdict.kind, verdict.reason)
             if line is not None:
                 self.node.get_logger().warning(line)
             return
+        if verdict.new and self.enabled:
+            from rclpy.clock_type import ClockType
+            from rclpy.time import Time
+
+            self.node.get_clock().set_ros_time_override(
+                Time(nanoseconds=verdict.t_ns, clock_type=ClockType.ROS_TIME))
         if verdict.resynced:
             self.node.get_logger().warning(f"{CLOCK_TOPIC}: {verdict.reason}")
-        if not verdict.new:
-            return
-        from rclpy.clock_type import ClockType
-        from rclpy.time import Time
-
-        self.node.get_clock().set_ros_time_override(
-            Time(nanoseconds=verdict.t_ns, clock_type=ClockType.ROS_TIME))
+            if self.on_resync is not None:
+                self.on_resync(previous, verdict.t_ns)
         if self.on_time is not None:
             self.on_time(verdict.t_ns)
 
