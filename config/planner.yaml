@@ -111,10 +111,35 @@
                                     #   two DDS hops (~1 ms wall each = ~4 ms sim at RTF
                                     #   4), with margin
     max_schedule_ahead: 10.0        # [s] a jump stamped further ahead of the clock is
-                                    #   rejected (a wall-clock stamp on a sim-time graph
-                                    #   is ~1.8e9 s ahead); 2 x max_takeoff_delay
+                                    #   rejected at once with EVENT_REJECTED (a wall-clock
+                                    #   stamp on a sim-time graph is ~1.8e9 s ahead);
+                                    #   2 x max_takeoff_delay
+    max_command_age: 1.0            # [s] a jump stamped further before the clock is
+                                    #   rejected (stale: it must not fire now); stamp 0 is
+                                    #   "now". A command that reaches the planner at all is
+                                    #   milliseconds old (DDS); 1 s allows a slow sender
+                                    #   (a CLI waiting for a match) and is ~1 m of travel
+                                    #   at 1 m/s, where an obstacle distance goes stale
     plan_history: 1.0               # [s] the published body_plan keeps this much of the
                                     #   past (a late subscriber needs only the present)
     cmd_vel_stamped: false          # true: cmd_vel is geometry_msgs/TwistStamped
     frame_id: "base_footprint"      # frame of the references: the natural frame (x heading,
                                     #   z up, on the ground under the torso CoM)
+    max_clock_jump: 1.0             # [s of sim time] largest forward step of /clock from
+                                    #   the last accepted one; a larger one is refused
+                                    #   (wheelleg_common/sim_clock.py): the simulator
+                                    #   publishes every 10 ms of sim time (sim.yaml
+                                    #   clock_rate) and never catches up (free-running it
+                                    #   restarts its schedule), so 100x that is not a
+                                    #   simulator's (a 1e9 s /clock is a stranger's)
+    clock_resync_count: 20          # [-] consecutive refused /clock ticks that form a
+                                    #   timeline of their own (each later than the previous
+                                    #   by <= max_clock_jump) are followed: a restarted
+                                    #   simulator, a replayed bag. 20 ticks = 0.2 s at
+                                    #   100 Hz; a stray message, or one stamp repeated,
+                                    #   never moves the clock
+    diagnostics_period: 1.0         # [s of wall time] between two `diagnostics` messages
+                                    #   (DiagnosticArray, status "planner"; as the simulator)
+    diagnostics_warn_hold: 10.0     # [s of wall time] level WARN (ERROR: /clock refused
+                                    #   and none accepted) this long after a refused input,
+                                    #   so that a reader at 1 Hz sees it

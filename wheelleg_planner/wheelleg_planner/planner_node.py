@@ -23,34 +23,59 @@ yet) take effect at once, and a jump stamped in the future (at most
 ``max_schedule_ahead`` s) is planned at once for its stamp: both are what makes a
 lockstep run repeatable. Without sim time the node runs on the wall clock, the plan's
 time origin is the node's start. Parameters: ``config/planner.yaml``.
+
+Bad input never ends the node (issue 9): /clock is read through
+``wheelleg_common.sim_clock.SimClock`` (malformed stamps, jumps of more than
+``max_clock_jump`` and steps back refused; a restarted clock is followed after
+``clock_resync_count`` ticks and the plan starts again from stance). A jump command
+with a malformed stamp or fields (NaN, negative heights, ...), due more than
+``max_schedule_ahead`` ahead (a wall-clock stamp on a sim-time graph is 1.8e9 s ahead)
+or more than ``max_command_age`` in the past, and a cmd_vel with a non-finite value, are
+refused: one throttled log line per topic and kind, a count, and for jumps an
+EVENT_REJECTED on jump_status with the reason. Every callback also catches what it did
+not foresee (counted as kind 'error'). ``diagnostics`` (diagnostic_msgs/DiagnosticArray,
+every ``diagnostics_period`` s of wall time) carries the counts: status ``planner``,
+level OK / WARN (an input refused in the last ``diagnostics_warn_hold`` s, or not ready)
+/ ERROR (/clock refused and none accepted in that time).
 """
 
 from __future__ import annotations
 
 import math
 import sys
+import time
 from dataclasses import dataclass
+from typing import Callable
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
 from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.clock import Clock as RclpyClock
+from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus
 
 from wheelleg_common.description import RobotGeometry
+from wheelleg_common.input_faults import InputFaults, non_finite, stamp_problem
 from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.plan_message import plan_to_message, reference_message
+from wheelleg_common.sim_clock import SimClock, SimClockConfig
 from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_planner.input_report import DiagnosticsConfig, InputReport
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import JumpDecision, JumpPlanner, JumpRequest, PhaseChange
+from wheelleg_planner.validation import command_problem
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
+#: A jump stamp within this of the wall clock, on a sim-time graph, is called wall time [s].
+WALL_STAMP_WINDOW = 86400.0
 
 
 @dataclass(frozen=True)
@@ -61,24 +86,44 @@ class PlannerNodeConfig:
         per /clock that crosses a multiple of 1 / reference_rate).
     command_lead: a command takes effect this long after the node's clock [s].
     max_schedule_ahead: a jump stamped further ahead of the clock is rejected [s].
+    max_command_age: a jump stamped further in the past is rejected (stale) [s].
     plan_history: the published plan keeps this much of the past [s].
     cmd_vel_stamped: take geometry_msgs/TwistStamped on cmd_vel instead of Twist.
     frame_id: frame_id of the references (the natural frame's name).
     planner: the planner core's parameters, see PlannerConfig.
+    max_clock_jump, clock_resync_count: the /clock check [s of sim time, -]
+        (wheelleg_common.sim_clock.SimClockConfig: max_jump, resync_count).
+    diagnostics_period, diagnostics_warn_hold: [s of wall time]
+        (input_report.DiagnosticsConfig: period, warn_hold).
     """
 
     reference_rate: float
     command_lead: float
     max_schedule_ahead: float
+    max_command_age: float
     plan_history: float
     cmd_vel_stamped: bool
     frame_id: str
     planner: PlannerConfig
+    max_clock_jump: float
+    clock_resync_count: int
+    diagnostics_period: float
+    diagnostics_warn_hold: float
+
+    @property
+    def sim_clock(self) -> SimClockConfig:
+        return SimClockConfig(max_jump=self.max_clock_jump, resync_count=self.clock_resync_count)
+
+    @property
+    def diagnostics(self) -> DiagnosticsConfig:
+        return DiagnosticsConfig(period=self.diagnostics_period,
+                                 warn_hold=self.diagnostics_warn_hold)
 
     def __post_init__(self) -> None:
+        _ = self.sim_clock, self.diagnostics  # their own checks raise ValueError
         if not self.reference_rate > 0:
             raise ValueError(f"reference_rate must be > 0 Hz, got {self.reference_rate}")
-        for name in ("command_lead", "max_schedule_ahead", "plan_history"):
+        for name in ("command_lead", "max_schedule_ahead", "max_command_age", "plan_history"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0 s, got {getattr(self, name)}")
 
@@ -92,11 +137,20 @@ class PlannerNode(Node):
             PlannerNodeConfig, node_parameters(self), source="planner parameters"
         )
         self.planner: JumpPlanner | None = None
+        self.robot: PlannerRobot | None = None
         self.pending_twist: Twist | None = None  # cmd_vel that came before the first tick
+        self.last_twist: Twist | None = None  # the last one applied (replayed on a restart)
         self.published_revision = 0
         self.phase_events: list[PhaseChange] = []  # planned, published once the clock is there
         self.jump_heights: dict[int, float] = {}  # planned H_pt of accepted jumps not yet over
-        self.sim_time = bool(self.get_parameter("use_sim_time").value)
+        self.faults = InputFaults()  # refused inputs: counted, logged throttled
+        self.counts = {"jumps_accepted": 0, "jumps_rejected": 0, "cmd_vel_clamped": 0}
+        self.report = InputReport(self.faults, self.config.diagnostics.warn_hold)
+        self.clock_wall = -math.inf  # [s, time.monotonic] of the last accepted /clock
+        self.sim_clock = SimClock(self, self.config.sim_clock, self.faults,
+                                  on_time=self._guard("/clock", self._on_clock), qos=RELIABLE,
+                                  on_resync=self._guard("/clock", self._on_resync))
+        self.sim_time = self.sim_clock.enabled
         # Plan times are seconds from this origin: 0 on sim time, the start on wall time.
         self.origin_ns = 0 if self.sim_time else self.get_clock().now().nanoseconds
         self.clock_ns: int | None = None  # latest /clock (use_sim_time)
@@ -106,15 +160,57 @@ class PlannerNode(Node):
         self.pub_plan = self.create_publisher(BodyPlan, "body_plan", LATCHED)
         self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
         self.pub_status = self.create_publisher(JumpStatus, "jump_status", RELIABLE)
-        self.create_subscription(String, "robot_description", self._on_description, LATCHED)
-        self.create_subscription(JumpCommand, "jump_command", self._on_jump, RELIABLE)
+        self.pub_diagnostics = self.create_publisher(DiagnosticArray, "diagnostics", RELIABLE)
+        self.create_subscription(String, "robot_description",
+                                 self._guard("robot_description", self._on_description), LATCHED)
+        self.create_subscription(JumpCommand, "jump_command",
+                                 self._guard("jump_command", self._on_jump), RELIABLE)
         twist_type = TwistStamped if self.config.cmd_vel_stamped else Twist
-        self.create_subscription(twist_type, "cmd_vel", self._on_cmd_vel, RELIABLE)
-        if self.sim_time:
-            self.create_subscription(Clock, "/clock", self._on_clock, RELIABLE)
-        else:
-            self.create_timer(1.0 / self.config.reference_rate, self._on_timer)
+        self.create_subscription(twist_type, "cmd_vel",
+                                 self._guard("cmd_vel", self._on_cmd_vel), RELIABLE)
+        if not self.sim_time:
+            self.create_timer(1.0 / self.config.reference_rate, self._guard("timer", self._on_timer))
+        self.create_timer(self.config.diagnostics.period,
+                          self._guard("diagnostics", self._publish_diagnostics),
+                          clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info("waiting for robot_description")
+
+    # -- bad input: refused, counted, logged (throttled), never raised ---------------
+
+    def _refuse(self, topic: str, kind: str, reason: str) -> None:
+        """Count one refused message; log it unless throttled (InputFaults)."""
+        line = self.faults.refuse(topic, kind, reason)
+        if line is not None:
+            self.get_logger().warning(line)
+
+    def _guard(self, topic: str, callback: Callable) -> Callable:
+        """``callback`` that never raises: an exception it did not foresee is counted as
+        a refused message on ``topic`` of kind 'error' and logged (throttled)."""
+        def guarded(*args) -> None:
+            try:
+                callback(*args)
+            except Exception as exc:  # noqa: BLE001 - a callback must not end the node
+                line = self.faults.refuse(topic, "error", f"{type(exc).__name__}: {exc}")
+                if line is not None:
+                    self.get_logger().error(line)
+        return guarded
+
+    def _publish_diagnostics(self) -> None:
+        report = self.report.report(
+            not_ready=self.not_ready(),
+            clock_accepted=self.clock_wall if self.sim_time else math.inf,
+            extra={
+                "sim_time" if self.sim_time else "time": f"{self.plan_time(self.now_ns()):.3f}",
+                "plan_revision": self.published_revision,
+                "phase": Phase(int(self.planner.phase)).name.lower() if self.planner else "-",
+                **self.counts,
+            })
+        status = DiagnosticStatus(name=self.get_name(), hardware_id="wheelleg_planner",
+                                  message=report.message, level=bytes([report.level]))
+        status.values = [KeyValue(key=k, value=v) for k, v in report.values.items()]
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = Time(nanoseconds=self.now_ns()).to_msg()
+        self.pub_diagnostics.publish(msg)
 
     # -- time -----------------------------------------------------------------------
 
@@ -145,37 +241,61 @@ class PlannerNode(Node):
         return None
 
     def _on_description(self, msg: String) -> None:
+        if self.planner is not None:
+            return  # the planner keeps the robot it started with
         try:
             robot = PlannerRobot.from_geometry(RobotGeometry.from_urdf(msg.data))
             planner = JumpPlanner(self.config.planner, robot,
                                   start_time=self.plan_time(self.now_ns()))
-        except (ValueError, KeyError) as exc:
-            self.get_logger().error(f"cannot use robot_description: {exc}")
+        except Exception as exc:  # noqa: BLE001 - ValueError, KeyError, XML ParseError, ...
+            self._refuse("robot_description", "value",
+                         f"cannot use robot_description: {type(exc).__name__}: {exc}")
             return
-        if self.planner is None:
-            self.get_logger().info(
-                f"planning with knee torque limit {robot.knee_torque_limit:g} N m, torso "
-                f"{robot.torso_mass:g} kg; jumps {self.config.planner.min_jump_height:g}-"
-                f"{self.config.planner.max_jump_height:g} m"
-            )
-            self.planner = planner
-            if not self.sim_time:
-                self._publish_plan()
-            elif self.clock_ns is not None:
-                # /clock came first (a lockstep simulator repeats its start tick, which
-                # _on_clock skips): start on the tick we have, or nobody ever would.
-                self._tick(self.clock_ns)
+        self.robot, self.planner = robot, planner
+        self.get_logger().info(
+            f"planning with knee torque limit {robot.knee_torque_limit:g} N m, torso "
+            f"{robot.torso_mass:g} kg; jumps {self.config.planner.min_jump_height:g}-"
+            f"{self.config.planner.max_jump_height:g} m"
+        )
+        if not self.sim_time:
+            self._publish_plan()
+        elif self.clock_ns is not None:
+            # /clock came first (a lockstep simulator repeats its start tick, which
+            # _on_clock skips): start on the tick we have, or nobody ever would.
+            self._tick(self.clock_ns)
 
     # -- clock: plan start, body_reference, phase changes -------------------------------
 
-    def _on_clock(self, msg: Clock) -> None:
-        t_ns = _stamp_ns(msg.clock)
-        if t_ns < 0 or (self.clock_ns is not None and t_ns <= self.clock_ns):
-            return  # a repeated (or older) tick, or no time at all: nothing new to say
+    def _on_clock(self, t_ns: int) -> None:
+        """An accepted /clock (SimClock: valid, no jump, no step back)."""
+        self.clock_wall = time.monotonic()
+        if self.clock_ns is not None and t_ns <= self.clock_ns:
+            return  # a repeated tick: nothing new to say
         self.clock_ns = t_ns
         if self.first_clock_ns is None:
             self.first_clock_ns = t_ns
         self._tick(t_ns)
+
+    def _on_resync(self, old_ns: int, new_ns: int) -> None:
+        """SimClock followed /clock to a timeline of its own. Forward: the plan goes on
+        (the phases in between are published as the clock passes them). Back (a
+        restarted simulator): the plan starts again from stance at the new time, with
+        the last velocity command."""
+        if new_ns >= old_ns:
+            return
+        self.clock_ns = self.first_clock_ns = None  # sim time starts again
+        self.next_reference_ns = 0
+        self.phase_events.clear()
+        self.jump_heights.clear()
+        if self.planner is None:
+            return
+        self.planner = JumpPlanner(self.config.planner, self.robot,
+                                   start_time=self.plan_time(new_ns))
+        self.published_revision = 0
+        self.pending_twist = self.last_twist
+        self.get_logger().warning(
+            f"/clock went back from {old_ns * 1e-9:.3f} to {new_ns * 1e-9:.3f} s: planning "
+            "again from stance")
 
     def _on_timer(self) -> None:
         self._tick(self.get_clock().now().nanoseconds)
@@ -214,20 +334,52 @@ class PlannerNode(Node):
     # -- commands -------------------------------------------------------------------
 
     def _on_jump(self, msg: JumpCommand) -> None:
-        problem = self.not_ready()
-        stamp_ns = _stamp_ns(msg.header.stamp)
+        stamp = msg.header.stamp
+        kind, problem = "stamp", stamp_problem(stamp.sec, stamp.nanosec)
+        if problem is None:
+            kind, problem = "value", command_problem(
+                msg.obstacle_height, msg.wheel_clearance, msg.has_distance,
+                msg.distance_to_obstacle, msg.obstacle_depth, self.config.planner)
+        if problem is None:
+            kind, problem = "", self.not_ready()
+        stamp_ns = _stamp_ns(stamp)
         ahead = (stamp_ns - self.now_ns()) * 1e-9 if stamp_ns > 0 else 0.0
-        if problem is None and ahead > self.config.max_schedule_ahead:
-            problem = (f"stamped {ahead:.3f} s ahead of the clock (more than "
-                       f"max_schedule_ahead {self.config.max_schedule_ahead:g} s); a command "
-                       "for now has a zero stamp or the clock's time")
+        if problem is None:
+            kind, problem = self._stamp_window_problem(stamp_ns, ahead)
         if problem is not None:
-            self.get_logger().warning(f"jump {_describe(msg)} rejected: {problem}")
+            if kind:  # bad input: counted, logged throttled
+                self._refuse("jump_command", kind, f"jump {_describe(msg)} rejected: {problem}")
+            else:
+                self.get_logger().warning(f"jump {_describe(msg)} rejected: {problem}")
             self._publish_decision(msg, JumpDecision(False, problem, None, 0))
             return
         # Stamped in the future: planned now for its stamp (the plan reaches the
         # controller ahead of time); otherwise it takes effect after command_lead.
         self._handle_jump(msg, self.plan_time(stamp_ns) if ahead > 0.0 else self.effective_time())
+
+    def _stamp_window_problem(self, stamp_ns: int, ahead: float) -> tuple[str, str | None]:
+        """(kind, why) a jump stamped ``stamp_ns`` (> 0), ``ahead`` s after the clock,
+        may not be planned: due more than max_schedule_ahead ahead ('future') or more than
+        max_command_age ago ('stale'); ('', None) if it may."""
+        if stamp_ns == 0:
+            return "", None
+        stamp, now = stamp_ns * 1e-9, self.plan_time(self.now_ns())
+        fix = "send stamp 0 (= now) or the /clock time"
+        if ahead > self.config.max_schedule_ahead:
+            why = (f"stamped {stamp:.3f} s, {ahead:.3f} s ahead of the clock ({now:.3f} s; "
+                   f"more than max_schedule_ahead {self.config.max_schedule_ahead:g} s)")
+            if self.sim_time and abs(stamp - time.time()) < WALL_STAMP_WINDOW:
+                why += (": that is wall-clock time (header: auto or now on a sim-time graph); "
+                        + fix)
+            else:
+                why += f"; for a jump now {fix}"
+            return "future", why
+        if -ahead > self.config.max_command_age:
+            return "stale", (
+                f"stamped {stamp:.3f} s, {-ahead:.3f} s before the clock ({now:.3f} s; more "
+                f"than max_command_age {self.config.max_command_age:g} s): a stale command "
+                f"does not fire now; for a jump now {fix}")
+        return "", None
 
     def _handle_jump(self, msg: JumpCommand, t: float) -> None:
         distance = msg.distance_to_obstacle
@@ -246,6 +398,7 @@ class PlannerNode(Node):
         decision = self.planner.request_jump(request, t)
         # One call site per severity: rclpy refuses a call site whose severity changes.
         if decision.accepted:
+            self.counts["jumps_accepted"] += 1
             self.get_logger().info(f"jump {_describe(msg)} accepted: {decision.reason}")
             self.jump_heights[decision.jump_id] = decision.plan.keys.obstacle_height
             self._publish_plan()
@@ -254,6 +407,8 @@ class PlannerNode(Node):
         self._publish_decision(msg, decision)
 
     def _publish_decision(self, cmd: JumpCommand, decision: JumpDecision) -> None:
+        if not decision.accepted:
+            self.counts["jumps_rejected"] += 1
         status = JumpStatus()
         status.header.stamp = Time(nanoseconds=self.now_ns()).to_msg()
         status.event = JumpStatus.EVENT_ACCEPTED if decision.accepted else JumpStatus.EVENT_REJECTED
@@ -298,7 +453,16 @@ class PlannerNode(Node):
         self.pub_status.publish(status)
 
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
+        if isinstance(msg, TwistStamped):
+            problem = stamp_problem(msg.header.stamp.sec, msg.header.stamp.nanosec)
+            if problem is not None:
+                self._refuse("cmd_vel", "stamp", f"cmd_vel refused: {problem}")
+                return
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
+        problem = non_finite((twist.linear.x, twist.angular.z), "cmd_vel (linear.x, angular.z)")
+        if problem is not None:
+            self._refuse("cmd_vel", "value", f"cmd_vel refused, the last one holds: {problem}")
+            return
         problem = self.not_ready()
         if problem is not None:
             self.get_logger().info(f"cmd_vel held until the first tick: {problem}")
@@ -312,6 +476,9 @@ class PlannerNode(Node):
         if not decision.accepted:
             self.get_logger().warning(f"cmd_vel rejected: {decision.reason}")
             return
+        self.last_twist = twist
+        if "clamped" in decision.reason:
+            self.counts["cmd_vel_clamped"] += 1
         if decision.reason:
             self.get_logger().info(f"cmd_vel: {decision.reason}")
         self._publish_plan()
