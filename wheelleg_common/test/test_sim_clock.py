@@ -17,10 +17,17 @@ def gate(max_jump: float = 1.0, resync_count: int = 3) -> ClockGate:
     return ClockGate(SimClockConfig(max_jump=max_jump, resync_count=resync_count))
 
 
+def running(g: ClockGate, sec: int) -> ClockGate:
+    """``g`` with its clock walked from 0 to ``sec`` in steps of max_jump (1 s)."""
+    for k in range(sec + 1):
+        assert g.check(k, 0).accepted
+    return g
+
+
 def test_config_is_checked():
-    with pytest.raises(ValueError, match="max_jump"):
+    with pytest.raises(ValueError, match="max_clock_jump"):
         SimClockConfig(max_jump=0.0, resync_count=1)
-    with pytest.raises(ValueError, match="resync_count"):
+    with pytest.raises(ValueError, match="clock_resync_count"):
         SimClockConfig(max_jump=1.0, resync_count=0)
 
 
@@ -36,8 +43,7 @@ def test_first_clock_then_steps_within_max_jump_are_accepted():
 
 
 def test_malformed_stamps_are_refused_and_change_nothing():
-    g = gate()
-    g.check(5, 0)
+    g = running(gate(), 5)
     for sec, nanosec in ((-1, 0), (0, S), (-2**31, 0)):
         verdict = g.check(sec, nanosec)
         assert not verdict.accepted and verdict.kind == "stamp", verdict
@@ -46,18 +52,16 @@ def test_malformed_stamps_are_refused_and_change_nothing():
 
 
 def test_a_jump_ahead_is_refused_and_the_real_clock_goes_on():
-    g = gate()
-    g.check(5, 0)
+    g = running(gate(), 5)
     verdict = g.check(1_000_000_000, 0)
     assert not verdict.accepted and verdict.kind == "jump"
-    assert "max_jump 1 s" in verdict.reason and "ahead" in verdict.reason
+    assert "max_clock_jump 1 s" in verdict.reason and "ahead of the last" in verdict.reason
     assert g.check(5, 10_000_000).new  # the simulator's next tick
     assert g.last_ns == 5 * S + 10_000_000
 
 
 def test_a_step_back_is_refused():
-    g = gate()
-    g.check(5, 0)
+    g = running(gate(), 5)
     verdict = g.check(0, 0)
     assert not verdict.accepted and verdict.kind == "backward"
     assert "before the last accepted" in verdict.reason
@@ -67,8 +71,7 @@ def test_a_step_back_is_refused():
 def test_a_timeline_of_its_own_is_followed_after_resync_count_ticks():
     """A restarted simulator (back to 0) is followed on its third tick (resync_count 3);
     the first two are refused as backward."""
-    g = gate(resync_count=3)
-    g.check(5, 0)
+    g = running(gate(resync_count=3), 5)
     assert g.check(0, 0).kind == "backward"
     assert g.check(0, 10_000_000).kind == "backward"
     verdict = g.check(0, 20_000_000)
@@ -78,17 +81,34 @@ def test_a_timeline_of_its_own_is_followed_after_resync_count_ticks():
     assert g.check(0, 30_000_000).new and not g.check(0, 40_000_000).resynced
 
 
-def test_a_wrong_first_clock_is_left_for_the_real_timeline():
+def test_first_clock_must_be_the_start_of_sim_time_or_confirmed():
+    """A first clock within max_jump of 0 is accepted at once (a simulator starting); a
+    stranger's 1e9 s first is refused and the real clock then accepted; a graph already
+    running (first clock 5 s) is followed on its resync_count-th tick, not a resync."""
     g = gate(resync_count=3)
-    g.check(1_000_000_000, 0)  # a stranger's clock came first
-    for k in range(1, 3):
-        assert not g.check(0, k * 10_000_000).accepted
-    assert g.check(0, 30_000_000).resynced
+    verdict = g.check(1_000_000_000, 0)
+    assert not verdict.accepted and verdict.kind == "jump"
+    assert "not the start of sim time" in verdict.reason
+    assert g.check(0, 0).new and g.last_ns == 0
+    g = gate(resync_count=3)
+    assert not g.check(5, 0).accepted and not g.check(5, 10_000_000).accepted
+    verdict = g.check(5, 20_000_000)
+    assert verdict.accepted and verdict.new and not verdict.resynced
+    assert "first clock 5.020 s" in verdict.reason
+
+
+def test_a_restarted_lockstep_simulator_is_followed_on_its_republished_start():
+    """A lockstep simulator restarted at 0 republishes its start state (the same stamp)
+    until a controller answers: at the start of sim time repeats count towards the
+    resync, elsewhere they do not."""
+    g = running(gate(resync_count=3), 5)
+    assert not g.check(0, 0).accepted and not g.check(0, 0).accepted
+    verdict = g.check(0, 0)
+    assert verdict.resynced and g.last_ns == 0
 
 
 def test_one_stamp_repeated_or_interleaved_strays_never_move_the_clock():
-    g = gate(resync_count=3)
-    g.check(5, 0)
+    g = running(gate(resync_count=3), 5)
     for _ in range(10):  # ros2 topic pub -r 10 /clock "{clock: {sec: 1000000000}}"
         assert not g.check(1_000_000_000, 0).accepted
     t = 5 * S

@@ -18,10 +18,16 @@ moves it back. :class:`SimClock` takes that job over:
   :class:`~wheelleg_common.input_faults.InputFaults`; an accepted time is set on the
   node's ROSClock with ``set_ros_time_override`` as TimeSource does, so timers and
   ``get_clock().now()`` work as with rclpy's own handling;
-- a simulator never jumps: a restart (back to ~0), a looping bag replay or a wrong first
-  clock is followed once ``resync_count`` consecutive refused ticks form a timeline of
-  their own (each later than the one before, by at most ``max_jump``), with a warning.
-  One stray message, or a stranger repeating one stamp, never moves the clock;
+- a simulator never jumps: sim time starts at 0 and moves in small steps. The first
+  clock is accepted at once if it is within ``max_jump`` of 0 (a simulator starting);
+  any other first clock, a restart (back to ~0) or a looping bag replay is followed once
+  ``resync_count`` consecutive refused ticks form a timeline of their own (each later
+  than the one before, by at most ``max_jump``; at the start of sim time, t <=
+  ``max_jump``, a repeated stamp counts too: a restarted lockstep simulator republishes
+  its start state), with a warning. One stray message, or a stranger repeating one
+  stamp, never moves the clock; a stranger's clock within ``max_jump`` ahead of the
+  real one cannot be told from it (the node's clock then runs ahead by at most that
+  until the real one passes it);
 - ``use_sim_time`` is read once: a later change is refused (set-parameters answers
   unsuccessful with the reason), so that rclpy's TimeSource never subscribes again.
 """
@@ -39,7 +45,8 @@ USE_SIM_TIME = "use_sim_time"
 
 @dataclass(frozen=True)
 class SimClockConfig:
-    """Parameters of the /clock check (a node's ``sim_clock.*``).
+    """Parameters of the /clock check; a node's parameters ``max_clock_jump`` and
+    ``clock_resync_count`` (the names the refusal reasons give).
 
     max_jump: largest forward step of /clock from the last accepted one [s of sim time];
         a larger one is refused (a simulator publishes every 10 ms of sim time and never
@@ -54,9 +61,9 @@ class SimClockConfig:
 
     def __post_init__(self) -> None:
         if not self.max_jump > 0:
-            raise ValueError(f"sim_clock.max_jump must be > 0 s, got {self.max_jump}")
+            raise ValueError(f"max_clock_jump must be > 0 s, got {self.max_jump}")
         if not self.resync_count >= 1:
-            raise ValueError(f"sim_clock.resync_count must be >= 1, got {self.resync_count}")
+            raise ValueError(f"clock_resync_count must be >= 1, got {self.resync_count}")
 
 
 @dataclass(frozen=True)
@@ -67,8 +74,10 @@ class ClockVerdict:
     new: accepted and later than the previous accepted time (or the first, or a resync);
         False for a repeat of the same time (a lockstep simulator republishes its start).
     kind: refusal kind for InputFaults ('stamp', 'jump', 'backward'), '' if accepted.
-    reason: why it was refused, or what the resync did; '' otherwise.
-    resynced: accepted as the new timeline after resync_count refused ticks.
+    reason: why it was refused, or, accepted after resync_count refused ticks, what that
+        did; '' otherwise.
+    resynced: accepted as a new timeline after resync_count refused ticks, away from an
+        accepted clock (not for a first clock followed that way).
     """
 
     t_ns: int | None
@@ -98,29 +107,37 @@ class ClockGate:
         if problem is not None:
             return ClockVerdict(None, kind="stamp", reason=problem)
         t_ns = sec * NANOSECONDS + nanosec
-        if self.last_ns is None:
-            return self._accept(t_ns, new=True)
-        step = t_ns - self.last_ns
+        # Before the first clock the reference is the start of sim time, 0.
+        last = 0 if self.last_ns is None else self.last_ns
+        step = t_ns - last
         if 0 <= step <= self.max_jump_ns:
-            return self._accept(t_ns, new=step > 0)
+            return self._accept(t_ns, new=self.last_ns is None or step > 0)
         self._follow_candidate(t_ns)
-        if self._candidate_count >= self.config.resync_count:
+        max_jump, count = self.config.max_jump, self.config.resync_count
+        if self._candidate_count >= count:
             old = self.last_ns
             self._accept(t_ns, new=True)
+            if old is None:
+                return ClockVerdict(t_ns, True, reason=(
+                    f"first clock {t_ns * 1e-9:.3f} s, followed after {count} consecutive "
+                    "ticks on its timeline (a graph already running, or a replay)"))
             return ClockVerdict(t_ns, True, resynced=True, reason=(
                 f"clock moved from {old * 1e-9:.3f} s to {t_ns * 1e-9:.3f} s after "
-                f"{self.config.resync_count} consecutive ticks on that timeline "
-                "(a restarted simulator, a replay or a wrong first clock)"))
-        seconds, last = t_ns * 1e-9, self.last_ns * 1e-9
+                f"{count} consecutive ticks on that timeline (a restarted simulator or a "
+                "replay)"))
+        seconds = t_ns * 1e-9
+        follow = f"a timeline of its own is followed after clock_resync_count {count} ticks"
+        if self.last_ns is None:
+            return ClockVerdict(None, kind="jump", reason=(
+                f"first /clock {seconds:.3f} s is not the start of sim time (more than "
+                f"max_clock_jump {max_jump:g} s after 0; {follow})"))
         if step > 0:
             return ClockVerdict(None, kind="jump", reason=(
                 f"/clock {seconds:.3f} s jumps {step * 1e-9:.3f} s ahead of the last "
-                f"accepted {last:.3f} s (more than sim_clock.max_jump "
-                f"{self.config.max_jump:g} s)"))
+                f"accepted {last * 1e-9:.3f} s (more than max_clock_jump {max_jump:g} s)"))
         return ClockVerdict(None, kind="backward", reason=(
             f"/clock {seconds:.3f} s is {-step * 1e-9:.3f} s before the last accepted "
-            f"{last:.3f} s (followed after sim_clock.resync_count "
-            f"{self.config.resync_count} ticks of a timeline of its own)"))
+            f"{last * 1e-9:.3f} s ({follow})"))
 
     def _accept(self, t_ns: int, new: bool) -> ClockVerdict:
         self.last_ns = t_ns
@@ -129,10 +146,15 @@ class ClockGate:
 
     def _follow_candidate(self, t_ns: int) -> None:
         """Count a refused tick towards a timeline of its own: it counts if later than
-        the previous refused one by at most max_jump; the same time again leaves the
-        count; anything else starts a new candidate timeline."""
+        the previous refused one by at most max_jump. The same time again counts only
+        at the start of sim time (t <= max_jump: a restarted lockstep simulator
+        republishes its start state until a controller answers); elsewhere it leaves
+        the count (a stranger repeating one stamp). Anything else starts a new
+        candidate timeline."""
         previous = self._candidate_ns
         if previous is not None and t_ns == previous:
+            if t_ns <= self.max_jump_ns:
+                self._candidate_count += 1
             return
         if previous is not None and 0 < t_ns - previous <= self.max_jump_ns:
             self._candidate_count += 1
@@ -210,10 +232,10 @@ class SimClock:
 
             self.node.get_clock().set_ros_time_override(
                 Time(nanoseconds=verdict.t_ns, clock_type=ClockType.ROS_TIME))
-        if verdict.resynced:
+        if verdict.reason:  # followed after resync_count ticks: say so
             self.node.get_logger().warning(f"{CLOCK_TOPIC}: {verdict.reason}")
-            if self.on_resync is not None:
-                self.on_resync(previous, verdict.t_ns)
+        if verdict.resynced and self.on_resync is not None:
+            self.on_resync(previous, verdict.t_ns)
         if self.on_time is not None:
             self.on_time(verdict.t_ns)
 
