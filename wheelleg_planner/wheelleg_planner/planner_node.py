@@ -461,7 +461,7 @@ class PlannerNode(Node):
         twist = msg.twist if isinstance(msg, TwistStamped) else msg
         problem = non_finite((twist.linear.x, twist.angular.z), "cmd_vel (linear.x, angular.z)")
         if problem is not None:
-            self._refuse("cmd_vel", "value", f"cmd_vel refused, the last one holds: {problem}")
+            self._refuse("cmd_vel", "value", f"{problem}; the last cmd_vel holds")
             return
         problem = self.not_ready()
         if problem is not None:

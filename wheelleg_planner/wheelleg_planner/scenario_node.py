@@ -33,6 +33,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -189,6 +190,9 @@ class ScenarioNode(Node):
             self.before_end = True
         elif self.before_end:  # reached from before the end, not one far-future tick
             self.finished = True
+            self.get_logger().info(f"t={now:.3f} s: the scenario's end: exiting")
+            self._publish_diagnostics()  # the totals, for the recorder and other readers
+            self.pub_diagnostics.wait_for_all_acked(Duration(seconds=0.5))
 
     def _publish_diagnostics(self) -> None:
         not_ready = None
