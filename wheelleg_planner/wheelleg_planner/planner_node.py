@@ -48,7 +48,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
@@ -74,7 +73,8 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
-#: A jump stamp within this of the wall clock, on a sim-time graph, is called wall time [s].
+#: A jump stamp within this of the wall clock, on a sim-time graph, is called wall time in
+#: the rejection's reason (only the wording depends on it) [s].
 WALL_STAMP_WINDOW = 86400.0
 
 
