@@ -1,16 +1,66 @@
 """The entry point every wheelleg node shares: --help, rclpy set-up, configuration
-errors, the spin loop and a clean shutdown on SIGINT/SIGTERM.
+errors, the spin loop and a clean, quiet shutdown on SIGINT, SIGTERM, SIGHUP or the
+death of the process that started the node.
+
+Shutdown. rclpy's own signal handlers shut the context down from the signal, while a
+callback may be running: a timer or subscription callback that publishes then raises
+``RCLError: publisher's context is invalid`` (a traceback and exit status 1 in the
+planner, controller and simulator logs). Here rclpy installs no signal handler: the
+signal only sets a flag, the spin loop ends after the callback in progress, and the
+node and its timers are destroyed before rclpy is shut down, so that no callback runs
+against a dead context. A second signal interrupts at once (KeyboardInterrupt). A node
+with its own ``run`` loop gets KeyboardInterrupt on the first signal, unless it installs
+handlers of its own (the simulator does). SIGHUP (a closed terminal or a dropped ssh
+session reaches every process of the job) is turned into SIGTERM, so that it ends a
+node as cleanly.
+
+Parent watch (:func:`watch_parent`, Linux): the kernel sends the node SIGTERM when the
+process that started it ends, however it ends (``kill -9`` of scripts/start.sh
+included), so that no node outlives its launcher. A launcher that exports
+``WHEELLEG_PARENT_PID`` (start.sh does) also covers a parent that died before the
+node got that far: the node then exits at once (:func:`parent_gone`).
 
 The one module of wheelleg_common that uses rclpy (imported when a node runs).
 """
 
 from __future__ import annotations
 
+import ctypes
 import gc
+import os
+import signal
 import sys
 from typing import Callable, TypeVar
 
 N = TypeVar("N")
+
+PARENT_ENV = "WHEELLEG_PARENT_PID"  # the launcher's pid, if it wants the early check
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+_expected_parent: int | None = None
+
+
+def watch_parent(signum: int = signal.SIGTERM) -> bool:
+    """Ask the kernel for ``signum`` when this process's parent ends (Linux
+    ``prctl(PR_SET_PDEATHSIG)``); False where that is not available. Also reads (and
+    removes from the environment, so that the node's own children do not inherit it)
+    ``WHEELLEG_PARENT_PID`` for :func:`parent_gone`."""
+    global _expected_parent
+    value = os.environ.pop(PARENT_ENV, "")
+    if value.isdigit():
+        _expected_parent = int(value)
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        return libc.prctl(_PR_SET_PDEATHSIG, int(signum), 0, 0, 0) == 0
+    except (OSError, AttributeError):
+        return False
+
+
+def parent_gone() -> bool:
+    """True if the launcher that exported ``WHEELLEG_PARENT_PID`` is no longer this
+    process's parent (it ended before :func:`watch_parent` was in place)."""
+    return _expected_parent is not None and os.getppid() != _expected_parent
 
 
 def run_node(make_node: Callable[[], N], name: str, description: str,
@@ -20,10 +70,8 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
     """Run the node that ``make_node`` builds until shutdown (or ``done(node)``).
 
     ``run(node, executor)`` replaces the default spin loop. Exit codes: 0 on a clean
-    stop, 2 on a configuration error (the message names the parameter)."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
+    stop, 2 on a configuration error (the message names the parameter), 1 if the
+    process that started the node had already ended."""
     from rclpy.utilities import remove_ros_args
 
     argv = sys.argv if args is None else ["node", *args]
@@ -31,13 +79,27 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
         print(f"usage: {name} [--ros-args --params-file FILE -p NAME:=VALUE ...]\n")
         print(description.strip())
         return 0
-    rclpy.init(args=args)
+    stop = _install_signal_handlers(interrupt_first=run is not None)
+    watch_parent()
+    if parent_gone():
+        print(f"{name}: the process that started it has ended: not starting", file=sys.stderr)
+        return 1
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = make_node()
     except ValueError as exc:  # ParameterError is a ValueError
         print(f"{name}: configuration error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    except KeyboardInterrupt:  # a second signal while starting
+        rclpy.try_shutdown()
+        return 0
     # Everything made so far (modules, the node, models) lives as long as the process:
     # take it out of the cyclic garbage collector's reach, so that a collection scans
     # only what a callback allocates (a full collection of the start-up heap costs
@@ -49,14 +111,48 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
     executor.add_node(node)
     try:
         if run is not None:
-            run(node, executor)
+            if not stop:
+                run(node, executor)
         else:
-            while rclpy.ok() and not (done is not None and done(node)):
+            while not stop and rclpy.ok() and not (done is not None and done(node)):
                 executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
+        # No callback may run once the context is shut down: stop the executor, then
+        # destroy the node (its timers, publishers, subscriptions), then shut down.
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+class _StopFlag:
+    """Set by the first SIGINT/SIGTERM (true in a boolean context)."""
+
+    def __init__(self) -> None:
+        self.signum = 0
+
+    def __bool__(self) -> bool:
+        return self.signum != 0
+
+
+def _install_signal_handlers(interrupt_first: bool) -> _StopFlag:
+    """SIGINT/SIGTERM set the returned flag (``interrupt_first``: raise
+    KeyboardInterrupt at once, for a node's own run loop); a second one raises
+    KeyboardInterrupt. SIGHUP becomes SIGTERM (to whichever handler SIGTERM has then)."""
+    stop = _StopFlag()
+
+    def on_stop(signum: int, _frame: object) -> None:
+        first = not stop
+        stop.signum = stop.signum or signum
+        if interrupt_first or not first:
+            raise KeyboardInterrupt
+
+    def on_hangup(_signum: int, _frame: object) -> None:
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    signal.signal(signal.SIGINT, on_stop)
+    signal.signal(signal.SIGTERM, on_stop)
+    signal.signal(signal.SIGHUP, on_hangup)
+    return stop
