@@ -39,5 +39,14 @@
     flush_period: 0.5
     # Graph polling period for new topics [s].
     discovery_period: 0.2
-    # Keep-last depth of each subscription [messages]: 2 s of a 500 Hz topic of slack.
+    # Keep-last depth of each subscription [messages]: 2 s of a 500 Hz topic. What DDS
+    # delivers waits here until the recorder's loop takes it; after a stall of the
+    # recorder's process (a starved nice-19 process, a SIGSTOP) its publishers resend
+    # everything their histories still hold in one burst, which must fit: a stall of
+    # 0.5 s at 500 Hz needs >= 250 (and the publishers a history depth >= 250 as well:
+    # what a keep-last writer overwrites before the recorder acknowledges it is lost).
     subscription_depth: 1000
+    # Topics published once per control period, stamped with sim time: every missing
+    # control period is counted and reported (log, closing line, bag info, metrics).
+    # Relative names, matched at the end of a topic's full name (any namespace).
+    tick_topics: ["joint_states", "imu/data", "joint_commands", "ground_truth/odom"]

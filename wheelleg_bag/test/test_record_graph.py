@@ -97,6 +97,7 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
     answered = set(stamps["/joint_commands"])
     assert expected - {STEPS * PERIOD_NS} <= answered <= expected
     last = max(diagnostics, key=lambda d: float(d["sim_time"]))
-    assert int(last["commands_applied"]) == round(float(last["sim_time"]) * 500)
+    # one valid command per period (the answer to the last state may come in too)
+    assert int(last["commands_applied"]) - round(float(last["sim_time"]) * 500) in (0, 1)
     assert last["commands_held"] == last["safe_commands"] == last["commands_rejected"] == "0"
     print(f"recorded {info['message_count']} messages; per topic {counts}; 0 steps missing")

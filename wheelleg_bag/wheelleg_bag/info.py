@@ -1,14 +1,18 @@
-"""``ros2 bag info``-style summary of a bag: files, size, duration, times, topics."""
+"""``ros2 bag info``-style summary of a bag: files, size, duration, times, topics, and
+what the recording misses (ticks missing from the per-tick topics, messages lost:
+:mod:`wheelleg_bag.gaps`)."""
 
 from __future__ import annotations
 
 import time
 
+from wheelleg_bag.gaps import bag_gaps
 from wheelleg_bag.reader import Bag
 
 
-def format_info(bag: Bag) -> str:
-    """The summary text (times local, as ros2 bag info prints them)."""
+def format_info(bag: Bag, gaps: bool = True) -> str:
+    """The summary text (times local, as ros2 bag info prints them); ``gaps``: end
+    with a ``Recording gaps:`` line (reads every message)."""
     topics = sorted(bag.topics.values(), key=lambda t: t.name)
     lines = [
         f"Files:             {bag.mcap_path.name}",
@@ -31,6 +35,11 @@ def format_info(bag: Bag) -> str:
             f"Type: {t.type:<{type_width}} | Count: {t.message_count} | "
             f"Serialization Format: {t.serialization_format}"
         )
+    if gaps:
+        report = bag_gaps(bag)
+        details = report.details()
+        lines.append(f"Recording gaps:    {report.headline()}" + (":" if details else ""))
+        lines.extend(f"                   {d}" for d in details)
     return "\n".join(lines)
 
 

@@ -7,13 +7,17 @@ efforts, wheel heights), wbc/status (the controller's tick and, in its ``referen
 field, the reference it tracked at that tick: phase, torso height, forward speed; bags
 recorded before that field existed fall back to the body_reference topic), jump_status
 and the simulator's last diagnostics message (deadline totals); prints the table of
-:func:`wheelleg_control.metrics.format_table` and optionally writes the JSON.
+:func:`wheelleg_control.metrics.format_table`, then a line ``recording gaps: ...``
+(ticks missing from the per-tick topics, messages lost: :mod:`wheelleg_bag.gaps`), and
+optionally writes the JSON (with ``recording_gaps``: the line, ``ticks_missing``,
+``messages_lost``).
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import sys
 from pathlib import Path
@@ -21,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from wheelleg_bag import series
+from wheelleg_bag.gaps import GapReport, bag_gaps
 from wheelleg_bag.reader import Bag, BagError
 from wheelleg_common.description import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES
@@ -134,14 +139,25 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         metrics = bag_metrics(args.bag)
+        with Bag(args.bag) as bag:
+            gaps = bag_gaps(bag)
     except (BagError, OSError) as exc:
         print(f"metrics: {exc}", file=sys.stderr)
         return 2
     print(format_table(metrics))
+    print(f"recording gaps: {gaps.summary()}")
     if args.json is not None:
-        args.json.write_text(metrics.to_json())
+        args.json.write_text(_with_gaps(metrics.to_json(), gaps))
         print(f"metrics written to {args.json}")
     return 1 if metrics.fell else 0
+
+
+def _with_gaps(metrics_json: str, gaps: GapReport) -> str:
+    """The metrics' JSON with the recording's gaps added."""
+    data = json.loads(metrics_json)
+    data["recording_gaps"] = {"summary": gaps.summary(), "ticks_missing": gaps.ticks_missing,
+                              "messages_lost": gaps.lost, "clean": gaps.clean}
+    return json.dumps(data, indent=2)
 
 
 if __name__ == "__main__":

@@ -13,6 +13,7 @@ from mcap.reader import McapReader, make_reader
 from mcap_ros2.decoder import DecoderFactory
 
 from wheelleg_bag import metadata
+from wheelleg_bag.gaps import SEQUENCE_KEY, SEQUENCE_PUBLISHER
 from wheelleg_bag.qos import QosProfile, profiles_from_yaml
 
 
@@ -30,17 +31,21 @@ class TopicInfo:
     offered_qos_profiles: list[QosProfile]
     type_hash: str
     serialization_format: str
+    #: the messages' MCAP ``sequence`` is their publisher's DDS sequence number
+    #: (recorded by this recorder; see :mod:`wheelleg_bag.gaps`)
+    publisher_sequence: bool = False
 
 
 @dataclass(frozen=True)
 class RawMessage:
-    """One recorded message: serialized bytes and its times [ns]."""
+    """One recorded message: serialized bytes, its times [ns] and its MCAP sequence."""
 
     topic: str
     type: str
     log_time_ns: int
     publish_time_ns: int
     data: bytes
+    sequence: int = 0
 
 
 class Bag:
@@ -86,6 +91,7 @@ class Bag:
                 ),
                 type_hash=channel.metadata.get("topic_type_hash", ""),
                 serialization_format=channel.message_encoding,
+                publisher_sequence=channel.metadata.get(SEQUENCE_KEY) == SEQUENCE_PUBLISHER,
             )
         self._ros_distro = next(
             (
@@ -124,6 +130,7 @@ class Bag:
                 log_time_ns=message.log_time,
                 publish_time_ns=message.publish_time,
                 data=message.data,
+                sequence=message.sequence,
             )
 
     def decoded(self, topics: Iterable[str] | None = None) -> Iterator[tuple[str, int, Any]]:

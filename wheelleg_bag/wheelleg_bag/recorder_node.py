@@ -7,9 +7,21 @@ reliable if all offer reliable, transient local if all offer it, else best effor
 volatile (rosbag2's rule). Each message is stored with log_time = the time DDS
 received it and publish_time = the time its publisher sent it (DDS source timestamp),
 as rosbag2 does (wall clock, ns since the Unix epoch; the time it was taken if DDS gave
-none): log-time order across topics is arrival order. The file is flushed (chunk
-closed) every ``flush_period``. SIGINT or SIGTERM: take what DDS already delivered (at
-most 1 s), close the bag (MCAP summary + metadata.yaml) and print a summary line.
+none): log-time order across topics is arrival order; its MCAP ``sequence`` is the
+publisher's DDS sequence number. The file is flushed (chunk closed) every
+``flush_period``. SIGINT, SIGTERM, SIGHUP or the death of the process that started it
+(start.sh killed, even with SIGKILL: wheelleg_common.node_runner.watch_parent): take
+what DDS already delivered (at most 1 s), close the bag (MCAP summary + metadata.yaml)
+and print a summary line.
+
+Nothing lost silently (:mod:`wheelleg_bag.gaps`): every missing control period of the
+``tick_topics`` (sim-time stamps) and every jump in a publisher's sequence numbers is
+counted as it is written, logged (one warning line a second at most) and summed up in
+the closing line (``recording gaps: none (...)`` or what each topic misses); ``bag
+info`` and the metrics report say the same from the bag. No error of a topic ends the
+recording: adding a topic is idempotent (discovery may find a topic again), a batch
+that cannot be written is counted as failed with an error line; only a failing file
+(OSError) stops the recorder, which then still closes the bag and exits 1.
 
 How it keeps up (scripts/bench_recorder.py; 2 cores, Python holds the GIL): no
 executor and no per-message callback. One loop, in one thread, takes every message
@@ -21,9 +33,8 @@ on the recorder). Measured (py-spy, bench): with the EventsExecutor's per-messag
 dispatch the recorder cost 17-33 us of CPU per message; without it about half (Fast
 DDS's receive thread ~4 us, taking ~2 us, the mcap library ~5 us). Compressing a chunk
 takes a few ms, covered by the subscriptions' depth, so no writer thread or process.
-Subscriptions are only ever created, drained and destroyed by that loop, so a topic is
-added to the bag exactly once (a re-subscription first takes what the old
-subscription holds). The subscriptions belong to a hidden second node
+Subscriptions are only ever created, drained and destroyed by that loop (a
+re-subscription first takes what the old subscription holds). The subscriptions belong to a hidden second node
 (``_recorder_subscriptions``) that no executor spins; the ``recorder`` node itself is
 spun (without waiting) once per round, so that its parameter and type description
 services answer (``ros2 param list /recorder``).
@@ -50,9 +61,11 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from wheelleg_bag import msgdefs
+from wheelleg_bag.gaps import RecordingCounter, TopicCounter
 from wheelleg_bag.qos import QosChoice, QosProfile, policy_name, request_for_offers
 from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared_entries
 from wheelleg_bag.writer import BagWriter
+from wheelleg_common.node_runner import parent_gone, watch_parent
 from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
 
 HELP = """\
@@ -63,8 +76,9 @@ Usage: python -m wheelleg_bag.recorder_node --ros-args --params-file config/reco
 
 Records every topic of the ROS graph (selected by include_regex/exclude_regex) into a
 rosbag2-layout bag folder (metadata.yaml + <name>_0.mcap) that ros2 bag, rosbags,
-Foxglove and the mcap tools read. Stop with Ctrl-C or SIGTERM: the bag is closed and a
-summary printed. After kill -9 run 'scripts/bag recover DIR'.
+Foxglove and the mcap tools read. Stop with Ctrl-C, SIGTERM or SIGHUP: the bag is
+closed and a summary printed, with the recording's gaps (ticks missing from the
+tick_topics, messages lost). After kill -9 run 'scripts/bag recover DIR'.
 
 Parameters (all in config/recorder.yaml):
   output              bag folder; strftime fields expanded (default bags/%Y%m%d-%H%M%S)
@@ -76,9 +90,11 @@ Parameters (all in config/recorder.yaml):
   flush_period        close the chunk and flush the file at least this often [s]
   discovery_period    graph polling period [s]
   subscription_depth  keep-last depth of each subscription [messages]
+  tick_topics         topics published once per control period (gaps counted)
 """
 
 MAX_DRAIN = 1.0  # [s] taking already delivered messages after a stop signal
+REPORT_PERIOD = 1.0  # [s] at most one log line of new gaps and losses per period
 POLL_PERIOD = 0.005  # [s] sleep between two rounds of taking; 25 messages of a 5 kHz topic
 FASTDDS_PROFILE = Path(__file__).with_name("fastdds_recorder.xml")  # fast announcements
 
@@ -97,6 +113,7 @@ class _Topic:
     matched: int = 0
     in_bag: bool = False
     offers: list[QosProfile] = field(default_factory=list)
+    counter: TopicCounter | None = None  # gaps and losses (wheelleg_bag.gaps)
 
 
 class RecorderNode(Node):
@@ -122,6 +139,9 @@ class RecorderNode(Node):
         )
         self.topics: dict[str, _Topic] = {}
         self._warned: set[str] = set()
+        self.counter = RecordingCounter(self.config.tick_topics)
+        self._news: dict[str, list[int]] = {}  # topic -> [ticks missing, lost, stamp] since the last report
+        self.failed = 0  # messages taken but not written (an error naming them was logged)
         for name, type_name, transient_local in declared_entries(self.config.declared_topics):
             topic = self.resolve_topic_name(name)
             if self.selector.matches(topic) and topic not in self.topics:
@@ -208,7 +228,9 @@ class RecorderNode(Node):
     # -- taking -----------------------------------------------------------------------
 
     def _drain(self, topic: _Topic) -> int:
-        """Take every message ``topic``'s subscription holds and write them; how many."""
+        """Take every message ``topic``'s subscription holds, count its gaps and
+        losses and write them; how many. A message that cannot be written is counted
+        in ``failed`` with an error line; only a failing file (OSError) raises."""
         take = topic.take
         msg_class = topic.msg_class
         now = time.time_ns
@@ -219,28 +241,83 @@ class RecorderNode(Node):
                 break
             data, info = got
             received = info.get("received_timestamp") or now()
-            batch.append((received, info.get("source_timestamp") or received, data))
+            batch.append((received, info.get("source_timestamp") or received, data,
+                          info.get("publication_sequence_number")))
         if not batch:
             return 0
-        if not topic.in_bag:
-            if topic.name not in self.writer:
+        self._count(topic, batch)
+        try:
+            if not topic.in_bag:
                 if not topic.offers:
                     topic.offers = self._offers(topic.name)
-                self.writer.add_topic(
+                self.writer.add_topic(  # idempotent: a topic found again keeps its channel
                     topic.name,
                     topic.type_name,
                     topic.offers,
                     msgdefs.type_hash(topic.type_name),
                     msgdefs.full_definition(topic.type_name),
+                    publisher_sequence=True,
                 )
-            topic.in_bag = True
-        self.writer.write_many(topic.name, batch)
+                topic.in_bag = True
+            self.writer.write_many(topic.name, batch)
+        except OSError:
+            raise  # the bag's file: nothing more can be recorded
+        except Exception as exc:  # noqa: BLE001 - the recording goes on; counted, said
+            self.failed += len(batch)
+            self._warn_once(f"failed {topic.name}", f"{topic.name}: {len(batch)} messages "
+                            f"not written ({type(exc).__name__}: {exc}); counted as failed")
+            return len(batch)
         topic.received += len(batch)
         return len(batch)
+
+    def _count(self, topic: _Topic, batch: list) -> None:
+        """Gaps (per-tick topics) and losses (publisher sequences) of a batch."""
+        counter = topic.counter
+        if counter is None:
+            counter = topic.counter = self.counter.topic(topic.name)
+        missing = lost = 0
+        stamp = None
+        for _, _, data, sequence in batch:
+            m, n = counter.add(data, sequence)
+            if m or n:
+                missing += m
+                lost += n
+                stamp = counter.stamps.last_ns
+        # (what publishers sent before the recorder matched them is in the closing
+        # line: a lockstep simulator's first start state is sent again, not missing)
+        if missing or lost:
+            news = self._news.setdefault(topic.name, [0, 0, 0])
+            news[0] += missing
+            news[1] += lost
+            news[2] = stamp if stamp is not None else (counter.stamps.last_ns or 0)
+
+    def report_news(self) -> None:
+        """One warning line for the gaps and losses seen since the last one."""
+        if not self._news:
+            return
+        parts = []
+        for name, (missing, lost, stamp) in sorted(self._news.items()):
+            what = []
+            if missing:
+                what.append(f"{missing} tick{'s' if missing != 1 else ''} missing before "
+                            f"t = {stamp * 1e-9:.3f} s")
+            if lost:
+                what.append(f"{lost} message{'s' if lost != 1 else ''} lost")
+            parts.append(f"{name} {', '.join(what)}")
+        self._news.clear()
+        self.get_logger().warning("recording gap: " + "; ".join(parts))
 
     def take_all(self) -> int:
         """One round: take what every subscription holds; how many messages."""
         return sum(self._drain(topic) for topic in list(self.topics.values()))
+
+    def discover_safely(self) -> None:
+        """:meth:`discover`, an error in it logged (the recording goes on)."""
+        try:
+            self.discover()
+        except Exception as exc:  # noqa: BLE001 - e.g. the graph changing under a query
+            self._warn_once(f"discover {type(exc).__name__}",
+                            f"topic discovery failed ({type(exc).__name__}: {exc}); retrying")
 
     def _warn_once(self, key: str, text: str) -> None:
         if key not in self._warned:
@@ -258,17 +335,21 @@ class RecorderNode(Node):
         ``executor`` (spun without waiting once a round) serves this node's services."""
         next_discovery = 0.0
         next_flush = time.monotonic() + self.config.flush_period
+        next_report = time.monotonic() + REPORT_PERIOD
         while not stop[0]:
             self.take_all()
             if executor is not None:
                 executor.spin_once(timeout_sec=0.0)
             now = time.monotonic()
             if now >= next_discovery:
-                self.discover()
+                self.discover_safely()
                 next_discovery = now + self.config.discovery_period
             if now >= next_flush:
                 self.writer.flush()
                 next_flush = now + self.config.flush_period
+            if now >= next_report:
+                self.report_news()
+                next_report = now + REPORT_PERIOD
             time.sleep(POLL_PERIOD)
         deadline = time.monotonic() + MAX_DRAIN
         while time.monotonic() < deadline:
@@ -276,14 +357,19 @@ class RecorderNode(Node):
                 time.sleep(0.05)
                 if self.take_all() == 0:
                     break
+        self.report_news()
 
-    def close(self) -> str:
-        """Close the bag; return the summary line."""
+    def close(self) -> tuple[str, bool]:
+        """Close the bag; return the summary line (with the recording's gaps) and
+        whether nothing was missed."""
         summary = self.writer.close()
+        gaps = self.counter.report()
+        failed = f"; {self.failed} messages failed to be written" if self.failed else ""
         return (
             f"closed {self.writer.folder}: {summary.message_count} messages on "
             f"{len(summary.topics)} topics over {summary.duration_ns * 1e-9:.2f} s; "
-            "metadata.yaml written"
+            f"metadata.yaml written; recording gaps: {gaps.summary()}{failed}",
+            gaps.clean and not self.failed,
         )
 
 
@@ -312,6 +398,23 @@ def main(args: list[str] | None = None) -> int:
     if "-h" in argv or "--help" in argv:
         print(HELP, end="")
         return 0
+    # The bag is closed whatever ends the recorder: SIGINT, SIGTERM, SIGHUP (a closed
+    # terminal) or its parent's death (start.sh killed, even with SIGKILL: the kernel
+    # sends SIGTERM, see wheelleg_common.node_runner.watch_parent).
+    stop = [False]
+    nodes: list[RecorderNode] = []
+
+    def on_signal(signum: int, _frame: object) -> None:
+        if nodes and not stop[0]:
+            nodes[0].get_logger().info(f"{signal.Signals(signum).name}: closing the bag")
+        stop[0] = True
+
+    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, on_signal)
+    watch_parent()
+    if parent_gone():
+        print("recorder: the process that started it has ended: not recording", file=sys.stderr)
+        return 1
     # Announce this participant every 0.2 s (see the XML) unless the user chose a profile.
     os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(FASTDDS_PROFILE))
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -321,26 +424,33 @@ def main(args: list[str] | None = None) -> int:
         print(f"recorder: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
-    stop = [False]
-
-    def on_signal(signum: int, _frame: object) -> None:
-        node.get_logger().info(f"{signal.Signals(signum).name}: closing the bag")
-        stop[0] = True
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    nodes.append(node)
     executor = EventsExecutor()
     executor.add_node(node)
+    status = 0
     try:
         node.run(stop, executor)
+    except Exception as exc:  # noqa: BLE001 - the bag is closed all the same, and said
+        node.get_logger().error(f"recording stopped by {type(exc).__name__}: {exc}; "
+                                "closing the bag")
+        status = 1
     finally:
-        line = node.close()
-        node.get_logger().info(line)
+        try:
+            line, clean = node.close()
+        except Exception as exc:  # noqa: BLE001
+            node.get_logger().error(f"the bag could not be closed ({exc}): "
+                                    f"'scripts/bag recover {node.writer.folder}'")
+            status = 1
+        else:
+            if clean:
+                node.get_logger().info(line)
+            else:
+                node.get_logger().warning(line)
         executor.shutdown()
         node.subscriber.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return status
 
 
 if __name__ == "__main__":

@@ -29,6 +29,9 @@ class RecorderConfig:
     discovery_period: how often the ROS graph is polled for new topics [s].
     subscription_depth: keep-last depth of every subscription [messages]; the slack
         the recorder has before a burst overflows it.
+    tick_topics: topics published once per control period with sim-time stamps,
+        relative names matched at the end of a full name (``joint_states`` matches
+        ``/robot1/joint_states``); their gaps are counted (:mod:`wheelleg_bag.gaps`).
     """
 
     output: str
@@ -40,6 +43,7 @@ class RecorderConfig:
     flush_period: float
     discovery_period: float
     subscription_depth: int
+    tick_topics: tuple[str, ...]
 
     def __post_init__(self) -> None:
         if not self.output:
@@ -58,6 +62,9 @@ class RecorderConfig:
             except re.error as exc:
                 raise ValueError(f"bad topic regex '{pattern}': {exc}") from None
         declared(self.declared_topics)
+        for name in self.tick_topics:
+            if not name.strip("/") or " " in name:
+                raise ValueError(f"tick_topics entry '{name}' is not a topic name")
 
 
 class TopicSelector:

@@ -17,6 +17,7 @@ from pathlib import Path
 from mcap.records import Channel, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
 
+from wheelleg_bag.gaps import SEQUENCE_KEY, SEQUENCE_PUBLISHER
 from wheelleg_bag.qos import profiles_from_yaml
 from wheelleg_bag.writer import BagWriter
 
@@ -96,7 +97,8 @@ def _copy_records(source: Path, writer: BagWriter) -> tuple[str, int]:
                     if topic is None:
                         skipped += 1
                         continue
-                    writer.write(topic, record.log_time, record.data, record.publish_time)
+                    writer.write(topic, record.log_time, record.data, record.publish_time,
+                                 record.sequence)
                 elif isinstance(record, Footer):
                     return "complete file", skipped
         except Exception as exc:  # noqa: BLE001 - any parse failure is a broken record
@@ -119,6 +121,7 @@ def _add_channel(
         profiles_from_yaml(channel.metadata.get("offered_qos_profiles", "")),
         channel.metadata.get("topic_type_hash", ""),
         schema.data.decode(),
+        publisher_sequence=channel.metadata.get(SEQUENCE_KEY) == SEQUENCE_PUBLISHER,
     )
     topics[channel.id] = channel.topic
 

@@ -21,6 +21,7 @@ from typing import BinaryIO, Sequence
 from mcap.writer import CompressionType, Writer
 
 from wheelleg_bag import metadata
+from wheelleg_bag.gaps import SEQUENCE_KEY, SEQUENCE_PUBLISHER
 from wheelleg_bag.metadata import BagSummary, TopicRecord
 from wheelleg_bag.qos import QosProfile, profiles_to_yaml
 
@@ -85,14 +86,23 @@ class BagWriter:
         offered_qos_profiles: list[QosProfile],
         type_hash: str,
         definition: str,
+        publisher_sequence: bool = False,
     ) -> int:
-        """Register a topic (once) and return its channel id.
+        """Register a topic and return its channel id; adding a topic again with the
+        same type returns the channel it has (a topic discovered twice is normal).
 
         type_name: ``pkg/msg/Type``; definition: its full ``ros2msg`` text (see
-        :mod:`wheelleg_bag.msgdefs`); type_hash: RIHS01 string.
+        :mod:`wheelleg_bag.msgdefs`); type_hash: RIHS01 string. publisher_sequence: the
+        messages' ``sequence`` will be their publisher's DDS sequence number (channel
+        metadata ``sequence: publisher``; see :mod:`wheelleg_bag.gaps`), else the
+        channel's message count. ValueError if the topic is in the bag with another type.
         """
-        if topic in self._channels:
-            raise ValueError(f"topic {topic} is already in the bag")
+        existing = self._channels.get(topic)
+        if existing is not None:
+            if existing.record.type != type_name:
+                raise ValueError(f"topic {topic} is already in the bag as "
+                                 f"{existing.record.type}, not {type_name}")
+            return existing.channel_id
         schema_id = self._schemas.get(type_name)
         if schema_id is None:
             schema_id = self._mcap.register_schema(type_name, "ros2msg", definition.encode())
@@ -104,6 +114,7 @@ class BagWriter:
             {
                 "offered_qos_profiles": profiles_to_yaml(offered_qos_profiles),
                 "topic_type_hash": type_hash,
+                **({SEQUENCE_KEY: SEQUENCE_PUBLISHER} if publisher_sequence else {}),
             },
         )
         self._channels[topic] = _Channel(
@@ -116,15 +127,19 @@ class BagWriter:
         metadata keeps those known when the topic was added)."""
         self._channels[topic].record.offered_qos_profiles = list(profiles)
 
-    def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int) -> None:
-        """Append one serialized (CDR) message of an added topic; times in ns."""
+    def write(self, topic: str, log_time_ns: int, data: bytes, publish_time_ns: int,
+              sequence: int | None = None) -> None:
+        """Append one serialized (CDR) message of an added topic; times in ns.
+        sequence: the publisher's sequence number (MCAP keeps 32 bits), default the
+        channel's message count."""
         channel = self._channels[topic]
         self._mcap.add_message(
             channel.channel_id,
             log_time=log_time_ns,
             data=data,
             publish_time=publish_time_ns,
-            sequence=channel.record.message_count,
+            sequence=(channel.record.message_count if sequence is None
+                      else sequence & 0xFFFFFFFF),
         )
         channel.record.message_count += 1
         if self._first_ns is None or log_time_ns < self._first_ns:
@@ -132,13 +147,13 @@ class BagWriter:
         self._last_ns = max(self._last_ns, log_time_ns)
         self._unflushed += 1
 
-    def write_many(self, topic: str, messages: Sequence[tuple[int, int, bytes]]) -> None:
+    def write_many(self, topic: str,
+                   messages: Sequence[tuple[int, int, bytes, int | None]]) -> None:
         """Append serialized (CDR) messages of an added topic, each ``(log_time_ns,
-        publish_time_ns, data)``; same result as :meth:`write` for each, in order."""
-        if not messages:
-            return
-        for log_time_ns, publish_time_ns, data in messages:
-            self.write(topic, log_time_ns, data, publish_time_ns)
+        publish_time_ns, data, sequence)``; same result as :meth:`write` for each, in
+        order."""
+        for log_time_ns, publish_time_ns, data, sequence in messages:
+            self.write(topic, log_time_ns, data, publish_time_ns, sequence)
 
     def flush(self) -> bool:
         """End the current chunk and flush it to the file; False if nothing was pending."""
