@@ -124,6 +124,13 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+        # Free what the node holds (native solvers and models too) while the interpreter
+        # still runs, not at its teardown: the start-up heap was frozen out of the cyclic
+        # collector, and objects left to interpreter exit are reported as leaks by
+        # nanobind (ProxSuite's QP in the controller).
+        del node, executor
+        gc.unfreeze()
+        gc.collect()
     return 0
 
 
