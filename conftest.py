@@ -7,8 +7,10 @@ other test runs do not interfere. Tests wait for messages or matches, never slee
 
 from __future__ import annotations
 
+import fcntl
 import os
 import random
+import tempfile
 import time
 from pathlib import Path
 from typing import Callable, Iterator
@@ -18,13 +20,38 @@ import pytest
 from wheelleg_common.testing import NodeProcess, RosClient
 
 
+#: Domain ids the tests take (inclusive); each is held with a lock file while in use.
+DOMAINS = (20, 200)
+
+
 @pytest.fixture
-def ros_domain(monkeypatch: pytest.MonkeyPatch) -> int:
-    """A ROS_DOMAIN_ID of this test's own, set in the environment with LOCALHOST discovery."""
-    domain = random.Random(os.getpid() * 7919 + time.time_ns()).randint(20, 200)
+def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
+    """A ROS_DOMAIN_ID of this test's own, set in the environment with LOCALHOST discovery.
+
+    Several test runs on one machine (two checkouts, a CI job beside a developer) must not
+    share a domain: a random start, then the first id whose lock file in the temp
+    directory this process can lock (fcntl, released when the test ends or the process
+    dies)."""
+    start = random.Random(os.getpid() * 7919 + time.time_ns()).randint(*DOMAINS)
+    low, high = DOMAINS
+    for k in range(high - low + 1):
+        domain = low + (start - low + k) % (high - low + 1)
+        lock = open(Path(tempfile.gettempdir()) / f"wheelleg-ros-domain-{domain}.lock", "w")
+        try:
+            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            lock.close()
+            continue
+        break
+    else:
+        raise RuntimeError(f"every ROS domain in {DOMAINS} is taken by other test runs")
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    return domain
+    try:
+        yield domain
+    finally:
+        fcntl.flock(lock, fcntl.LOCK_UN)
+        lock.close()
 
 
 @pytest.fixture
