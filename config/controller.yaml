@@ -23,6 +23,17 @@
       max_vertical_acceleration: 40.0  # |torso z''| [m/s^2]: the 0.45 m jump plans 25
                                    #   (takeoff) and 28 (buffer); 40 x 40 kg = 1600 N ~ the
                                    #   QP's 2 x f_z_max minus the weight
+      max_forward_acceleration: 8.0  # |forward speed'| [m/s^2]: on the ground the wheels
+                                   #   give at most the QP's friction cone, 0.8 mu g = 7.8;
+                                   #   the planner ramps at 0.8 and its whole-body flight
+                                   #   speed reaches 4.5 (0.515 m jump)
+      max_yaw_acceleration: 38.0   # |yaw rate'| [rad/s^2]: controller.yaw.moment_max 40 N m
+                                   #   over the robot's 1.04 kg m^2 (yaw_control.py) is all
+                                   #   the wheels can turn it; the planner ramps at 0.8
+      max_flight_time: 1.2         # longest FLIGHT phase [s]: straight legs launched at
+                                   #   max_vertical_acceleration over the 0.4 m from H0 leave
+                                   #   at sqrt(2 x 40 x 0.4) = 5.7 m/s, 2 v / g = 1.15 s; the
+                                   #   planner's highest jump (0.515 m) flies 0.575 s
     controller:
       gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
       ground_friction: 1.0         # Coulomb coefficient [-], as config/sim.yaml
