@@ -5,8 +5,14 @@ import pytest
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_sim.command_gate import (
+    ERROR,
+    OK,
+    WARN,
+    ClampCounter,
+    CommandError,
     CommandGate,
     CommandSource,
+    Escalation,
     GateConfig,
     parse_command,
     safe_torques,
@@ -22,20 +28,87 @@ def test_parse_command_reorders_by_name():
 
 
 @pytest.mark.parametrize(
-    "names, efforts, message",
+    "names, efforts, kind, message",
     [
-        (JOINT_NAMES, [0.0] * 5, "6 names but 5 efforts"),
-        ([*JOINT_NAMES[:5], "tail"], [0.0] * 6, "unknown joint"),
-        (JOINT_NAMES[:5], [0.0] * 5, "missing joint"),
-        ([*JOINT_NAMES[:5], JOINT_NAMES[0]], [0.0] * 6, "named twice"),
-        (JOINT_NAMES, [0.0] * 5 + [float("nan")], "non-finite"),
-        (JOINT_NAMES, [0.0] * 5 + [float("inf")], "non-finite"),
+        (JOINT_NAMES, [0.0] * 5, "size", "6 names but 5 efforts"),
+        (JOINT_NAMES, [0.0] * 7, "size", "6 names but 7 efforts"),
+        ([], [], "names", "missing joint"),
+        ([*JOINT_NAMES[:5], "tail"], [0.0] * 6, "names", "unknown joint"),
+        (JOINT_NAMES[:5], [0.0] * 5, "names", "missing joint"),
+        ([*JOINT_NAMES[:5], JOINT_NAMES[0]], [0.0] * 6, "names", "named twice"),
+        ([*JOINT_NAMES, JOINT_NAMES[0]], [0.0] * 7, "names", "named twice"),
+        ([f"j{i}" for i in range(1000)], [0.0] * 1000, "names", r"unknown .*\.\.\."),
+        (JOINT_NAMES, [0.0] * 5 + [float("nan")], "non-finite", "non-finite"),
+        (JOINT_NAMES, [0.0] * 5 + [float("inf")], "non-finite", "non-finite"),
+        (JOINT_NAMES, [float("-inf")] + [0.0] * 5, "non-finite", "non-finite"),
+        (list(reversed(JOINT_NAMES)), [0.0] * 5 + [float("nan")], "non-finite", "non-finite"),
     ],
 )
-def test_parse_command_rejects_bad_input(names, efforts, message):
-    """Wrong sizes, unknown, missing or repeated names and NaN/inf are rejected, saying why."""
-    with pytest.raises(ValueError, match=message):
+def test_parse_command_rejects_bad_input(names, efforts, kind, message):
+    """Wrong sizes, unknown, missing or repeated names and NaN/inf are rejected, saying
+    why, with a kind for the counts (the fast path for JOINT_NAMES order included)."""
+    with pytest.raises(CommandError, match=message) as info:
         parse_command(names, efforts)
+    assert info.value.kind == kind
+    assert isinstance(info.value, ValueError)
+
+
+def test_clamp_counter_counts_per_joint_and_throttles_its_line():
+    """Efforts beyond the URDF limits are counted per joint; the log line comes at most
+    once per log_period and counts the commands since the last one."""
+    limits = [250.0, 400.0, 60.0] * 2
+    clamps = ClampCounter(limits, log_period=1.0)
+    assert clamps.check(np.array(limits), wall=0.0) is None, "at the limit: not clamped"
+    line = clamps.check(np.array([0, 1e6, 0, 0, 0, -61.0]), wall=0.0)
+    assert "left_knee 1e+06 to 400 N m" in line and "right_wheel -61 to 60 N m" in line
+    assert clamps.check(np.array([0, 401.0, 0, 0, 0, 0]), wall=0.5) is None, "throttled"
+    line = clamps.check(np.array([0, 401.0, 0, 0, 0, 0]), wall=1.2)
+    assert line.startswith("joint_commands: clamped 2 command(s)")
+    assert clamps.commands == 3
+    assert clamps.counts() == {"left_knee": 3, "right_wheel": 1}
+    assert clamps.text() == ("clamped efforts (beyond the URDF limits) in 3 commands: "
+                             "left_knee 3, right_wheel 1")
+
+
+def test_escalation_names_held_and_safe_apart():
+    """Lockstep: the first held period is a WARN, the first safe one an ERROR with the
+    time it began, the return to commands an INFO; diagnostics name the current one."""
+    esc = Escalation(hold_time=0.02, safe_damping=20.0, held_report=1)
+    assert esc.record(CommandSource.COMMAND, 0.0, 0.0, wall=0.0) is None
+    assert esc.status() is None
+    level, line = esc.record(CommandSource.HELD, 0.002, 0.0, wall=0.1)
+    assert level == WARN and "holding the last one (of t = 0.000 s" in line
+    assert esc.status()[0] == WARN
+    assert esc.record(CommandSource.HELD, 0.004, 0.0, wall=0.2) is None
+    level, line = esc.record(CommandSource.SAFE, 0.022, 0.0, wall=0.3)
+    assert level == ERROR
+    assert line == ("no valid command for 20 ms: safe command (damping 20 N m s/rad, zero "
+                    "wheel torque) since t = 0.022 s")
+    assert esc.status() == (ERROR, line)
+    assert (esc.held_since, esc.safe_since) == (0.002, 0.022)
+    level, line = esc.record(CommandSource.COMMAND, 0.03, 0.03, wall=0.4)
+    assert level == OK and "valid commands again at t = 0.030 s after 3 periods" in line
+    assert esc.status() is None and esc.safe_since is None
+    # A second safe stretch within log_period: not logged, counted in the next line.
+    esc.record(CommandSource.SAFE, 0.04, 0.03, wall=0.5)
+    esc.record(CommandSource.COMMAND, 0.05, 0.05, wall=0.6)
+    _, line = esc.record(CommandSource.SAFE, 0.06, 0.05, wall=1.5)
+    assert line.endswith("(1 more such since the last line)")
+    assert esc.safe_stretches == 3
+
+
+def test_escalation_free_running_reports_only_a_longer_hold():
+    """Free-running, a period or two of lateness is not escalated; a hold of
+    held_report periods is."""
+    esc = Escalation(hold_time=0.02, safe_damping=20.0, held_report=5)
+    for k in range(4):
+        assert esc.record(CommandSource.HELD, 0.002 * k, 0.0, wall=0.0) is None
+    assert esc.status() is None
+    assert esc.record(CommandSource.HELD, 0.008, 0.0, wall=0.0)[0] == WARN
+    assert esc.record(CommandSource.COMMAND, 0.010, 0.010, wall=0.0)[0] == OK
+    esc.record(CommandSource.HELD, 0.012, 0.010, wall=0.0)
+    assert esc.record(CommandSource.COMMAND, 0.014, 0.014, wall=0.0) is None, \
+        "an unreported hold ends silently"
 
 
 def test_safe_torques_damp_legs_and_free_wheels():

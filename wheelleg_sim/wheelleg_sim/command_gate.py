@@ -23,6 +23,9 @@ from wheelleg_common.safety import safe_torques
 
 _ORDER = list(JOINT_NAMES)
 
+#: Diagnostic levels (diagnostic_msgs/DiagnosticStatus values, without rclpy).
+OK, WARN, ERROR = 0, 1, 2
+
 
 class CommandSource(enum.Enum):
     """Where the torques applied in one control period came from."""
@@ -51,8 +54,19 @@ class GateConfig:
             raise ValueError(f"safe_damping must be >= 0 N m s/rad, got {self.safe_damping}")
 
 
+class CommandError(ValueError):
+    """A command that cannot be applied; ``kind`` is a short stable label for the counts
+    on diagnostics: "size" (name/effort lengths), "names" (unknown, repeated or missing
+    joints), "non-finite" (NaN/inf effort)."""
+
+    def __init__(self, kind: str, reason: str) -> None:
+        super().__init__(reason)
+        self.kind = kind
+
+
 def parse_command(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
-    """Efforts in JOINT_NAMES order from a named command; ValueError says what is wrong.
+    """Efforts in JOINT_NAMES order from a named command; CommandError (a ValueError)
+    says what is wrong.
 
     Every joint must be named exactly once, with one finite effort per name [N m].
     """
@@ -60,24 +74,70 @@ def parse_command(names: Sequence[str], efforts: Sequence[float]) -> np.ndarray:
     if names == _ORDER and len(efforts) == len(_ORDER):  # the usual case: JOINT_NAMES order
         values = list(efforts)
         if all(map(math.isfinite, values)):
-            return np.array(values)
-        raise ValueError(f"non-finite effort in {values}")
+            return np.array(values, dtype=float)
+        raise CommandError("non-finite", f"non-finite effort in {values}")
     if len(names) != len(efforts):
-        raise ValueError(f"{len(names)} names but {len(efforts)} efforts")
+        raise CommandError("size", f"{len(names)} names but {len(efforts)} efforts")
     unknown = sorted(set(names) - set(JOINT_NAMES))
     if unknown:
-        raise ValueError(f"unknown joint name(s) {unknown}; expected {list(JOINT_NAMES)}")
+        shown = unknown[:6] + (["..."] if len(unknown) > 6 else [])
+        raise CommandError("names", f"unknown joint name(s) {shown}; expected "
+                                    f"{list(JOINT_NAMES)}")
     if len(set(names)) != len(names):
-        raise ValueError("a joint is named twice")
+        raise CommandError("names", "a joint is named twice")
     missing = sorted(set(JOINT_NAMES) - set(names))
     if missing:
-        raise ValueError(f"missing joint(s) {missing}: every command sets all six joints")
+        raise CommandError("names", f"missing joint(s) {missing}: every command sets all "
+                                    "six joints")
     tau = np.empty(len(JOINT_NAMES))
     for name, effort in zip(names, efforts):
         tau[JOINT_NAMES.index(name)] = effort
     if not np.all(np.isfinite(tau)):
-        raise ValueError(f"non-finite effort in {tau.tolist()}")
+        raise CommandError("non-finite", f"non-finite effort in {tau.tolist()}")
     return tau
+
+
+class ClampCounter:
+    """Counts commands whose effort exceeds the URDF limit of a joint (the simulator
+    clamps them: the robot gets less than was asked) and decides when to log."""
+
+    def __init__(self, limits: Sequence[float], log_period: float = 1.0) -> None:
+        self.limits = np.asarray(limits, dtype=float)
+        self.log_period = log_period
+        self.per_joint = [0] * len(JOINT_NAMES)
+        self.commands = 0  # commands with at least one joint beyond its limit
+        self.last_wall = -math.inf  # when the last clamped command came [s, monotonic]
+        self._since_log = 0
+        self._last_log = -math.inf
+
+    def check(self, tau: np.ndarray, wall: float) -> str | None:
+        """Count ``tau`` (JOINT_NAMES order) if it is beyond a limit; the log line to
+        write now (None when nothing is clamped or the line is throttled)."""
+        over = np.abs(tau) > self.limits
+        if not over.any():
+            return None
+        self.commands += 1
+        self._since_log += 1
+        self.last_wall = wall
+        for i in np.flatnonzero(over):
+            self.per_joint[i] += 1
+        if wall - self._last_log < self.log_period:
+            return None
+        joints = ", ".join(f"{JOINT_NAMES[i]} {tau[i]:.4g} to {self.limits[i]:g} N m"
+                           for i in np.flatnonzero(over))
+        line = (f"joint_commands: clamped {self._since_log} command(s) to the URDF effort "
+                f"limits; the latest: {joints}")
+        self._since_log, self._last_log = 0, wall
+        return line
+
+    def counts(self) -> dict[str, int]:
+        """Joint name -> clamped commands, the joints that were clamped at all."""
+        return {JOINT_NAMES[i]: n for i, n in enumerate(self.per_joint) if n}
+
+    def text(self) -> str:
+        """'clamped efforts (beyond the URDF limits) in N commands: joint n, ...'."""
+        joints = ", ".join(f"{name} {n}" for name, n in self.counts().items())
+        return f"clamped efforts (beyond the URDF limits) in {self.commands} commands: {joints}"
 
 
 class CommandGate:
@@ -117,6 +177,96 @@ class CommandGate:
         self._last_valid_time = -np.inf
 
 
+class Escalation:
+    """Which command the robot is on, period by period, and what to say about it.
+
+    A stretch of HELD periods is reported at WARN once it lasts ``held_report``
+    periods (1 in lockstep, where every hold is a missed answer; more when free-running,
+    where a period or two of lateness is the deadline monitor's business); the SAFE
+    command at ERROR from its first period; the return to valid commands at INFO. Log
+    lines of one kind at most every ``log_period`` s of wall time (the number of
+    suppressed ones is in the next). ``hold_time`` [s] and ``safe_damping`` [N m s/rad]
+    are the gate's, for the texts."""
+
+    def __init__(self, hold_time: float, safe_damping: float, held_report: int = 1,
+                 log_period: float = 1.0) -> None:
+        self.hold_time = hold_time
+        self.safe_damping = safe_damping
+        self.held_report = max(1, held_report)
+        self.log_period = log_period
+        self.source = CommandSource.COMMAND
+        self.held_since: float | None = None  # sim time the current held/safe stretch began
+        self.safe_since: float | None = None  # sim time the safe command began
+        self.held_of: float | None = None  # stamp of the command being held
+        self.stretch = 0  # periods in the current HELD/SAFE stretch
+        self.reported = False  # the current stretch was logged
+        self.safe_stretches = 0  # how often the safe command began
+        self._last_log: dict[str, float] = {}
+        self._suppressed: dict[str, int] = {}
+
+    def _throttled(self, kind: str, text: str, wall: float) -> str | None:
+        if wall - self._last_log.get(kind, -math.inf) < self.log_period:
+            self._suppressed[kind] = self._suppressed.get(kind, 0) + 1
+            return None
+        self._last_log[kind] = wall
+        n = self._suppressed.pop(kind, 0)
+        return text + (f" ({n} more such since the last line)" if n else "")
+
+    def safe_text(self) -> str:
+        return (f"no valid command for {self.hold_time * 1e3:g} ms: safe command (damping "
+                f"{self.safe_damping:g} N m s/rad, zero wheel torque) since t = "
+                f"{self.safe_since:.3f} s")
+
+    def held_text(self) -> str:
+        return (f"no valid command: holding the last one (of t = {self.held_of:.3f} s, for "
+                f"up to {self.hold_time * 1e3:g} ms) since t = {self.held_since:.3f} s")
+
+    def record(self, source: CommandSource, time: float, last_valid: float,
+               wall: float) -> tuple[int, str] | None:
+        """The period starting at sim time ``time`` [s] runs on ``source``;
+        ``last_valid`` is the stamp of the last valid command [s]. Returns (level, line)
+        to log now, or None."""
+        previous, self.source = self.source, source
+        if source is CommandSource.COMMAND:
+            if previous is CommandSource.COMMAND:
+                return None
+            reported, stretch, since = self.reported, self.stretch, self.held_since
+            self.stretch, self.reported = 0, False
+            self.held_since = self.safe_since = self.held_of = None
+            if not reported:
+                return None
+            line = self._throttled(
+                "back", f"valid commands again at t = {time:.3f} s after {stretch} periods "
+                        f"without (since t = {since:.3f} s)", wall)
+            return (OK, line) if line else None
+        if previous is CommandSource.COMMAND:
+            self.held_since, self.stretch, self.reported = time, 0, False
+        self.stretch += 1
+        if source is CommandSource.SAFE:
+            if previous is not CommandSource.SAFE:
+                self.safe_since = time
+                self.safe_stretches += 1
+                self.reported = True
+                line = self._throttled("safe", self.safe_text(), wall)
+                return (ERROR, line) if line else None
+            return None
+        self.held_of = last_valid
+        if not self.reported and self.stretch >= self.held_report:
+            self.reported = True
+            line = self._throttled("held", self.held_text(), wall)
+            return (WARN, line) if line else None
+        return None
+
+    def status(self) -> tuple[int, str] | None:
+        """(level, text) for diagnostics while on the safe command (ERROR) or on a
+        reported hold (WARN); None on valid commands."""
+        if self.source is CommandSource.SAFE:
+            return ERROR, self.safe_text()
+        if self.source is CommandSource.HELD and self.reported:
+            return WARN, self.held_text()
+        return None
+
+
 class Deadline(enum.IntEnum):
     """How the command applied in one control period met its deadline."""
 
@@ -145,10 +295,6 @@ class DeadlineConfig:
             raise ValueError(
                 "deadline ratios must satisfy 0 <= warn_ratio <= error_ratio <= 1, got "
                 f"warn_ratio {self.warn_ratio}, error_ratio {self.error_ratio}")
-
-
-#: Diagnostic levels (diagnostic_msgs/DiagnosticStatus values, without rclpy).
-OK, WARN, ERROR = 0, 1, 2
 
 
 @dataclass(frozen=True)
