@@ -155,3 +155,14 @@ def test_a_topic_added_again_with_another_type_is_refused(tmp_path: Path):
     else:
         raise AssertionError("a second type for /x was accepted")
     writer.close()
+
+
+def test_a_topic_of_several_publishers_joined_late_counts_no_losses():
+    """/parameter_events: the recorder joined after node A sent 30 and node B 58
+    messages; B's 59th looks like a jump in A's sequence: not counted, since the
+    topic had two publishers matched."""
+    counter = RecordingCounter()
+    counter.publishers("/parameter_events", 2)
+    for seq in (31, 59, 32, 60):
+        counter.topic("/parameter_events").add(b"\x00\x01\x00\x00", seq)
+    assert counter.report().clean, counter.report().summary()

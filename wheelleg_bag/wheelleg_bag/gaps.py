@@ -27,8 +27,10 @@ controller that skipped a state, a simulator that stopped early). Several publis
 one topic are told apart by their sequences (each continues the stream whose last
 sequence is the largest below it; a sequence at or below every stream's starts a new
 one): exact when the recorder matched each from its first message, as in a start.sh run.
-On other topics (``/rosout``: one publisher per node, joined by the recorder when it
-discovers the topic) losses are counted only while one publisher speaks.
+Other topics are joined when the recorder discovers them, after some publishers spoke
+(``/rosout``, ``/parameter_events``: one publisher per node): their losses are counted
+only if they had one publisher (the recorder's matched count; in a bag, the offered
+QoS profiles, one per publisher).
 
 No rclpy: the recorder counts with :class:`RecordingCounter` as it writes; ``bag info``
 and the metrics report use :func:`bag_gaps` on a bag. Stamps come from the raw CDR
@@ -163,6 +165,7 @@ class TopicCounter:
 
     tick: bool  # a per-tick topic (stamps are counted)
     messages: int = 0
+    publishers: int = 0  # most publishers matched at once (as the recorder knew them)
     stamps: StampCounter = field(default_factory=StampCounter)
     sequences: SequenceCounter = field(default_factory=SequenceCounter)
 
@@ -340,6 +343,11 @@ class RecordingCounter:
                 self.sequence_known.add(topic)
         return counter
 
+    def publishers(self, topic: str, count: int) -> None:
+        """``count`` publishers of ``topic`` are matched now (the most is kept)."""
+        counter = self.topic(topic)
+        counter.publishers = max(counter.publishers, count)
+
     def report(self) -> GapReport:
         """What each topic misses (per-tick topics: against the others of their
         namespace at start and end)."""
@@ -374,7 +382,7 @@ def _report(topics: dict[str, TopicCounter], sequence_known: set[str],
             unreadable=c.stamps.unreadable,
             lost=None if seq is None else seq.lost,
             before_match=None if seq is None else seq.before_match,
-            publishers=0 if seq is None else seq.publishers,
+            publishers=0 if seq is None else max(seq.publishers, c.publishers),
             ticks=(sum(c.stamps.steps.values()) + 1) if c.stamps.first_ns is not None else 0))
     return GapReport(tuple(reports))
 
@@ -393,10 +401,30 @@ def bag_gaps(bag, tick_suffixes: Iterable[str] | None = None) -> GapReport:
                                else tick_suffixes)
     counters = {name: counter.topic(name, info.publisher_sequence)
                 for name, info in bag.topics.items()}
+    for name, count in _offered_publishers(bag).items():
+        counter.publishers(name, count)
     for message in bag.messages():
         counters[message.topic].add(message.data, message.sequence
                                     if message.topic in counter.sequence_known else None)
     return counter.report()
+
+
+def _offered_publishers(bag) -> dict[str, int]:
+    """Publishers per topic as the bag knows them: one offered QoS profile each (in the
+    channel metadata: when the topic was added; in metadata.yaml: when it was closed)."""
+    counts = {name: len(info.offered_qos_profiles) for name, info in bag.topics.items()}
+    try:
+        from wheelleg_bag.qos import profiles_from_yaml
+
+        info = (bag.metadata or {}).get("rosbag2_bagfile_information", bag.metadata or {})
+        for entry in info.get("topics_with_message_count") or []:
+            topic = entry["topic_metadata"]
+            name = topic["name"]
+            count = len(profiles_from_yaml(topic.get("offered_qos_profiles")))
+            counts[name] = max(counts.get(name, 0), count)
+    except (KeyError, TypeError, ValueError, AttributeError):
+        pass
+    return counts
 
 
 def configured_tick_topics() -> tuple[str, ...]:

@@ -161,6 +161,7 @@ class RecorderNode(Node):
             matched = topic.handle.get_publisher_count()
             if matched != topic.matched:
                 topic.matched = matched
+                self.counter.publishers(topic.name, matched)  # losses: see wheelleg_bag.gaps
                 self.get_logger().info(f"{topic.name}: {matched} publisher(s) matched")
         for name, types in self.get_topic_names_and_types():
             topic = self.topics.get(name)
@@ -283,6 +284,8 @@ class RecorderNode(Node):
                 missing += m
                 lost += n
                 stamp = counter.stamps.last_ns
+        if not counter.tick and max(counter.publishers, counter.sequences.publishers) > 1:
+            lost = 0  # several publishers joined late: not told apart (see gaps.py)
         # (what publishers sent before the recorder matched them is in the closing
         # line: a lockstep simulator's first start state is sent again, not missing)
         if missing or lost:
