@@ -9,13 +9,33 @@
     control_rate: 500.0
     # Lockstep: publish the state of step k, step when the command for k arrives.
     lockstep: true
-    # Wall time to wait for that command before stepping without it [s]. Long enough
-    # for a loaded 2-core machine (a controller tick takes ~1 ms).
-    lockstep_timeout: 0.5
-    # Free-running mode only: sim seconds per wall second [-]. The simulator steps one
-    # control period per wall tick of 1 / (control_rate * real_time_factor) and never
-    # steps faster to catch up (a tick missed by more than a period = an overrun).
-    # Before the first command the start state is republished every lockstep_timeout.
+    # Lockstep: wall time to wait for that command while its commander (the publisher
+    # that sent the first command) is in the ROS graph, before stepping without it [s].
+    # The wait rests on the command's arrival; this bounds only a commander that hangs
+    # (alive in the graph, not answering; e.g. SIGSTOP, or SIGKILL until DDS notices).
+    # Generous, so that no load a machine survives reaches it: measured on 2 cores
+    # (longest wait for an answer, after the first): 8 ms quiet, 48-51 ms for simulator
+    # + controller and 116 ms for the whole graph (planner and scenario player at nice
+    # 19) with 6 busy-loop processes (each process then gets ~1/4 of a core); 5 s is 40x
+    # that. A wait beyond 1 s is a WARN on diagnostics. After a time-out, and while no
+    # commander is in the graph, the simulator steps at real time (real_time_factor)
+    # with the held, then the safe command, until the commander answers again.
+    lockstep_timeout: 5.0
+    # Republish the start state this often until the first command comes [s wall]
+    # (both modes): more often than the controller's stale_timeout (0.5 s), so that a
+    # controller waiting for its first plan never sees its inputs go stale.
+    start_state_period: 0.1
+    # Look at the publishers of joint_commands (the ROS graph) this often [s wall]: a
+    # second publisher is an ERROR on diagnostics and in the log within this time.
+    graph_check_period: 0.5
+    # One commander: take each joint_commands message with its publisher's GID (rcl's
+    # message info; rclpy Jazzy drops it, see wheelleg_sim/command_inbox.py) and apply
+    # only the commander's. false: publishers are not told apart (reported as such).
+    attribute_commands: true
+    # Sim seconds per wall second [-], free-running (and lockstep without a commander).
+    # The simulator steps one control period per wall tick of 1 / (control_rate *
+    # real_time_factor) and never steps faster to catch up (a tick missed by more than
+    # a period = an overrun).
     real_time_factor: 1.0
     # /clock publish rate [Hz of sim time]: /clock goes out when sim time crosses a
     # multiple of 1/clock_rate (and for every start state); 0 or >= control_rate =

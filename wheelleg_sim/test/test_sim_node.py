@@ -8,6 +8,8 @@ import sys
 import numpy as np
 import pytest
 
+from sim_client import SimClient
+
 from wheelleg_common.params import config_dir
 from wheelleg_common.testing import REPO
 from wheelleg_common.joints import JOINT_NAMES
@@ -17,79 +19,6 @@ pytestmark = pytest.mark.dds
 PERIOD_NS = 2_000_000  # config/sim.yaml: control_rate 500 Hz
 TIMEOUT = 0.3  # lockstep_timeout for these tests [s wall]
 HOLD = 0.005  # gate.hold_time for these tests [s sim]: 2.5 control periods
-
-
-class SimClient:
-    """Subscribes to the simulator's outputs and answers its states."""
-
-    def __init__(self, ros_client) -> None:
-        from diagnostic_msgs.msg import DiagnosticArray
-        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-        from rosgraph_msgs.msg import Clock
-        from sensor_msgs.msg import Imu, JointState
-        from std_msgs.msg import String
-
-        self.ros = ros_client
-        node = ros_client.node
-        self.JointState = JointState
-        self.states: list = []
-        self.imus: list = []
-        self.clocks: list = []
-        self.diagnostics: list = []
-        self.description: list = []
-        reliable = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
-        latched = QoSProfile(
-            depth=1,
-            reliability=ReliabilityPolicy.RELIABLE,
-            durability=DurabilityPolicy.TRANSIENT_LOCAL,
-        )
-        node.create_subscription(JointState, "joint_states", self.states.append, reliable)
-        node.create_subscription(Imu, "imu/data", self.imus.append, reliable)
-        node.create_subscription(Clock, "/clock", self.clocks.append, reliable)
-        node.create_subscription(DiagnosticArray, "diagnostics", self.diagnostics.append, reliable)
-        node.create_subscription(String, "robot_description", self.description.append, latched)
-        self.pub = node.create_publisher(JointState, "joint_commands", reliable)
-
-    @staticmethod
-    def stamp_ns(msg) -> int:
-        return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-
-    def answer(self, efforts, names=JOINT_NAMES, stamp=None) -> None:
-        """Publish a command answering the latest state (or ``stamp``)."""
-        msg = self.JointState()
-        msg.header.stamp = stamp if stamp is not None else self.states[-1].header.stamp
-        msg.name = list(names)
-        msg.effort = [float(e) for e in efforts]
-        self.pub.publish(msg)
-
-    def next_state(self, timeout: float = 5.0):
-        """Wait for a state newer than the latest one seen; return it."""
-        latest = self.stamp_ns(self.states[-1])
-        self.ros.spin_until(
-            lambda: self.stamp_ns(self.states[-1]) > latest, timeout, "the next joint_states"
-        )
-        return self.states[-1]
-
-    def clock_ns(self) -> list[int]:
-        return [c.clock.sec * 1_000_000_000 + c.clock.nanosec for c in self.clocks]
-
-    def diag_values(self) -> list[dict[str, str]]:
-        """KeyValues of each simulator diagnostics message, with its level and message."""
-        out = []
-        for d in self.diagnostics:
-            for s in d.status:
-                if s.hardware_id == "wheelleg_sim":
-                    values = {kv.key: kv.value for kv in s.values}
-                    values["_level"] = s.level
-                    values["_message"] = s.message
-                    out.append(values)
-        return out
-
-    def warnings(self) -> list[str]:
-        from diagnostic_msgs.msg import DiagnosticStatus
-
-        return [s.message for d in self.diagnostics for s in d.status
-                if s.level == DiagnosticStatus.WARN]
 
 
 @pytest.fixture
@@ -158,7 +87,7 @@ def test_bad_commands_are_rejected_held_then_safe(sim):
     # Silence: the sim waits lockstep_timeout, then steps with the safe command.
     silent = client.next_state(timeout=TIMEOUT * 10)
     np.testing.assert_array_equal(np.asarray(silent.effort)[wheels], 0.0)
-    client.ros.spin_until(lambda: any("rejected" in w for w in client.warnings()), 5.0,
+    client.ros.spin_until(lambda: any("refused" in w for w in client.warnings()), 5.0,
                           "a diagnostics warning about the rejected command")
 
 
