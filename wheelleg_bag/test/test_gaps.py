@@ -63,7 +63,7 @@ def test_stall_gap_is_counted_and_told_lost_from_not_published():
     line = report.summary()
     assert "138 ticks missing, 128 messages lost" in line
     assert "/joint_states: 128 ticks missing (1 gap of 128); 128 lost" in line
-    assert "/joint_commands: 10 ticks missing (1 gap of 10); none lost: not published" in line
+    assert "/joint_commands: 10 ticks missing (1 gap of 10); 10 not published" in line
 
 
 def test_late_start_is_missing_at_start_and_sent_before_the_match():

@@ -253,11 +253,13 @@ class TopicReport:
                 lost.append(f"{self.lost} lost")
             if self.lost_before_match:
                 lost.append(f"{self.lost_before_match} sent before the recorder matched")
+            # what the sequences cover (not the end: no later message tells)
+            unpublished = self.missing + self.missing_at_start - self.lost_total
+            if unpublished > 0:
+                lost.append(f"{unpublished} not published")
             if lost:
                 text.append(", ".join(lost) + (f" ({self.publishers} publishers)"
                                                if self.publishers > 1 else ""))
-            elif text:
-                text.append("none lost: not published")
         if self.unreadable:
             text.append(f"{self.unreadable} without a readable stamp")
         return f"{self.topic}: {'; '.join(text)}"

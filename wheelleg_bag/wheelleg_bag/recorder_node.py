@@ -413,7 +413,8 @@ def main(args: list[str] | None = None) -> int:
         stop[0] = True
 
     for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        signal.signal(sig, on_signal)
+        if sig != signal.SIGHUP or signal.getsignal(sig) is not signal.SIG_IGN:  # nohup's rule
+            signal.signal(sig, on_signal)
     watch_parent()
     if parent_gone():
         print("recorder: the process that started it has ended: not recording", file=sys.stderr)

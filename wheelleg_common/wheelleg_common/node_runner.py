@@ -6,13 +6,15 @@ Shutdown. rclpy's own signal handlers shut the context down from the signal, whi
 callback may be running: a timer or subscription callback that publishes then raises
 ``RCLError: publisher's context is invalid`` (a traceback and exit status 1 in the
 planner, controller and simulator logs). Here rclpy installs no signal handler: the
-signal only sets a flag, the spin loop ends after the callback in progress, and the
-node and its timers are destroyed before rclpy is shut down, so that no callback runs
-against a dead context. A second signal interrupts at once (KeyboardInterrupt). A node
+signal only sets a flag, the spin loop ends after the callback in progress, the node
+waits (at most ``ACK_WAIT``) for its reliable subscribers to acknowledge what it
+published (the recorder gets the run's last ticks), and the node and its timers are
+destroyed before rclpy is shut down, so that no callback runs against a dead context. A second signal interrupts at once (KeyboardInterrupt). A node
 with its own ``run`` loop gets KeyboardInterrupt on the first signal, unless it installs
 handlers of its own (the simulator does). SIGHUP (a closed terminal or a dropped ssh
 session reaches every process of the job) is turned into SIGTERM, so that it ends a
-node as cleanly.
+node as cleanly; unless SIGHUP was ignored when the node started (nohup's rule:
+scripts/start.sh starts its nodes so, and stops them in order on its own SIGHUP).
 
 Parent watch (:func:`watch_parent`, Linux): the kernel sends the node SIGTERM when the
 process that started it ends, however it ends (``kill -9`` of scripts/start.sh
@@ -35,6 +37,10 @@ from typing import Callable, TypeVar
 N = TypeVar("N")
 
 PARENT_ENV = "WHEELLEG_PARENT_PID"  # the launcher's pid, if it wants the early check
+#: [s] at exit, how long a node waits for its reliable subscribers (the recorder) to
+#: acknowledge what it published: its writers' histories die with it, and a recorder a
+#: few hundred ms behind on a busy machine would lose the run's last ticks.
+ACK_WAIT = 2.0
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 _expected_parent: int | None = None
 
@@ -122,6 +128,7 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
         # No callback may run once the context is shut down: stop the executor, then
         # destroy the node (its timers, publishers, subscriptions), then shut down.
         executor.shutdown()
+        _wait_for_acks(node, ACK_WAIT)
         node.destroy_node()
         rclpy.try_shutdown()
         # Free what the node holds (native solvers and models too) while the interpreter
@@ -132,6 +139,24 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
         gc.unfreeze()
         gc.collect()
     return 0
+
+
+def _wait_for_acks(node, budget: float) -> None:
+    """Wait (``budget`` s in all) until every reliable subscriber has acknowledged what
+    the node's publishers sent (best-effort publishers return at once)."""
+    import time
+
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + budget
+    for publisher in list(node.publishers):
+        remaining = deadline - time.monotonic()
+        if remaining <= 0:
+            return
+        try:
+            publisher.wait_for_all_acked(Duration(nanoseconds=int(remaining * 1e9)))
+        except Exception:  # noqa: BLE001 - a publisher already gone, a context shut down
+            pass
 
 
 class _StopFlag:
@@ -147,7 +172,8 @@ class _StopFlag:
 def _install_signal_handlers(interrupt_first: bool) -> _StopFlag:
     """SIGINT/SIGTERM set the returned flag (``interrupt_first``: raise
     KeyboardInterrupt at once, for a node's own run loop); a second one raises
-    KeyboardInterrupt. SIGHUP becomes SIGTERM (to whichever handler SIGTERM has then)."""
+    KeyboardInterrupt. SIGHUP becomes SIGTERM (to whichever handler SIGTERM has then),
+    unless it is ignored already."""
     stop = _StopFlag()
 
     def on_stop(signum: int, _frame: object) -> None:
@@ -161,5 +187,6 @@ def _install_signal_handlers(interrupt_first: bool) -> _StopFlag:
 
     signal.signal(signal.SIGINT, on_stop)
     signal.signal(signal.SIGTERM, on_stop)
-    signal.signal(signal.SIGHUP, on_hangup)
+    if signal.getsignal(signal.SIGHUP) is not signal.SIG_IGN:  # nohup's rule (start.sh)
+        signal.signal(signal.SIGHUP, on_hangup)
     return stop
