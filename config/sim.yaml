@@ -37,6 +37,14 @@
     # real_time_factor) and never steps faster to catch up (a tick missed by more than
     # a period = an overrun).
     real_time_factor: 1.0
+    # History of joint_states, imu/data, ground_truth/odom, /clock and diagnostics
+    # [messages]: a reliable keep-last writer keeps the samples a subscriber has not
+    # acknowledged only up to its depth (it never blocks; a stalled reader, e.g. the
+    # recorder, loses the oldest). Measured in a lockstep run (RTF ~1.5, a reader of
+    # depth 5000 SIGSTOPped): depth 100 lost 300-930 of the joint_states over 0.5-1 s
+    # stalls, 1000 none (0.5 s and 1 s); 1000 = 2 s at 500 Hz (0.5 s at RTF 4); +1.8 MB
+    # resident.
+    publisher_depth: 1000
     # /clock publish rate [Hz of sim time]: /clock goes out when sim time crosses a
     # multiple of 1/clock_rate (and for every start state); 0 or >= control_rate =
     # every period. Each /clock costs ~20-40 us per subscriber process in the

@@ -95,7 +95,7 @@ from wheelleg_sim.commander import CommanderWatch, Publisher, gid_bytes
 from wheelleg_sim.description_files import urdf_path
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
 
-# Deep enough that a subscriber (e.g. the recorder) may pause ~0.2 s without losing data.
+#: joint_commands: the main loop takes every waiting command at each turn.
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
@@ -125,6 +125,7 @@ class SimNodeConfig:
     attribute_commands: take each command with its publisher's GID (one commander).
     real_time_factor: sim seconds per wall second: free-running, and lockstep without a
         commander.
+    publisher_depth: history of the state, /clock and diagnostics publishers [messages].
     clock_rate: /clock publish rate [Hz of sim time]; 0 or >= control_rate = every period.
     duration: sim time after which the node exits [s]; 0 = run until stopped.
     gui: open the PyBullet GUI (needs a display).
@@ -141,6 +142,7 @@ class SimNodeConfig:
     graph_check_period: float
     attribute_commands: bool
     real_time_factor: float
+    publisher_depth: int
     clock_rate: float
     duration: float
     gui: bool
@@ -163,6 +165,8 @@ class SimNodeConfig:
         for name in ("lockstep_timeout", "start_state_period", "graph_check_period"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0 s, got {getattr(self, name)}")
+        if not self.publisher_depth >= 1:
+            raise ValueError(f"publisher_depth must be >= 1, got {self.publisher_depth}")
         if not self.real_time_factor > 0:
             raise ValueError(f"real_time_factor must be > 0, got {self.real_time_factor}")
         if not self.clock_rate >= 0:
@@ -204,12 +208,14 @@ class SimulatorNode(Node):
         # Wall time of one control period at real_time_factor [s].
         self.wall_period = 1.0 / (c.control_rate * c.real_time_factor)
 
-        # Creation order = publish order: the controller's inputs first.
-        self.pub_joints = self.create_publisher(JointState, "joint_states", RELIABLE)
-        self.pub_imu = self.create_publisher(Imu, "imu/data", RELIABLE)
-        self.pub_odom = self.create_publisher(Odometry, "ground_truth/odom", RELIABLE)
-        self.pub_clock = self.create_publisher(Clock, "/clock", RELIABLE)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", RELIABLE)
+        # Creation order = publish order: the controller's inputs first. History of
+        # publisher_depth: a reliable subscriber (the recorder) may stall that long.
+        out = QoSProfile(depth=c.publisher_depth, reliability=ReliabilityPolicy.RELIABLE)
+        self.pub_joints = self.create_publisher(JointState, "joint_states", out)
+        self.pub_imu = self.create_publisher(Imu, "imu/data", out)
+        self.pub_odom = self.create_publisher(Odometry, "ground_truth/odom", out)
+        self.pub_clock = self.create_publisher(Clock, "/clock", out)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", out)
         self.pub_description = self.create_publisher(String, "robot_description", LATCHED)
         self.pub_description.publish(String(data=urdf.read_text()))
         # joint_commands: taken by the main loop itself, with each message's publisher.
