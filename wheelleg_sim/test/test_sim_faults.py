@@ -306,8 +306,8 @@ def test_a_killed_controller_gets_the_safe_command_at_error(launch, ros_client):
     controller = _controller(launch)
     ros_client.spin_until(lambda: now_ns(client) >= 100_000_000, 60.0,
                           "0.1 s of sim time with the controller")
-    assert latest(client).get("commander", "").startswith("/controller") or \
-        "commander: /controller" in node.output()
+    wait_diag(client, lambda v: v["commander"].startswith("/controller (gid "), 5.0,
+              "the controller named as the commander")
     controller.proc.send_signal(signal.SIGKILL)
     controller.proc.wait(10)
     values = wait_diag(client, lambda v: v["command_source"] == "safe", 10.0,
