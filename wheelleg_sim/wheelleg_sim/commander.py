@@ -116,6 +116,10 @@ class CommanderWatch:
 
     # -- messages ------------------------------------------------------------------
 
+    def in_graph(self, gid: bytes | None) -> bool:
+        """The last graph check saw the publisher ``gid`` (with its node's name)."""
+        return any(p.gid == gid and p.known for p in self.publishers or ())
+
     def is_foreign(self, gid: bytes | None) -> bool:
         """A message of ``gid`` comes from another publisher than the commander."""
         return (self.attributable and self.commander is not None and gid is not None

@@ -103,6 +103,8 @@ LATCHED = QoSProfile(
 COMMAND_TOPIC = "joint_commands"
 #: Lockstep: a wait for an answer longer than this is a WARN on diagnostics [s wall].
 STALL_REPORT = 1.0
+#: A command from a publisher the last graph check did not see: look again within [s].
+GRAPH_RECHECK = 0.05
 #: A refused or clamped command keeps diagnostics at WARN for this long [s wall].
 RECENT = 2.0
 
@@ -343,6 +345,9 @@ class SimulatorNode(Node):
         commander = self.commander
         if commander.is_foreign(gid):
             commander.foreign += 1
+            if not commander.in_graph(gid):  # a new publisher: look at the graph soon
+                self._next_graph_check = min(self._next_graph_check,
+                                             time.monotonic() + GRAPH_RECHECK)
             self._refuse("foreign", f"from {commander.label_of(gid)}, not the commander "
                                     f"{commander.commander_label}")
             return
