@@ -15,6 +15,56 @@
                                    #   with a warning or error always get one
     frame_id: "base_footprint"     # frame of the tracked reference in wbc/status: the
                                    #   natural frame, as planner.yaml frame_id
+    publisher_depth: 500           # history of joint_commands and wbc/status [messages]:
+                                   #   1 s at 500 Hz (sim.yaml control_rate; wbc/status
+                                   #   goes every tick while something is wrong), twice
+                                   #   the 0.5 s a reliable subscriber (the recorder) may
+                                   #   stall without losing a message: a reliable keep-last
+                                   #   writer keeps the unacknowledged samples only up to its
+                                   #   depth (it never blocks; a stalled reader loses the
+                                   #   oldest). Measured (reader SIGSTOPped for 2 s, 500 Hz):
+                                   #   depth 10 lost 996 of 2000 messages, 500 lost 2 (a
+                                   #   0.5 s stall fitted the shared-memory transport's
+                                   #   buffers at both: not a guarantee). Cost: publish time
+                                   #   unchanged (JointState + WbcStatus ~100-130 us median
+                                   #   at 10 and 500), +0.4 MB resident
+    attribute_plans: true          # take body_plan with each message's publisher GID (rclpy
+                                   #   jazzy's message info has none: through rcl, as the
+                                   #   simulator takes joint_commands, wheelleg_sim/
+                                   #   command_inbox.py): only the planner's GID plans.
+                                   #   false (or where that cannot be set up): a plain
+                                   #   subscription, plans attributed by what they say
+                                   #   (reference_supervisor.py)
+    planner_timeout: 1.0           # [s] planner silence (no body_reference, 100 Hz of sim
+                                   #   time: 100 missed, for this long of both wall and sim
+                                   #   time; or its body_plan publisher out of the graph
+                                   #   this long) that makes the controller stop the robot
+                                   #   itself (stop.*); 0 = never. Both clocks: a paused
+                                   #   simulation is not a dead planner, and a fast one
+                                   #   (RTF 4: 1 s sim = 0.25 s wall) does not make a busy
+                                   #   planner dead. Measured: start.sh on 2 cores at load
+                                   #   ~3 (the planner at nice 19), 40 s: longest gap
+                                   #   0.38 s wall / 0.50 s sim (diagnostics
+                                   #   body_reference_max_gap; half the timeout is logged):
+                                   #   0.5 s would stop the robot on a busy machine. At
+                                   #   2 m/s the robot goes 2 m more on the silent
+                                   #   planner's last plan (a plan stays valid) first
+    graph_period: 0.5              # [s wall] between two counts of the publishers of
+                                   #   body_plan, body_reference, joint_states, imu/data:
+                                   #   a second one is reported at ERROR within 1 s
+    diagnostics_period: 1.0        # [s wall] between two `diagnostics` messages (status
+                                   #   "controller", as the simulator and the planner)
+    diagnostics_warn_hold: 10.0    # [s wall] diagnostics level WARN this long after a
+                                   #   refused input, so that a reader at 1 Hz sees it (as
+                                   #   planner.yaml); wbc/status carries each refusal once
+    max_clock_jump: 1.0            # [s of sim time] largest forward step of the sensor
+                                   #   stamps (joint_states, imu/data; and of /clock with
+                                   #   use_sim_time) from the last accepted one; a larger one
+                                   #   is refused (wheelleg_common/sim_clock.py), as
+                                   #   planner.yaml max_clock_jump: states come every 2 ms
+    clock_resync_count: 20         # [-] consecutive refused stamps that form a timeline of
+                                   #   their own are followed (a restarted simulator: the
+                                   #   controller starts over), as planner.yaml
     plan_limits:                   # what a received body_plan may ask (plan_check.py)
       max_forward_speed: 3.0       # [m/s], as planner.max_forward_speed
       max_yaw_rate: 1.5            # [rad/s], as planner.max_yaw_rate
@@ -34,6 +84,19 @@
                                    #   max_vertical_acceleration over the 0.4 m from H0 leave
                                    #   at sqrt(2 x 40 x 0.4) = 5.7 m/s, 2 v / g = 1.15 s; the
                                    #   planner's highest jump (0.515 m) flies 0.575 s
+    stop:                          # the controlled stop when the planner is silent, and the
+                                   #   bounds of the blend back to its plan (stop_plan.py,
+                                   #   reference_blend.py). The first four are copies of
+                                   #   config/planner.yaml, the source of truth
+                                   #   (test_stop_plan.py checks them equal)
+      stand_height: 0.85           # H0 [m], planner.stand_height
+      max_forward_acceleration: 0.8  # [m/s^2], planner.max_forward_acceleration: 2 m/s
+                                   #   stops in 2/0.8 + 0.8/1.6 = 3.0 s
+      max_forward_jerk: 1.6        # [m/s^3], planner.max_forward_jerk
+      max_yaw_acceleration: 0.8    # [rad/s^2], planner.max_yaw_acceleration
+      max_height_speed: 0.1        # |torso z'| [m/s] back to H0 (outside a jump the
+                                   #   planner holds H0: only a blend from another height)
+      max_height_acceleration: 0.5  # |torso z''| [m/s^2]: 20 N of the 40 kg torso
     controller:
       gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
       ground_friction: 1.0         # Coulomb coefficient [-], as config/sim.yaml

@@ -129,10 +129,11 @@ def _plan_message(plan, revision: int):
 
 def test_plans_it_cannot_track_are_refused(launch, ros_client):
     """An all-zero body_plan (no knots), one with a NaN coefficient, one asking 1e6 m/s and
-    one with the torso on the ground (height 0) are refused with a log line naming the
-    reason: the controller keeps tracking the last valid plan (finite torques that hold
-    the torso, F_z ~ m_b g, and the tracked reference in wbc/status is the valid plan's),
-    instead of crouching to the ground or driving off."""
+    one with the torso on the ground (height 0) are refused with the reason in the next
+    wbc/status (and a throttled log line per kind): the controller keeps tracking the
+    last valid plan (finite torques that hold the torso, F_z ~ m_b g, and the tracked
+    reference in wbc/status is the valid plan's), instead of crouching to the ground or
+    driving off."""
     import dataclasses
 
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -165,16 +166,17 @@ def test_plans_it_cannot_track_are_refused(launch, ros_client):
            (_plan_message(ground, 5), "outside the legs' reach")]
     for k, (msg, reason) in enumerate(bad, start=1):
         pub.publish(msg)
-        f.ros.spin_until(lambda: reason in node.output(), 10.0, f"the refusal of '{reason}'")
+        f.ros.spin_until(lambda: f"body_plan: refused" in node.output(), 10.0, "a refusal")
         f.send(k)
-        f.ros.spin_until(lambda: len(f.commands) > k, 10.0, f"the answer to tick {k}")
+        f.ros.spin_until(lambda: len(f.commands) > k and any(
+            reason in s.message for s in f.status), 10.0, f"the refusal of '{reason}'")
     f.ros.spin_until(lambda: len(f.status) >= len(bad) + 1, 5.0, "the statuses")
     assert all(np.isfinite(c.effort).all() for c in f.commands)
     last = f.status[-1]
     assert last.virtual_wrench.force.z == pytest.approx(40.0 * 9.81, rel=0.1), \
         "still holding the torso up at the last valid plan"
     assert last.reference.torso_height == 0.85 and last.reference.forward_speed == 0.0
-    assert node.output().count("refused") >= len(bad)
+    assert "phases: 0 starts" in node.output()  # the first line of its kind
 
 
 def test_only_the_newest_state_is_answered(feeder):
