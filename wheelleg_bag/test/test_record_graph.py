@@ -47,12 +47,18 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
     # The recorder must have matched the simulator before sim time starts (the start
     # state goes out again every lockstep_timeout until a controller answers; step 0
     # sent before the match is not the recorder's to keep), and the controller's
-    # commands before its first answer.
+    # commands before its first answer: the simulator is held (SIGSTOP: no state reaches
+    # the new controller) until the recorder has matched the controller, as start.sh does
+    # (the controller answers as soon as it has a state; 88 first commands were missing).
     for topic in SIM_TOPICS:
         wait_for_output(ros_client, recorder, f"{topic}: 1 publisher(s) matched", 30.0)
-    launch("wheelleg_control.joint_hold_node", "--params-file",
-           str(config_dir() / "joint_hold.yaml"), "-p", "use_sim_time:=true")
-    wait_for_output(ros_client, recorder, "/joint_commands: 1 publisher(s) matched", 30.0)
+    sim.proc.send_signal(signal.SIGSTOP)
+    try:
+        launch("wheelleg_control.joint_hold_node", "--params-file",
+               str(config_dir() / "joint_hold.yaml"), "-p", "use_sim_time:=true")
+        wait_for_output(ros_client, recorder, "/joint_commands: 1 publisher(s) matched", 30.0)
+    finally:
+        sim.proc.send_signal(signal.SIGCONT)
     assert sim.proc.wait(timeout=60) == 0, sim.output()[-2000:]
     wait_for_output(ros_client, recorder, "/joint_states: 0 publisher(s) matched", 10.0)
     recorder.proc.send_signal(signal.SIGTERM)

@@ -164,36 +164,50 @@ class RecorderNode(Node):
                 self.counter.publishers(topic.name, matched)  # losses: see wheelleg_bag.gaps
                 self.get_logger().info(f"{topic.name}: {matched} publisher(s) matched")
         for name, types in self.get_topic_names_and_types():
-            topic = self.topics.get(name)
-            if topic is not None and name in self.writer and topic.offers:
-                continue
             if not self.selector.matches(name):
                 continue
             if len(types) != 1:
                 self._warn_once(name, f"{name} has several types {types}: not recorded")
                 continue
+            topic = self.topics.get(name)
+            if (topic is not None and topic.offers
+                    and self.count_publishers(name) <= topic.matched):
+                continue  # every publisher matched: nothing to do
             offers = self._offers(name)
             if not offers:
                 continue  # no publisher (yet): its QoS is unknown
             if topic is None:
                 self._subscribe(name, types[0], request_for_offers(offers), offers)
                 continue
-            if not topic.offers:
-                topic.offers = offers
+            topic.offers = offers
+            if name in self.writer:
+                self.writer.set_offered_qos(name, offers)
+            if types[0] != topic.type_name:
                 if name in self.writer:
-                    self.writer.set_offered_qos(name, offers)
+                    self._warn_once(f"type {name}", f"{name} is now {types[0]}: recorded as "
+                                    f"{topic.type_name} (its type in the bag) only")
+                    continue
             wanted = request_for_offers(offers)
-            if wanted != topic.qos or types[0] != topic.type_name:
-                self._drain(topic)  # what the old subscription holds is recorded first
-                if name in self.writer:
-                    continue  # recording already: keep the subscription and its type
-                self.subscriber.destroy_subscription(topic.handle)
-                del self.topics[name]
-                self._subscribe(name, types[0], wanted, offers)
-                self.get_logger().info(
-                    f"{name}: subscribed again as {types[0]} {wanted.describe()} to match "
-                    "its publishers"
-                )
+            # A publisher the subscription cannot match (a volatile one after a transient
+            # local subscription, a best-effort one after a reliable one) would go
+            # unrecorded: subscribe again. A matching subscription of a topic in the bag is
+            # kept (a new transient local one would replay what is recorded already).
+            unmatchable = ((topic.qos.reliable and not wanted.reliable)
+                           or (topic.qos.transient_local and not wanted.transient_local))
+            if wanted == topic.qos and types[0] == topic.type_name:
+                continue  # discovery still matching it
+            if name in self.writer and not unmatchable:
+                continue
+            self._drain(topic)  # what the old subscription holds is recorded first
+            self.subscriber.destroy_subscription(topic.handle)
+            del self.topics[name]
+            type_name = topic.type_name if name in self.writer else types[0]
+            self._subscribe(name, type_name, wanted, offers)
+            if name in self.topics:
+                self.topics[name].received = topic.received
+            self.get_logger().info(
+                f"{name}: subscribed again as {type_name} {wanted.describe()} to match its "
+                "publishers")
 
     def _subscribe(
         self, name: str, type_name: str, qos: QosChoice, offers: list[QosProfile]
