@@ -25,8 +25,18 @@ Options:
   -h, --help        this text
 
 Environment: ROS_AUTOMATIC_DISCOVERY_RANGE defaults to LOCALHOST (DDS stays on this
-machine). Logs of each node go to out/<date-time>/. Every topic is recorded to the bag
-bags/<date-time>/ (scripts/bag info|plot BAG, scripts/replay BAG).
+machine). Logs of each node go to out/<date-time>/ ($WHEELLEG_RUNS_DIR instead of out/).
+Every topic is recorded to the bag bags/<date-time>/ ($WHEELLEG_BAGS_DIR instead of
+bags/; scripts/bag info|plot BAG, scripts/replay BAG); the recorder's
+closing line and the metrics say what the recording misses ("recording gaps: ...").
+
+A node that dies is named at once ("[start] ERROR: the planner (pid N) died ...").
+The recorder's or the controller's death stops the run (exit status 1; a bag the
+recorder could not close is recovered); the planner's or the scenario player's is
+reported and the run goes on (the controller stops the robot), and start.sh exits 1.
+Every node ends with start.sh, however it ends (kill -9 included: each node watches
+its parent). Exit status: 0 done (1 if the metrics say the robot fell), 1 a node died,
+2 bad options, the simulator's status if it failed, 129/130 on HUP/INT/TERM.
 USAGE
 }
 
@@ -51,8 +61,15 @@ done
 # shellcheck source=bootstrap.sh
 source "$root/scripts/bootstrap.sh"
 
-run_dir="$root/out/$(date +%Y%m%d-%H%M%S)"
-mkdir -p "$run_dir"
+# out/<date-time>/ (logs) and bags/<date-time>/ (the bag), "-2", "-3", ... added when
+# another run started in the same second.
+runs_root="${WHEELLEG_RUNS_DIR:-$root/out}" ; bags_root="${WHEELLEG_BAGS_DIR:-$root/bags}"
+mkdir -p "$runs_root" "$bags_root"
+run_name="$(date +%Y%m%d-%H%M%S)" ; n=1
+while [ -e "$bags_root/$run_name" ] || ! mkdir "$runs_root/$run_name" 2>/dev/null; do
+  n=$((n + 1)) ; run_name="$(date +%Y%m%d-%H%M%S)-$n"
+done
+run_dir="$runs_root/$run_name"
 common=(--ros-args)
 if [ -n "$ns" ]; then
   [ "${ns#/}" = "$ns" ] && ns="/$ns"  # ROS wants an absolute namespace
@@ -80,7 +97,10 @@ planner_args=("${common[@]}" --params-file "$root/config/planner.yaml" "${sim_ti
 scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml")
 
 # --- stopping: SIGINT to every node, SIGKILL after 5 s; no node outlives this script ---
-pids=() ; names=() ; sim_pid=""
+# Each node also watches this script (wheelleg_common.node_runner.watch_parent: SIGTERM
+# from the kernel when it ends, SIGKILL included; WHEELLEG_PARENT_PID if it ended before).
+export WHEELLEG_PARENT_PID=$$
+pids=() ; names=() ; sim_pid="" ; sim_held=false ; guard_pid=""
 stop_one() {  # pid name: SIGINT, then SIGKILL after 5 s, saying so
   local pid="$1" name="$2"
   kill -0 "$pid" 2>/dev/null || { wait "$pid" 2>/dev/null || true; return 0; }
@@ -103,40 +123,82 @@ stop_all() {  # the simulator first (its deadline totals stay clean), then the r
   for i in "${waiters[@]}"; do wait "$i" 2>/dev/null || true; done
   pids=() ; names=()
 }
+# The simulator held (SIGSTOP) while the controller joins: see "the controller's first
+# commands in the bag" below.
+hold_sim() {
+  kill -STOP "$sim_pid" 2>/dev/null || return 0
+  sim_held=true
+  ( while kill -0 $$ 2>/dev/null; do sleep 0.2; done; kill -CONT "$sim_pid" 2>/dev/null ) &
+  guard_pid=$!
+}
+release_sim() {
+  $sim_held || return 0
+  kill -CONT "$sim_pid" 2>/dev/null || true
+  sim_held=false
+  kill "$guard_pid" 2>/dev/null || true
+  wait "$guard_pid" 2>/dev/null || true
+}
 stopping=false
 cleanup() {  # on exit, Ctrl-C, kill, or a closed terminal / dropped ssh session
   $stopping && return 0
   stopping=true
+  release_sim  # a stopped process takes no SIGINT
   stop_all
   sleep 0.2  # the tee of the simulator's log
   grep -h "deadline summary" "$run_dir/simulator.log" 2>/dev/null \
     | sed 's/^.*\]: /[start] simulator /' || true
   if [ -n "${rec_pid:-}" ]; then  # recorder (wheelleg_bag): last, after every other node
     stop_one "$rec_pid" recorder
-    grep "closed " "$run_dir/recorder.log" | sed 's/^.*\]: /[start] recorder: /' || true
-    echo "[start] bag: $bag_dir"
     rec_pid=""
   fi
+  if [ -n "${bag_dir:-}" ] && [ -d "$bag_dir" ]; then
+    grep "closed " "$run_dir/recorder.log" | sed -e 's/^.*\]: /[start] recorder: /' \
+      -e 's/; recording gaps: /\n[start] recording gaps: /' || true
+    if [ ! -f "$bag_dir/metadata.yaml" ]; then  # the recorder died without closing it
+      echo "[start] the bag was not closed: recovering it (scripts/bag recover)" >&2
+      python -m wheelleg_bag.bag recover "$bag_dir" | sed 's/^/[start] /' || true
+    fi
+    echo "[start] bag: $bag_dir"
+  fi
+}
+describe_exit() {  # exit status -> "exit status N" or "killed by SIGX"
+  if [ "$1" -gt 128 ] && [ "$1" -lt 160 ]; then echo "killed by SIG$(kill -l $(($1 - 128)))"
+  else echo "exit status $1"; fi
+}
+report_death() {  # name pid status log: the line that names a node that died, its last lines
+  echo "[start] ERROR: the $1 (pid $2) died ($(describe_exit "$3")); last lines of $4:" >&2
+  tail -n 5 "$4" 2>/dev/null | sed 's/^/[start]   /' >&2 || true
 }
 rec_pid="" ; bag_dir=""
 trap 'cleanup' EXIT
 trap 'echo "[start] interrupted: stopping the nodes" >&2; cleanup; exit 130' INT TERM
-trap 'cleanup; exit 129' HUP
-# Nodes off the control loop (recorder, planner, scenario player) run at a lower CPU
-# priority (nice 19, the lowest), so that on a busy machine the simulator and the controller get a
-# core when a control period needs one (the recorder has 2 s of queue per topic; the
-# planner speaks only when a command comes).
+trap 'echo "[start] hangup (SIGHUP): stopping the nodes" >&2 || true; cleanup; exit 129' HUP
+# Nodes off the control loop (planner, scenario player) run at a lower CPU priority
+# (nice 19, the lowest), so that on a busy machine the simulator and the controller get
+# a core when a control period needs one (the planner speaks only when a command comes).
+# The recorder too when free-running (deadlines come first there; it has its
+# subscriptions' depth of slack, and what it loses is counted and reported). In
+# lockstep nothing waits on the wall clock and the recorder runs at normal priority: at
+# nice 19 on a busy machine (load 4 on 2 cores) its DDS threads starved for 0.2 s at a
+# time, and the simulator's writers (history 100) overwrote 142 ticks it never got.
 background=(nice -n 19)
+if $free; then rec_priority=(nice -n 19); else rec_priority=(); fi
+# A node is started (in the background: "hup_ignored ... &") with SIGHUP ignored: a closed
+# terminal or a dropped ssh session reaches this script, which stops the nodes in order
+# (the recorder last, its bag complete), and not each node at once. (A node run by
+# hand ends cleanly on SIGHUP; ignored at its start, it stays ignored: nohup's rule.)
+hup_ignored() { trap '' HUP; exec "$@"; }
+logs=()
 start_node() {  # name log module args...: start a node off the control loop
   local name="$1" log="$2"; shift 2
-  "${background[@]}" python -m "$@" >"$log" 2>&1 &
-  pids+=($!) ; names+=("$name")
+  hup_ignored "${background[@]}" python -m "$@" >"$log" 2>&1 &
+  pids+=($!) ; names+=("$name") ; logs+=("$log")
 }
 
 # --- recorder (wheelleg_bag): started first, stopped last so that the bag is complete ---
-bag_dir="$root/bags/$(basename "$run_dir")"
+bag_dir="$bags_root/$run_name"
 start_recorder() {
-  "${background[@]}" python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
+  hup_ignored "${rec_priority[@]}" python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
     -p "output:=$bag_dir" >"$run_dir/recorder.log" 2>&1 &
   rec_pid=$!
   for _ in $(seq 300); do  # until it says it is subscribed and writing (<= 30 s)
@@ -153,9 +215,9 @@ if $record; then start_recorder; fi
 
 echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
 start_node planner "$run_dir/planner.log" wheelleg_planner.planner_node "${planner_args[@]}"
-python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(tee "$run_dir/simulator.log") 2>&1 &
+hup_ignored python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
 sim_pid=$!
-pids+=($sim_pid) ; names+=(simulator)
+pids+=($sim_pid) ; names+=(simulator) ; logs+=("$run_dir/simulator.log")
 start_node "scenario player" "$run_dir/scenario.log" wheelleg_planner.scenario_node "${scenario_args[@]}"
 # Sim time starts with the controller's first command. Before that the scenario player
 # must reach the planner and see /clock, or its first commands would be lost.
@@ -164,18 +226,100 @@ for _ in $(seq 300); do
   kill -0 "$sim_pid" 2>/dev/null || break
   sleep 0.1
 done
-python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &  # in the loop
-pids+=($!) ; names+=(controller)
 
-status=0
-wait "$sim_pid" || status=$?
+# --- the controller's first commands in the bag ---
+# The controller answers the simulator's start state as soon as it has matched the
+# simulator, and that first command starts sim time. Its publishers are volatile: what
+# they send before the recorder has matched them never reaches the bag (on a busy
+# machine the recorder, at nice 19, matched a new node up to 0.6 s late: the first
+# 20-300 joint_commands were missing). So the simulator is held (SIGSTOP: it sends no
+# state, and no robot_description, to the new controller) until the recorder says it
+# has matched the controller's publishers; a guard resumes it should this script die
+# meanwhile (a stopped process would not take the SIGTERM of its parent watch).
+recorded() {  # topic (relative): the recorder has subscribed to it
+  grep -qF "subscribed to ${ns}/$1 " "$run_dir/recorder.log" 2>/dev/null
+}
+matched_by_recorder() {  # topic (relative): the recorder has matched a publisher of it
+  grep -qE ": ${ns}/$1: [1-9][0-9]* publisher\(s\) matched" "$run_dir/recorder.log"
+}
+gate=()
+if $record; then
+  for topic in joint_commands wbc/status; do
+    [ "$controller" = hold ] && [ "$topic" = wbc/status ] && continue
+    recorded "$topic" && gate+=("$topic")
+  done
+fi
+[ ${#gate[@]} -gt 0 ] && hold_sim
+hup_ignored python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &  # in the loop
+ctl_pid=$!
+pids+=($ctl_pid) ; names+=(controller) ; logs+=("$run_dir/controller.log")
+if $sim_held; then
+  waited=0
+  while [ "$waited" -lt 300 ]; do  # <= 30 s
+    ready=true
+    for topic in "${gate[@]}"; do matched_by_recorder "$topic" || ready=false; done
+    $ready && break
+    kill -0 "$ctl_pid" 2>/dev/null || break
+    { [ -n "$rec_pid" ] && kill -0 "$rec_pid" 2>/dev/null; } || break
+    sleep 0.1; waited=$((waited + 1))
+  done
+  if ! $ready && kill -0 "$ctl_pid" 2>/dev/null && kill -0 "$rec_pid" 2>/dev/null; then
+    echo "[start] WARNING: the recorder has not matched the controller's ${gate[*]} after" \
+      "$((waited / 10)) s: its first commands may be missing from the bag" >&2
+  fi
+  release_sim
+fi
+
+# --- the run: until the simulator ends; a node that dies is named at once ---
+status=0 ; died=() ; fatal=""
+watch_run() {
+  local i s
+  while :; do
+    if ! kill -0 "$sim_pid" 2>/dev/null; then wait "$sim_pid" || status=$?; return 0; fi
+    if [ -n "$rec_pid" ] && ! kill -0 "$rec_pid" 2>/dev/null; then
+      s=0; wait "$rec_pid" || s=$?
+      echo "[start] ERROR: the recorder (pid $rec_pid) ended ($(describe_exit "$s")) before" \
+        "the run did: the rest of the run would not be recorded; stopping the run" >&2
+      tail -n 5 "$run_dir/recorder.log" | sed 's/^/[start]   /' >&2 || true
+      rec_pid=""
+      died+=(recorder) ; fatal=recorder ; return 0
+    fi
+    for i in "${!pids[@]}"; do
+      [ "${pids[$i]}" = "$sim_pid" ] && continue
+      kill -0 "${pids[$i]}" 2>/dev/null && continue
+      s=0; wait "${pids[$i]}" || s=$?
+      local name="${names[$i]}" pid="${pids[$i]}" log="${logs[$i]}"
+      unset 'pids[i]' 'names[i]' 'logs[i]'
+      [ "$name" = "scenario player" ] && [ "$s" -eq 0 ] && continue  # its scenario is over
+      report_death "$name" "$pid" "$s" "$log"
+      died+=("$name")
+      if [ "$name" = controller ]; then
+        echo "[start] ERROR: no controller: stopping the run" >&2
+        fatal=controller ; return 0
+      fi
+      echo "[start] the run goes on without the $name (the controller stops the robot)" >&2
+    done
+    sleep 0.2
+  done
+}
+watch_run
 cleanup  # every node, then the recorder; prints the simulator's deadline summary
+if [ -n "$fatal" ]; then
+  echo "[start] ERROR: the run was stopped: the $fatal died; logs in $run_dir" >&2
+  exit 1
+fi
 if [ "$status" -ne 0 ]; then
   echo "[start] simulator exited with status $status; see $run_dir" >&2
   exit "$status"
 fi
 echo "[start] done; logs in $run_dir"
-if $record && [ "$controller" = wbc ]; then
-  python -m wheelleg_bag.metrics_report "$bag_dir" --json "$run_dir/metrics.json" || status=$?
-  exit "$status"
+if [ ${#died[@]} -gt 0 ]; then
+  status=1
+  echo "[start] ERROR: died during the run: ${died[*]}; logs in $run_dir" >&2
 fi
+if $record && [ "$controller" = wbc ]; then
+  scored=0
+  python -m wheelleg_bag.metrics_report "$bag_dir" --json "$run_dir/metrics.json" || scored=$?
+  [ "$status" -eq 0 ] && status=$scored
+fi
+exit "$status"
