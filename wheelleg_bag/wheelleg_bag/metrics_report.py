@@ -56,7 +56,7 @@ def tracked_reference(bag: Bag) -> series.Series | None:
         return series._load(bag, series.WBC, lambda m: {
             "phase": m.reference.phase, "torso_height": m.reference.torso_height,
             "forward_speed": m.reference.forward_speed,
-        })
+        }, keep=series.tick_status())
     except AttributeError:  # an older WbcStatus without `reference`
         return series.body_reference(bag)
 

@@ -118,9 +118,24 @@ def wbc_status(bag: Bag) -> Series | None:
                 out[f"{side}_{key}"] = value
         return out
 
-    # A safe-command status sent because the inputs stopped (stale) answers no state: it
-    # is stamped 0 and is not a tick (at the end of every run the simulator stops first).
-    return _load(bag, WBC, row, keep=lambda m: _stamp(m) > 0 or m.level != LEVEL_ERROR)
+    return _load(bag, WBC, row, keep=tick_status())
+
+
+def tick_status():
+    """A ``keep`` for wbc/status: the statuses of controller ticks only. A safe-command
+    status sent because the inputs stopped (stale: at the end of every run the simulator
+    stops first) answers no state: it is stamped 0, or with the last state answered,
+    whose own status came first; so a stamp 0 error and any repeated stamp are left out."""
+    seen: set[float] = set()
+
+    def keep(m) -> bool:
+        stamp = _stamp(m)
+        if stamp in seen or (stamp <= 0 and m.level == LEVEL_ERROR):
+            return False
+        seen.add(stamp)
+        return True
+
+    return keep
 
 
 def robot_description(bag: Bag) -> str | None:
