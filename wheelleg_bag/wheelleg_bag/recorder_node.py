@@ -325,8 +325,19 @@ class RecorderNode(Node):
         self.get_logger().warning("recording gap: " + "; ".join(parts))
 
     def take_all(self) -> int:
-        """One round: take what every subscription holds; how many messages."""
-        return sum(self._drain(topic) for topic in list(self.topics.values()))
+        """One round: take what every subscription holds; how many messages. A topic
+        whose subscription fails is named (once) and the others go on; only a failing
+        bag file (OSError) ends the recording."""
+        total = 0
+        for topic in list(self.topics.values()):
+            try:
+                total += self._drain(topic)
+            except OSError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - e.g. an rcl error of one subscription
+                self._warn_once(f"take {topic.name} {type(exc).__name__}",
+                                f"{topic.name}: taking failed ({type(exc).__name__}: {exc})")
+        return total
 
     def discover_safely(self) -> None:
         """:meth:`discover`, an error in it logged (the recording goes on)."""
