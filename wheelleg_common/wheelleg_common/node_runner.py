@@ -18,7 +18,8 @@ scripts/start.sh starts its nodes so, and stops them in order on its own SIGHUP)
 
 Parent watch (:func:`watch_parent`, Linux): the kernel sends the node SIGTERM when the
 process that started it ends, however it ends (``kill -9`` of scripts/start.sh
-included), so that no node outlives its launcher. A launcher that exports
+included), so that no node outlives its launcher (Linux counts the thread that
+started the node: a launcher thread that ends ends its nodes). A launcher that exports
 ``WHEELLEG_PARENT_PID`` (start.sh does) also covers a parent that died before the
 node got that far: the node then exits at once (:func:`parent_gone`).
 
