@@ -158,7 +158,11 @@ class PlannerNode(Node):
         self.next_reference_ns = 0
         self.reference_period_ns = round(1e9 / self.config.reference_rate)
         self.pub_plan = self.create_publisher(BodyPlan, "body_plan", LATCHED)
-        self.pub_reference = self.create_publisher(BodyReference, "body_reference", RELIABLE)
+        # 1 s at 100 Hz: a reliable subscriber (the recorder) stalled for 0.5 s loses
+        # nothing (at depth 10 it lost 4-17 per run under load)
+        self.pub_reference = self.create_publisher(
+            BodyReference, "body_reference",
+            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self.pub_status = self.create_publisher(JumpStatus, "jump_status", RELIABLE)
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, "diagnostics", RELIABLE)
         self.create_subscription(String, "robot_description",
