@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from wheelleg_common.input_faults import InputFaults
+from wheelleg_common.sim_clock import SimClockConfig
 
 OK, WARN, ERROR = 0, 1, 2
 LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
@@ -33,6 +34,30 @@ class DiagnosticsConfig:
         for name in ("period", "warn_hold"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"diagnostics.{name} must be > 0 s, got {getattr(self, name)}")
+
+
+class InputGuardParams:
+    """The /clock check and diagnostics parameters both nodes share, as their configs'
+    fields max_clock_jump [s of sim time], clock_resync_count [-], diagnostics_period and
+    diagnostics_warn_hold [s of wall time]; call check_input_guard() in __post_init__."""
+
+    max_clock_jump: float
+    clock_resync_count: int
+    diagnostics_period: float
+    diagnostics_warn_hold: float
+
+    @property
+    def sim_clock(self) -> SimClockConfig:
+        return SimClockConfig(max_jump=self.max_clock_jump, resync_count=self.clock_resync_count)
+
+    @property
+    def diagnostics(self) -> DiagnosticsConfig:
+        return DiagnosticsConfig(period=self.diagnostics_period,
+                                 warn_hold=self.diagnostics_warn_hold)
+
+    def check_input_guard(self) -> None:
+        """ValueError if either config is invalid (their own checks)."""
+        _ = self.sim_clock, self.diagnostics
 
 
 @dataclass(frozen=True)

@@ -62,9 +62,9 @@ from wheelleg_common.input_faults import InputFaults, non_finite, stamp_problem
 from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.plan_message import plan_to_message, reference_message
-from wheelleg_common.sim_clock import SimClock, SimClockConfig
+from wheelleg_common.sim_clock import SimClock
 from wheelleg_planner.config import PlannerConfig, PlannerRobot
-from wheelleg_planner.input_report import DiagnosticsConfig, InputReport
+from wheelleg_planner.input_report import InputGuardParams, InputReport
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import JumpDecision, JumpPlanner, JumpRequest, PhaseChange
 from wheelleg_planner.validation import command_problem
@@ -79,7 +79,7 @@ WALL_STAMP_WINDOW = 86400.0
 
 
 @dataclass(frozen=True)
-class PlannerNodeConfig:
+class PlannerNodeConfig(InputGuardParams):
     """Parameters of the planner node (``config/planner.yaml``).
 
     reference_rate: body_reference rate [Hz] (of sim time with use_sim_time: one sample
@@ -110,17 +110,8 @@ class PlannerNodeConfig:
     diagnostics_period: float
     diagnostics_warn_hold: float
 
-    @property
-    def sim_clock(self) -> SimClockConfig:
-        return SimClockConfig(max_jump=self.max_clock_jump, resync_count=self.clock_resync_count)
-
-    @property
-    def diagnostics(self) -> DiagnosticsConfig:
-        return DiagnosticsConfig(period=self.diagnostics_period,
-                                 warn_hold=self.diagnostics_warn_hold)
-
     def __post_init__(self) -> None:
-        _ = self.sim_clock, self.diagnostics  # their own checks raise ValueError
+        self.check_input_guard()
         if not self.reference_rate > 0:
             raise ValueError(f"reference_rate must be > 0 Hz, got {self.reference_rate}")
         for name in ("command_lead", "max_schedule_ahead", "max_command_age", "plan_history"):

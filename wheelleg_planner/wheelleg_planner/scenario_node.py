@@ -44,8 +44,8 @@ from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import (config_dir, dataclass_from_params, node_parameters,
                                     read_params_file)
 from wheelleg_common.scenario import Scenario
-from wheelleg_common.sim_clock import SimClock, SimClockConfig
-from wheelleg_planner.input_report import DiagnosticsConfig, InputReport
+from wheelleg_common.sim_clock import SimClock
+from wheelleg_planner.input_report import InputGuardParams, InputReport
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
@@ -57,7 +57,7 @@ PLAYER_KEYS = ("max_clock_jump", "clock_resync_count", "diagnostics_period",
 
 
 @dataclass(frozen=True)
-class ScenarioNodeConfig:
+class ScenarioNodeConfig(InputGuardParams):
     """lead_time: how early jump commands are sent, stamped with their due time [s].
     max_clock_jump, clock_resync_count: the /clock check [s of sim time, -]
         (wheelleg_common.sim_clock.SimClockConfig: max_jump, resync_count).
@@ -71,17 +71,8 @@ class ScenarioNodeConfig:
     diagnostics_period: float
     diagnostics_warn_hold: float
 
-    @property
-    def sim_clock(self) -> SimClockConfig:
-        return SimClockConfig(max_jump=self.max_clock_jump, resync_count=self.clock_resync_count)
-
-    @property
-    def diagnostics(self) -> DiagnosticsConfig:
-        return DiagnosticsConfig(period=self.diagnostics_period,
-                                 warn_hold=self.diagnostics_warn_hold)
-
     def __post_init__(self) -> None:
-        _ = self.sim_clock, self.diagnostics  # their own checks raise ValueError
+        self.check_input_guard()
 
 
 def player_parameters(params: dict) -> dict:
