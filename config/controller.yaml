@@ -1,5 +1,6 @@
 # Whole-body torque controller (wheelleg_control/whole_body_controller.py), paper §3.
-# Robot data (masses, lengths, hip offsets, torque limits) come from the URDF.
+# Robot data (masses, lengths, hip offsets, torque limits) come from the URDF; every
+# size-dependent value is derived from it (see plan_limits below).
 /**:
   ros__parameters:
     # --- Node (wheelleg_control/controller_node.py) ---------------------------------
@@ -65,54 +66,141 @@
     clock_resync_count: 20         # [-] consecutive refused stamps that form a timeline of
                                    #   their own are followed (a restarted simulator: the
                                    #   controller starts over), as planner.yaml
+    # plan_limits, stop and controller: DERIVED keys hold 0.0 = computed at start from the
+    # URDF (robot_description) and controller.design (wheelleg_control/
+    # controller_parameters.py), rounded to 6 significant digits; any other value
+    # overrides the derivation. The comment gives the default robot's (wheelleg.urdf)
+    # derived value. Units of the design block: L = L1 + L2 (thigh + shank), w0 =
+    # sqrt(g / L) (3.13 rad/s on the default robot), M the whole robot's mass, m_b the
+    # torso's, M g / 2 the static wheel load.
     plan_limits:                   # what a received body_plan may ask (plan_check.py)
-      max_forward_speed: 3.0       # [m/s], as planner.max_forward_speed
-      max_yaw_rate: 1.5            # [rad/s], as planner.max_yaw_rate
+      max_forward_speed: 0.0       # [m/s] derived: the planner's max_forward_speed (3.0)
+      max_yaw_rate: 0.0            # [rad/s] derived: the planner's max_yaw_rate (1.5)
       max_tilt: 0.5                # |roll|, |pitch| reference [rad]: well inside the
                                    #   0.8 rad that metrics.py calls a fall
-      max_vertical_acceleration: 40.0  # |torso z''| [m/s^2]: the 0.45 m jump plans 25
-                                   #   (takeoff) and 28 (buffer); 40 x 40 kg = 1600 N ~ the
-                                   #   QP's 2 x f_z_max minus the weight
+      max_vertical_acceleration: 40.0  # |torso z''| [m/s^2] (an acceleration: the same
+                                   #   for a similar robot): the 0.45 m jump plans 25
+                                   #   (takeoff) and 28 (buffer) on the default robot
       max_forward_acceleration: 8.0  # |forward speed'| [m/s^2]: on the ground the wheels
                                    #   give at most the QP's friction cone, 0.8 mu g = 7.8;
                                    #   the planner ramps at 0.8 and its whole-body flight
                                    #   speed reaches 4.5 (0.515 m jump)
-      max_yaw_acceleration: 38.0   # |yaw rate'| [rad/s^2]: controller.yaw.moment_max 40 N m
-                                   #   over the robot's 1.04 kg m^2 (yaw_control.py) is all
-                                   #   the wheels can turn it; the planner ramps at 0.8
-      max_flight_time: 1.2         # longest FLIGHT phase [s]: straight legs launched at
-                                   #   max_vertical_acceleration over the 0.4 m from H0 leave
-                                   #   at sqrt(2 x 40 x 0.4) = 5.7 m/s, 2 v / g = 1.15 s; the
-                                   #   planner's highest jump (0.515 m) flies 0.575 s
+      max_yaw_acceleration: 0.0    # |yaw rate'| [rad/s^2] derived: design.
+                                   #   plan_max_yaw_acceleration x g / L (38.0)
+      max_flight_time: 0.0         # longest FLIGHT phase [s] derived: design.
+                                   #   plan_max_flight_time x sqrt(L / g) (1.2)
     stop:                          # the controlled stop when the planner is silent, and the
                                    #   bounds of the blend back to its plan (stop_plan.py,
-                                   #   reference_blend.py). The first four are copies of
-                                   #   config/planner.yaml, the source of truth
-                                   #   (test_stop_plan.py checks them equal)
-      stand_height: 0.85           # H0 [m], planner.stand_height
-      max_forward_acceleration: 0.8  # [m/s^2], planner.max_forward_acceleration: 2 m/s
+                                   #   reference_blend.py). The first four are derived from
+                                   #   config/planner.yaml for the same URDF (one source)
+      stand_height: 0.0            # H0 [m], derived: the planner's stand_height (0.85)
+      max_forward_acceleration: 0.0  # [m/s^2], derived: the planner's (0.8): 2 m/s
                                    #   stops in 2/0.8 + 0.8/1.6 = 3.0 s
-      max_forward_jerk: 1.6        # [m/s^3], planner.max_forward_jerk
-      max_yaw_acceleration: 0.8    # [rad/s^2], planner.max_yaw_acceleration
-      max_height_speed: 0.1        # |torso z'| [m/s] back to H0 (outside a jump the
-                                   #   planner holds H0: only a blend from another height)
+      max_forward_jerk: 0.0        # [m/s^3], derived: the planner's (1.6)
+      max_yaw_acceleration: 0.0    # [rad/s^2], derived: the planner's (0.8)
+      max_height_speed: 0.0        # |torso z'| [m/s] back to H0, derived: design.
+                                   #   stop_max_height_speed x sqrt(g L) (0.1)
       max_height_acceleration: 0.5  # |torso z''| [m/s^2]: 20 N of the 40 kg torso
+    # --- /tf and /tf_static (controller_node.py, tf_publisher.py) ----------------------
+    publish_tf: true               # /tf: odom -> base_link from the estimate (dead-reckoned
+                                   #   x, y; ground truth stays on ground_truth/odom) and
+                                   #   the joints' links from joint_states, as
+                                   #   robot_state_publisher; /tf_static: the fixed joints'
+    tf_rate: 20.0                  # /tf rate [Hz of sim time] (every 25th tick at 500 Hz):
+                                   #   robot_state_publisher's default publish_frequency; tf2
+                                   #   (RViz) interpolates between stamps, a 0.4 s flight
+                                   #   gets 8 poses. Each /tf costs the controller ~260-370
+                                   #   us (median, in the node, after the tick's
+                                   #   joint_commands are out; the odometry is integrated
+                                   #   then too), other ticks ~1 us: measured on 2 busy
+                                   #   cores, 9 s lockstep with the recorder, +17 us per tick
+                                   #   on average at 20 Hz (~2.5 % of the tick), +48 us at
+                                   #   50 Hz (~6 %)
+    frame_prefix: ""               # before every frame name, robot_state_publisher's
+                                   #   parameter of that name: "robot1/" for several robots
+    odom_frame: "odom"             # REP-105 odometry frame, a copy of config/sim.yaml
+                                   #   odom_frame (the source; test_tf_publisher.py checks
+                                   #   them equal); base_link is the URDF's root link
     controller:
-      gravity: 9.81                # [m/s^2], as config/sim.yaml world.gravity
+      design:                      # tuning choices, size-independent (see above)
+        # --- wheel contact (estimator) ---
+        contact_on_load: 0.2398466   # contact_on / (M g / 2): 60 N of 250 N default; the
+                                     #   planner keeps >= 30 % (min_wheel_load_fraction)
+        contact_off_load: 0.07994886 # contact_off / (M g / 2): 20 N default (hysteresis)
+        contact_height: 0.03         # [L] a wheel regains contact only below this height
+        contact_rise_speed: 0.01596377  # [sqrt(g L)] ... and rising slower (0.05 m/s)
+        # --- Eq. 12 speed loop (adaptive sliding mode) ---
+        speed_lambda: 15.96377       # lambda of s = de + lambda e [w0]: 50 1/s default
+        speed_gain: 0.25             # k_s / m_b [-]: 10 kg default; k_s s feeds the
+                                     #   measured acceleration back: with one tick of delay
+                                     #   k_s >= m_b oscillates at 250 Hz
+        switching_gain: 0.03997443   # c at the start [M g]: 20 N default
+        switching_gain_max: 0.1199233  # bound of the adapted c [M g]: 60 N default
+                                     #   (paper Fig. 8: F_x <= ~46 N)
+        switching_rate: 0.1252036    # gamma of dc/dt = gamma (|s| - phi) [M w0]: 20 N s/m
+        # --- Eq. 12 height and attitude PDs: natural frequency [w0] and damping ratio on
+        # the torso's mass / inertia about its CoM (URDF) ---
+        height_frequency: 4.515236   # 14.1 rad/s on the 40 kg torso: 8000 N/m default
+        height_damping: 0.7071068    # 800 N s/m default
+        roll_frequency: 8.400695     # 26.3 rad/s on I_xx 0.433 kg m^2: 300 N m/rad
+        roll_damping: 0.8770583      # 20 N m s/rad default
+        pitch_frequency: 8.743711    # 27.4 rad/s on I_yy 0.267 kg m^2: 200 N m/rad
+        pitch_damping: 1.026979      # 15 N m s/rad default
+        # --- QP ---
+        f_z_max: 1.5                 # per-leg f_z bound / the vertical leg force the knee's
+                                     #   torque limit holds at H0 (400 N m / 0.4 m = 1000 N
+                                     #   default): 1500 N
+        # --- flight (Eqs. 16-19): foot PD in the torso frame on one leg's mass ---
+        foot_frequency_x: 6.088344   # 19 rad/s on the 5.5 kg leg: 2000 N/m default
+        foot_damping_x: 0.2860388    # 60 N s/m default
+        foot_frequency_z: 8.610218   # 27 rad/s: 4000 N/m default; less damping lags, then
+        foot_damping_z: 0.5056499    #   overshoots the retraction: 150 N s/m default
+        min_flight_time: 0.1566046   # contact believed this long after liftoff [sqrt(L/g)]:
+                                     #   0.05 s default
+        # --- yaw (yaw_control.py) on the whole robot's I_zz at H0 (1.04 kg m^2 default) ---
+        yaw_bandwidth: 12.27741      # k_w / I_zz [w0]: 38 rad/s, 40 N m s/rad default.
+                                     #   Stiff because a rolled robot steers: its wheels roll
+                                     #   on their cambered rims, and at speed the turn's
+                                     #   centripetal moment rolls it further. Measured, a 1 N
+                                     #   x 0.2 s side nudge in the 0 -> 2 m/s ramp grew the
+                                     #   yaw rate to 2.8e-2 rad/s at 15, < 5e-3 at 40
+        yaw_integral: 4.899845       # k_i / I_zz [w0^2]: 50 N m/rad default (wheel scrub)
+        yaw_moment_max: 0.5329924    # |N_z| bound [M g track / 2]: 40 N m default = 133 N of
+                                     #   differential traction over the 0.3 m track
+        # --- leg symmetry (leg_symmetry.py): the torso's I_zz about the whole CoM through
+        # the axles' lever track^2 / 2 ---
+        legs_frequency: 6.291999     # 19.7 rad/s: 4000 N/m default
+        legs_damping: 0.6158475      # 250 N s/m default
+        # --- traction (traction.py) ---
+        torque_allowance: 0.6795787  # [I_wheel g / R]: 1.0 N m default, spins the
+                                     #   0.0225 kg m^2 wheel up at 44 rad/s^2
+        # --- lean balance (lean_balance.py): tau = M R (kp lean + kd lean') / 2 ---
+        lean_kp: 2.038736            # [w0^2]: 20 1/s^2 default
+        lean_kd: 3.192754            # [w0]: 10 1/s default
+        # --- plan_limits and stop (above) ---
+        plan_max_yaw_acceleration: 3.873598  # [g / L]: 38 rad/s^2 default: yaw.moment_max
+                                     #   40 N m over the 1.04 kg m^2 is what the wheels can
+                                     #   turn it; the planner ramps at 0.8
+        plan_max_flight_time: 3.75851  # [sqrt(L / g)]: 1.2 s default: straight legs
+                                     #   launched at max_vertical_acceleration over 0.4 L
+                                     #   fly 1.15 s; the planner's highest jump flies 0.575 s
+        stop_max_height_speed: 0.03192754  # [sqrt(g L)]: 0.1 m/s default
+      gravity: 0.0                 # [m/s^2] derived: config/sim.yaml world.gravity (9.81)
       ground_friction: 1.0         # Coulomb coefficient [-], as config/sim.yaml
                                    #   world.ground_friction (the in-process loop and
                                    #   the battery pass the world's value)
       estimator:
-        contact_on: 60.0           # wheel load that means contact [N] (static ~250 N/wheel)
-        contact_off: 20.0          # wheel load that means no contact [N] (hysteresis)
-        contact_height: 0.03       # a wheel regains contact only below this height [m]
-        contact_rise_speed: 0.05   # ... and rising slower than this [m/s] (a landed wheel
-                                   #   is still; just after liftoff it rises fast)
+        contact_on: 0.0            # wheel load that means contact [N], derived (60.0)
+        contact_off: 0.0           # wheel load that means no contact [N], derived (20.0)
+        contact_height: 0.0        # [m] derived (0.03)
+        contact_rise_speed: 0.0    # [m/s] derived (0.05): a landed wheel is still; just
+                                   #   after liftoff it rises fast
         filter_time: 0.005         # low-pass time constant of differentiated rates [s]
+                                   #   (set by the 500 Hz control rate, not the robot)
         accel_filter_time: 0.02    # low-pass of the forward acceleration fed to Eq. 12 [s]
         # Sensor filters and slip detection (estimator.py's EstimatorConfig says why each
-        # value; sized for sim.yaml's BMI088 IMU preset at 500 Hz; a time constant or
-        # crossover of 0 turns that filter off)
+        # value; sized for sim.yaml's BMI088 IMU preset at 500 Hz: sensor properties, not
+        # the robot's size; a time constant or crossover of 0 turns that filter off)
         gyro_bias_time:            2.0     # [s] gyro bias estimate time constant
         roll_ground_time:          1.0     # [s] roll from the axle line (flat ground)
         roll_ground_limit:         0.1     # [rad] larger roll errors are uneven ground: left out
@@ -128,61 +216,50 @@
         slip_time:                 0.01    # [s] slip declared / cleared after this long
         slip_recovery_time:        0.5     # [s] no odometry this long: speed reset to it
         standstill_rate:           0.05    # [rad/s] standstill start: joint rates below this; 0 = off
-      wrench:                      # Eq. 12
-        speed_lambda: 50.0         # lambda of s = de + lambda e [1/s]: k_s lambda = 500 N
-                                   #   per m/s of speed error (ramp error 0.05 m/s)
-        speed_gain: 10.0           # k_s of F_x = k_s s + c sat(s/phi) [kg]; k_s s feeds the
-                                   #   measured acceleration back: with the 40 kg torso and one
-                                   #   tick of delay, k_s >= 40 kg oscillates at 250 Hz
-        switching_gain: 20.0       # c at the start [N]
-        switching_gain_max: 60.0   # bound of the adapted c [N] (paper Fig. 8: F_x <= ~46 N)
-        switching_rate: 20.0       # gamma of dc/dt = gamma (|s| - phi) [N s/m]
-        boundary: 1.0              # phi, boundary layer of sat [m/s^2]: c/phi is a gain on
-                                   #   the measured acceleration, keep it below the torso mass
-        height_kp: 8000.0          # [N/m]: 14 rad/s with the 40 kg torso
-        height_kd: 800.0           # [N s/m]: damping ratio 0.7
-        roll_kp: 300.0             # [N m/rad]
-        roll_kd: 20.0              # [N m s/rad]
-        pitch_kp: 200.0            # [N m/rad]: ~27 rad/s on the 0.27 kg m^2 torso
-        pitch_kd: 15.0             # [N m s/rad]
+      wrench:                      # Eq. 12 (derived from design, see above)
+        speed_lambda: 0.0          # lambda [1/s] derived (50.0)
+        speed_gain: 0.0            # k_s [kg] derived (10.0)
+        switching_gain: 0.0        # c at the start [N] derived (20.0)
+        switching_gain_max: 0.0    # bound of the adapted c [N] derived (60.0)
+        switching_rate: 0.0        # gamma [N s/m] derived (20.0)
+        boundary: 1.0              # phi, boundary layer of sat [m/s^2] (an acceleration:
+                                   #   the same for a similar robot); c/phi is a gain on
+                                   #   the measured acceleration
+        height_kp: 0.0             # [N/m] derived (8000.0)
+        height_kd: 0.0             # [N s/m] derived (800.0)
+        roll_kp: 0.0               # [N m/rad] derived (300.0)
+        roll_kd: 0.0               # [N m s/rad] derived (20.0)
+        pitch_kp: 0.0              # [N m/rad] derived (200.0)
+        pitch_kd: 0.0              # [N m s/rad] derived (15.0)
       qp:                          # Eqs. 13-14
         friction_margin: 0.8       # the cone uses mu = 0.8 x ground_friction [-]: the
                                    #   rest is for the feedback and the slope of a bump
-        f_z_max: 1500.0            # per-leg f_z bound [N]
+        f_z_max: 0.0               # per-leg f_z bound [N] derived (1500.0)
         wrench_weight: [1.0, 1.0, 1.0, 10.0, 10.0, 10.0]     # Q on (F, N) errors
         regularization: [1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4, 1.0e-4]   # P
         smoothness: [1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3, 1.0e-3]       # J
       flight:                      # Eqs. 16-19
-        foot_kp_x: 2000.0          # [N/m]
-        foot_kd_x: 60.0            # [N s/m]
-        foot_kp_z: 4000.0          # [N/m] wheel height relative to the torso: ~30 rad/s
-        foot_kd_z: 150.0           # [N s/m]  on a ~4 kg leg; less damping lags, then
-                                   #   overshoots the retraction (0.49 m for 0.45)
+        foot_kp_x: 0.0             # [N/m] derived (2000.0)
+        foot_kd_x: 0.0             # [N s/m] derived (60.0)
+        foot_kp_z: 0.0             # [N/m] derived (4000.0)
+        foot_kd_z: 0.0             # [N s/m] derived (150.0)
         flywheel: true             # Eq. 19 on (false: tau_w = 0 in flight, paper Fig. 12)
         flywheel_gain: 1.0         # k of tau_w = -k N_y [-]
-        min_flight_time: 0.05      # contact believed only this long after liftoff [s]
+        min_flight_time: 0.0       # [s] derived (0.05)
       yaw:                         # N_z of Eq. 12 by differential wheel torque (yaw_control.py)
-        rate_gain: 40.0            # k_w [N m s/rad]: 37 rad/s on the robot's ~1.07 kg m^2.
-                                   #   Stiff because a rolled robot steers: its wheels roll
-                                   #   on their cambered rims, and at speed the turn's
-                                   #   centripetal moment rolls it further. Measured, a 1 N
-                                   #   x 0.2 s side nudge in the 0 -> 2 m/s ramp grew the yaw
-                                   #   rate to 2.8e-2 rad/s with 15, stays below 5e-3 with 40
-        integral_gain: 50.0        # k_i [N m/rad]: takes up the wheels' scrub in a turn
-        moment_max: 40.0           # |N_z| bound [N m]: 40 / 0.3 m track = 133 N of
-                                   #   differential traction, ~0.27 mu of the 500 N weight
-        inertia_pose_height: 0.85  # I_zz computed at this stance torso height [m] (H0,
-                                   #   planner.yaml stand_height)
+        rate_gain: 0.0             # k_w [N m s/rad] derived (40.0)
+        integral_gain: 0.0         # k_i [N m/rad] derived (50.0)
+        moment_max: 0.0            # |N_z| bound [N m] derived (40.0)
+        inertia_pose_height: 0.0   # I_zz computed at this torso height [m], derived: the
+                                   #   planner's stand_height (0.85)
       legs:                        # leg symmetry: spring between the axles (leg_symmetry.py)
-        stiffness: 4000.0          # [N/m]: 0.15 m x 0.3 m x k = 180 N m/rad on the torso's
-                                   #   0.43 kg m^2 yaw inertia: ~20 rad/s
-        damping: 250.0             # [N s/m]: damping ratio ~0.7 at that rate
+        stiffness: 0.0             # [N/m] derived (4000.0)
+        damping: 0.0               # [N s/m] derived (250.0)
       traction:                    # stance wheel torque <= R mu F_z + allowance (traction.py)
         enabled: true
-        torque_allowance: 1.0      # [N m]: spins the 0.0225 kg m^2 wheel up at 44 rad/s^2
-                                   #   (the axle at 6.7 m/s^2)
+        torque_allowance: 0.0      # [N m] derived (1.0)
         slip_friction_scale: 0.5   # [-] the cap's share of mu while the wheel slips
       lean:                        # lean balance, our addition (lean_balance.py)
         enabled: true              # false: the paper's structure alone
-        kp: 20.0                   # [1/s^2] on the CoM-ahead-of-axle lean
-        kd: 10.0                   # [1/s] on its rate
+        kp: 0.0                    # [1/s^2] on the CoM-ahead-of-axle lean, derived (20.0)
+        kd: 0.0                    # [1/s] on its rate, derived (10.0)

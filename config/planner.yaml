@@ -1,59 +1,113 @@
 # Jump / trajectory planner parameters (ROS 2 params file; the planner core reads the
-# keys under `planner.` with wheelleg_planner.config.load_planner_config).
+# keys under `planner.` with wheelleg_planner.config: load_planner_parameters, then
+# planner_config_for(params, RobotGeometry) for the robot of robot_description).
 # Heights are of the torso CoM or the wheel bottom above the ground, natural frame.
-# Robot data (torso mass, link lengths, wheel radius, knee torque limit) is not here:
-# the node takes it from the URDF.
+# Robot data (masses, link lengths, wheel radius, hip offsets, knee torque limit) is not
+# here: the node takes it from the URDF (robot_description).
+#
+# Three kinds of key:
+# - DESIGN (planner.design.*): tuning choices that do not depend on the robot's size, in
+#   the robot's own units (dimensional analysis, wheelleg_common/robot_parameters.py):
+#   length L = L1 + L2 (thigh + shank), acceleration g, rate sqrt(g/L), speed sqrt(g L).
+#   On the default robot (wheelleg.urdf: L = 1.0 m) lengths read as metres.
+# - DERIVED (value 0.0): computed at start from the URDF and the design block, rounded to
+#   6 significant digits; any other value overrides the derivation for that key. The
+#   comment gives the default robot's derived value.
+# - Plain values: size-independent choices in SI units.
 /**:
   ros__parameters:
     planner:
-      # --- Jump key points (Xin et al. 2023, §2, Table 1, Eq. 8) -------------------
-      gravity: 9.81                 # g [m/s^2]; must match the simulator's gravity
-      stand_height: 0.85            # H0 [m], torso CoM in stance; DESIGN.md §3 suggestion
-      liftoff_height: 1.00          # H1 [m], torso CoM at liftoff; DESIGN.md §3 (below the
-                                    #   1.25 m of fully stretched legs, DESIGN.md §2)
-      retracted_height: 0.80        # H_s [m], torso CoM to wheel bottom with the legs
-                                    #   retracted in flight; DESIGN.md §3
-      min_jump_height: 0.25         # smallest H_pt [m]; must exceed H1 - H_s = 0.20 so that
-                                    #   v1 > 0 (Eq. 8); paper Fig. 4 uses 0.25/0.35/0.45
-      max_jump_height: 0.515        # largest H_pt [m]: where the knee torque rule binds
-                                    #   (buffer 359 of the 360 N m allowed); the paper flies
-                                    #   up to 0.45 (Fig. 4). Flown in the in-process loop at
-                                    #   0-2.5 m/s, no fall; needed by a 0.45 m box top (H_pt
-                                    #   top + 0.043 m margin = 0.493 m)
-      buffer_dip: 0.17              # [m], the buffer's lowest torso CoM is H0 - dip (DESIGN.md
-                                    #   §3: the 0.17 m dip of the 0.45 m jump). The buffer is
-                                    #   two Eq. 9 cubics, (H0, -v3) -> (H0 - dip, 0) -> (H0, 0)
-                                    #   (jump_plan.BufferShape): its duration follows from v3,
-                                    #   the dip and the grip limit below (0.45 m: 0.149 +
-                                    #   0.357 s, z'' +29.9 at touchdown, -8.0 m/s^2 at the end)
+      design:
+        # --- Key heights (Xin et al. 2023, sec. 2, Table 1, Eq. 8): the hip-to-axle
+        # distance each needs, as a fraction of L; checked at start against the leg's
+        # reach and the hip and knee angle limits of the URDF (a robot that cannot hold
+        # them is refused with the reason). Torso CoM height = hip drop (URDF hip origin)
+        # + fraction x L + wheel radius.
+        stand_leg_extension: 0.6    # H0: knee bent 1.85 rad with L1 = L2 (0.85 m default)
+        liftoff_leg_extension: 0.75 # H1: below a straight leg, which could push no more
+        retracted_leg_extension: 0.55  # H_s: legs retracted in flight (0.80 m default)
+        buffer_leg_extension: 0.4   # lowest torso CoM the buffer may plan: knee bent
+                                    #   2.32 rad (133 deg) with L1 = L2, inside the URDF's
+                                    #   2.8 rad (0.65 m default)
+        buffer_dip: 0.17            # [L] the buffer's lowest torso CoM is H0 - dip (the
+                                    #   0.17 m dip of the 0.45 m jump on the default robot).
+                                    #   The buffer is two Eq. 9 cubics, (H0, -v3) -> (H0 -
+                                    #   dip, 0) -> (H0, 0) (jump_plan.BufferShape): its
+                                    #   duration follows from v3, the dip and the grip limit
+                                    #   (min_wheel_load_fraction), so it scales as sqrt(L/g)
+        min_jump_height: 0.25       # [L] smallest H_pt; must exceed H1 - H_s = 0.20 L so
+                                    #   that v1 > 0 (Eq. 8); paper Fig. 4: 0.25/0.35/0.45 m
+        max_jump_height: 0.515      # [L] largest H_pt; a derived max_jump_height is lowered
+                                    #   to the highest H_pt whose plan passes the knee
+                                    #   torque rule (to the mm). Default robot: 0.515 m is
+                                    #   where the rule binds (buffer 359 of the 360 N m
+                                    #   allowed); flown at 0-2.5 m/s in the in-process loop,
+                                    #   no fall; needed by a 0.45 m box top (+ 0.043 margin)
+        wheel_height_tracking_error: 0.013  # [L] the wheels may fly this much below their
+                                    #   plan (measured in the in-process loop: ~1.3 cm on
+                                    #   the default robot, 0.45 m jumps at 2 m/s)
+        wheel_x_tracking_error: 0.0 # [L] ... and this far before or behind their modelled
+                                    #   x (the box is widened by it at both ends). 0:
+                                    #   measured against the whole-body model, the wheels
+                                    #   lag in x (up to 7 cm rising, 2-3 cm at touchdown)
+                                    #   as they lag in height, so that their path lies
+                                    #   0.4-5 cm above the planned one; the height error
+                                    #   covers the rest (0.03 costs ~2 cm of clearance)
+        wheel_x: 0.0                # [L] wheel bottom x relative to the torso CoM in the
+                                    #   references (0: under it)
+        # --- Speeds as Froude numbers v / sqrt(g L) (sqrt(g L) = 3.13 m/s default) ----
+        max_forward_speed: 0.9578263  # cmd_vel clamp: 3.0 m/s default, above the
+                                    #   paper's 2 m/s run
+        max_jump_speed: 0.7981886   # no jump above this forward speed: 2.5 m/s default
+                                    #   (the paper jumps at 2 m/s, a margin above it)
+        min_timed_jump_speed: 0.09578263  # no obstacle-timed jump below this liftoff
+                                    #   speed (the wheels would not cover an edge in the
+                                    #   flight time; boxes need >= 1.4 m/s): 0.3 m/s default
+        # --- Ramps -------------------------------------------------------------------
+        max_forward_acceleration: 0.08154944  # [g] speed ramp bound, 0.8 m/s^2 (with the
+                                    #   jerk below 0 -> 2 m/s takes 2/0.8 + 0.8/1.6 = 3.0 s
+                                    #   on the default robot, paper sec. 4.1)
+        max_forward_jerk: 0.05207346  # [g sqrt(g/L)] ramp jerk bound, 1.6 m/s^3 default
+        max_yaw_rate: 0.4789131     # [sqrt(g/L)] cmd_vel clamp, 1.5 rad/s default (not in
+                                    #   the paper)
+        max_yaw_acceleration: 0.08154944  # [g/L] the yaw-rate reference ramps at this (no
+                                    #   step), 0.8 rad/s^2 default: at 2 m/s the lateral
+                                    #   acceleration v x yaw rate then changes at 1.6 m/s^3,
+                                    #   the forward ramp's jerk bound
+      # --- Derived (0.0 = from the URDF and design; another value overrides) -----------
+      gravity: 0.0                  # g [m/s^2]: 0 = config/sim.yaml world.gravity, the one
+                                    #   source (the simulator's)
+      stand_height: 0.0             # H0 [m] (design.stand_leg_extension): 0.85 default
+      liftoff_height: 0.0           # H1 [m] (design.liftoff_leg_extension): 1.00 default
+      retracted_height: 0.0         # H_s [m], torso CoM to wheel bottom with the legs
+                                    #   retracted (design.retracted_leg_extension): 0.80
+      min_buffer_torso_height: 0.0  # [m] (design.buffer_leg_extension): 0.65 default
+      buffer_dip: 0.0               # [m] (design.buffer_dip x L): 0.17 default
+      min_jump_height: 0.0          # [m] (design x L): 0.25 default
+      max_jump_height: 0.0          # [m] (design x L, capped by the torque rule): 0.515
+      wheel_height_tracking_error: 0.0  # [m] (design x L): 0.013 default
+      wheel_x_tracking_error: 0.0   # [m] (design x L): 0 default
+      wheel_x: 0.0                  # [m] (design x L): 0 default
+      max_forward_speed: 0.0        # [m/s] (design x sqrt(g L)): 3.0 default
+      max_jump_speed: 0.0           # [m/s]: 2.5 default
+      min_timed_jump_speed: 0.0     # [m/s]: 0.3 default
+      max_forward_acceleration: 0.0 # [m/s^2] (design x g): 0.8 default
+      max_forward_jerk: 0.0         # [m/s^3]: 1.6 default
+      max_yaw_rate: 0.0             # [rad/s]: 1.5 default
+      max_yaw_acceleration: 0.0     # [rad/s^2]: 0.8 default
+      # --- Size-independent choices ----------------------------------------------------
       min_wheel_load_fraction: 0.3  # [-], no ground phase (takeoff, buffer, stance) may ask
                                     #   a torso z'' that leaves less than this share of the
-                                    #   static wheel load M g / 2 (250 N): the ground force is
+                                    #   static wheel load M g / 2: the ground force is
                                     #   M (g + (1 - kappa) z''), so z'' >= -(1 - 0.3) g /
                                     #   (1 - kappa) = -8.0 m/s^2 with kappa 0.142 (a single
                                     #   buffer cubic of 0.4 s ended at -14.1: the legs pulled
-                                    #   the wheels, 29 N left). 0.3 x 250 = 75 N per wheel keeps
-                                    #   the controller's contact_on (60 N, controller.yaml) and
-                                    #   mu x 75 N of traction (the QP's F_x < ~46 N in all)
-      min_buffer_torso_height: 0.65 # [m]; lowest torso CoM the buffer may plan: hip-to-axle
-                                    #   0.40 m = knee bent 133 deg with 0.5 m links; keep in
-                                    #   step with the URDF's knee range
-      torque_safety_factor: 0.9     # [-]; planned knee torque <= limit x factor; leaves 10 %
-                                    #   of the actuator for the controller's feedback
-      # --- Reference fields -----------------------------------------------------------
-      wheel_x: 0.0                  # [m], wheel bottom x relative to the torso CoM; the hips
-                                    #   sit at x = 0 under the CoM (DESIGN.md §2)
+                                    #   the wheels, 29 N of 250 left). 30 % of the static
+                                    #   load keeps the controller's contact_on (24 %,
+                                    #   controller.yaml) and mu x 30 % of traction
+      torque_safety_factor: 0.9     # [-]; planned knee torque <= URDF limit x factor;
+                                    #   leaves 10 % of the actuator for the feedback
       pitch_reference: 0.0          # [rad], torso pitch reference (paper keeps it level)
-      # --- Forward speed and yaw rate (cmd_vel) ---------------------------------------
-      max_forward_speed: 3.0        # [m/s], cmd_vel clamp; above the paper's 2 m/s run
-      max_forward_acceleration: 0.8 # [m/s^2], ramp bound; with the jerk below 0 -> 2 m/s
-                                    #   takes 2/0.8 + 0.8/1.6 = 3.0 s (paper §4.1)
-      max_forward_jerk: 1.6         # [m/s^3], ramp jerk bound (see above)
-      max_yaw_rate: 1.5             # [rad/s], cmd_vel clamp; not in the paper
-      max_yaw_acceleration: 0.8     # [rad/s^2], the yaw-rate reference ramps at this (no
-                                    #   step): at the paper's 2 m/s the lateral acceleration
-                                    #   v x yaw rate then changes at 2 x 0.8 = 1.6 m/s^3, the
-                                    #   forward ramp's jerk bound; 0 -> 0.5 rad/s in 0.63 s
       ground_friction: 1.0          # mu [-] of the wheels on the ground; as config/sim.yaml
                                     #   world.ground_friction (1.0)
       lateral_friction_fraction: 0.5  # [-], turning (lateral acceleration v x yaw rate) may
@@ -61,43 +115,27 @@
                                     #   the forward force of the speed loop and the ramp, and
                                     #   for a ground less grippy than the simulator's
       max_turn_lean: 0.2            # [rad], the controller leans into a turn by atan(a / g)
-                                    #   (roll_balance.py), here at most 0.2 rad (the legs'
-                                    #   lengths differ by 0.3 m x sin 0.2 = 6 cm): the
+                                    #   (roll_balance.py), here at most 0.2 rad: the
                                     #   tipping limit is g tan(0.2) + (1 -
                                     #   min_wheel_load_fraction) g (track/2) / h_com (the
                                     #   inner wheel keeps 30 % of its load beyond the lean;
                                     #   track and CoM height from the URDF) = 1.99 + 1.39 =
-                                    #   3.37 m/s^2, below the friction share 4.9 m/s^2
-      # --- Jump command limits and obstacle timing ------------------------------------
-      max_jump_speed: 2.5           # [m/s], no jump above this forward speed; the paper
-                                    #   jumps at 2 m/s, a margin above it
-      min_timed_jump_speed: 0.3     # [m/s], no obstacle-timed jump below this liftoff speed
-                                    #   (the wheels would not cover an edge in the flight
-                                    #   time; in practice boxes need >= 1.4 m/s, README)
+                                    #   3.37 m/s^2 on the default robot, below the friction
+                                    #   share 4.9 m/s^2
       max_takeoff_delay: 5.0        # [s], an obstacle-timed takeoff waits at most this
                                     #   (velocity commands are held meanwhile)
-      wheel_height_tracking_error: 0.013  # [m], the wheels may fly this much below their
-                                    #   plan (measured in the in-process loop: ~1.3 cm below
-                                    #   it on the way down, 0.45 m jumps at 2 m/s)
-      wheel_x_tracking_error: 0.0   # [m], ... and this far before or behind their modelled
-                                    #   x (the box is widened by it at both ends). 0: measured
-                                    #   against the whole-body model, the wheels lag in x (up
-                                    #   to 7 cm rising, 2-3 cm at touchdown) as they lag in
-                                    #   height, so that their path (height at a given x) lies
-                                    #   0.4-5 cm above the planned one; the height error above
-                                    #   covers the rest. > 0 for a controller that tracks x
-                                    #   worse (0.03 costs ~2 cm of clearance over a box)
       required_obstacle_clearance: 0.03  # [m], the wheels keep at least this from the box
-                                    #   (disc to box, measured from ground truth). H_pt >=
-                                    #   top + 0.013 + 0.03 = top + 0.043 m; a deeper box gets
-                                    #   the smallest H_pt whose flight clears its depth
+                                    #   (disc to box, from ground truth): a margin against
+                                    #   a real box, not scaled. H_pt >= top + tracking
+                                    #   error + 0.03 (top + 0.043 m default); a deeper box
+                                    #   gets the smallest H_pt whose flight clears its depth
       timing_grid_step: 0.001       # [s], time grid of the clearance check and delay search
                                     #   (2 mm of travel at 2 m/s)
-      # --- Beyond the paper -------------------------------------------------------------
-      whole_body_ballistics: true   # [-] true: Eq. 8 with the legs' mass (22 % of the robot;
-                                    #   the whole CoM flies ballistically, kappa from the
-                                    #   URDF); false: the paper's Eq. 8 (torso ballistic),
-                                    #   which gives 0.35 m of wheel clearance for 0.45 m
+      whole_body_ballistics: true   # [-] true: Eq. 8 with the legs' mass (22 % of the
+                                    #   default robot; the whole CoM flies ballistically,
+                                    #   kappa from the URDF); false: the paper's Eq. 8
+                                    #   (torso ballistic), which gives 0.35 m of wheel
+                                    #   clearance for 0.45 m asked
     # --- Node (wheelleg_planner/planner_node.py) -----------------------------------
     reference_rate: 100.0           # body_reference rate [Hz of sim time]: a view of the
                                     #   plan for people and plots (the controller samples
@@ -143,3 +181,15 @@
     diagnostics_warn_hold: 10.0     # [s of wall time] level WARN (ERROR: /clock refused
                                     #   and none accepted) this long after a refused input,
                                     #   so that a reader at 1 Hz sees it
+    # --- The `jump` action (wheelleg_msgs/action/Jump; wheelleg_planner/jump_action.py) -
+    action_landing_window: 1.0      # [s of sim time] the result's landing is measured this
+                                    #   long after touchdown (speed error RMS, tilt); as the
+                                    #   metrics' "1 s after landing" (README)
+    action_upright_tilt: 0.5        # [rad] the result says upright if |pitch| and |roll|
+                                    #   stayed below this from takeoff to the window's end;
+                                    #   flights measured stay within 0.08 rad (README), the
+                                    #   fall without the flywheel term passed 0.45 rad
+    action_feedback_period: 0.1     # [s of sim time] feedback between phase changes
+    action_clock_timeout: 5.0       # [s of wall time] a goal whose jump sees no /clock this
+                                    #   long is aborted (stopped simulator); as the
+                                    #   simulator's lockstep_timeout

@@ -22,3 +22,8 @@
     # Re-simulate: send only the command topics, each when the live /clock reaches the sim
     # time it was recorded at (the /clock last received before it in the bag).
     resim: false
+    # The robot to play in a bag of several robots (robots in namespaces /robot1, ...):
+    # "robot2" plays /robot2/* and the global /clock, /tf, /tf_static, and relative
+    # `topics` are robot2's. "" = the bag's only robot (a bag of several is refused,
+    # naming them, unless every name in `topics` is absolute). scripts/replay --ns sets it.
+    namespace: ""

@@ -11,7 +11,8 @@
     exclude_regex: ""
     # Topics subscribed at start, before any publisher exists, so that the first messages
     # of a run are not lost while DDS discovery runs (DESIGN.md §5 topic table). Relative
-    # names resolve in the recorder's namespace. Other topics are found by polling.
+    # names are subscribed in each of `namespaces` (below), absolute ones once. Other
+    # topics are found by polling.
     # "transient_local" (third word): latched topics, subscribed reliable/transient local
     # from the start, so their last message comes even if sent before the recorder matched.
     declared_topics:
@@ -28,6 +29,9 @@
       - "jump_status wheelleg_msgs/msg/JumpStatus"
       - "wbc/status wheelleg_msgs/msg/WbcStatus"
       - "body_plan wheelleg_msgs/msg/BodyPlan transient_local"
+      - "/tf tf2_msgs/msg/TFMessage"
+      - "/tf_static tf2_msgs/msg/TFMessage transient_local"
+      - "/world_description std_msgs/msg/String transient_local"
     # MCAP chunk compression: none | zstd. zstd costs ~1 % CPU at the default rate and
     # shrinks the sim's messages ~3x.
     compression: "zstd"
@@ -50,3 +54,9 @@
     # control period is counted and reported (log, closing line, bag info, metrics).
     # Relative names, matched at the end of a topic's full name (any namespace).
     tick_topics: ["joint_states", "imu/data", "joint_commands", "ground_truth/odom"]
+    # Namespaces of the robots [ROS namespaces] in which the relative declared_topics are
+    # subscribed at start: "" = the recorder's own (one robot; start.sh --namespace moves
+    # the recorder there), e.g. ['/robot1', '/robot2'] for one recorder and one bag of
+    # several robots in one world (start.sh --robots N); a relative one is taken inside
+    # the recorder's namespace.
+    namespaces: [""]

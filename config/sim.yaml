@@ -57,10 +57,22 @@
     duration: 0.0
     # PyBullet GUI (needs a display).
     gui: false
-    # Frame ids (REP-105): odometry frame, torso frame, IMU frame.
+    # The robot's URDF [path]: "" = wheelleg_sim/urdf/wheelleg.urdf (installed: the
+    # package's share). Its text is latched on robot_description, from which the planner
+    # and the controller derive their robot-dependent values (start.sh --urdf FILE).
+    urdf: ""
+    # The robots of the world, side by side (world.robot_spacing apart): [""] = one robot
+    # with the node's own topic names (joint_states, ...; --namespace moves it);
+    # ["robot1", "robot2", ...] = one robot per name, its topics robot1/joint_states ...
+    # and frames robot1/odom ... (scripts/start.sh --robots N passes them).
+    robot_namespaces: [""]
+    # Frame ids (REP-105): odometry frame, torso frame, IMU frame; with several robots
+    # each is prefixed "<name>/" (robot_state_publisher's frame_prefix convention).
     odom_frame: "odom"
     base_frame: "base_link"
     imu_frame: "imu_link"
+    # Several robots: /tf_static gives world_frame -> <name>/odom at each robot's start.
+    world_frame: "world"
     gate:
       # Reuse the last valid command for this long when none or a bad one arrives
       # [s sim]: 10 control periods; then the safe command.
@@ -89,12 +101,16 @@
       # Coulomb friction coefficient wheel/ground and wheel/obstacle [-]. Our choice:
       # rubber on a dry floor; the controller's QP uses mu for |f_x| <= mu f_z (Eq. 13).
       ground_friction: 1.0
-      # Torso CoM height at the start = stand height H0 [m]. DESIGN §3 (H0 0.85 m).
-      initial_torso_height: 0.85
-      # Wheel axle ahead of the hip at the start, torso frame [m]. Computed with
-      # Pinocchio from the URDF masses: puts the whole robot's CoM over the axles at
-      # H0 (CoM 0.1 mm ahead), so the robot starts balanced (0.0 = axle under the hip).
-      initial_wheel_x: 0.032
+      # Start pose: 0.0 = DERIVED from the robot's URDF
+      # (wheelleg_common.robot_parameters.start_pose, also printed by scripts/robot_check):
+      # the torso CoM at the planner's stand height H0 (config/planner.yaml
+      # design.stand_leg_extension x L + hip drop + wheel radius; 0.85 m on the default
+      # robot) and the wheel axles initial_wheel_x ahead of the hips where the whole
+      # robot's CoM (Pinocchio, URDF masses) is over them, so that the robot starts
+      # balanced (rounded to 1e-3 L; 0.032 m on the default robot). A value > 0 [m]
+      # overrides: then initial_wheel_x [m, torso frame] is used as given.
+      initial_torso_height: 0.0
+      initial_wheel_x: 0.0
       # Box obstacles: parallel lists, one entry per box; leave them out (commented)
       # for flat ground (ROS 2 cannot type an empty list). Example, two boxes:
       # obstacle_x: [6.0, 11.0]        # near-edge distance ahead of the start [m]
@@ -102,6 +118,12 @@
       # obstacle_depth: [0.3, 0.3]     # size along x [m]
       # obstacle_width: [1.0, 1.0]     # size along y, centred on y = 0 [m]
       # obstacle_height: [0.3, 0.3]    # size along z, the box stands on the ground [m]
+      # Several robots in one world (scripts/start.sh --robots N): robot k starts
+      # (k - 1) x robot_spacing to the left (+y) of robot 1, each in its own lane with its
+      # own copy of the boxes [m]. Our choice: 2 m, 4x the track (0.5 m), so that lanes
+      # stay apart for 9 s of driving with the yaw drift measured (< 0.01 rad: < 0.15 m
+      # at 15 m) and a 1 m wide box of one lane does not reach the next.
+      robot_spacing: 2.0
       # --- Sensor errors. Defaults: ideal sensors (the paper's Webots simulation has no
       # sensor noise), so that the paper scenario is unchanged.
       # IMU error model: "ideal" (none) or "bmi088" (the imu_bmi088 block below). Per

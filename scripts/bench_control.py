@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from wheelleg_common.progress import Progress  # noqa: E402  (one updating line on a terminal)
 from bench_sim import (  # noqa: E402  (the shared helpers of the sibling benchmark)
     format_table, machine_line, percentile_us,
 )
@@ -77,7 +78,10 @@ def in_process(runs: int, replays: int, duration: float | None) -> dict:
     walls, traces, inputs = [], [], []
     samples: dict[str, list[float]] = {k: [] for k in REPLAY_KEYS}
     stance_ticks, diff = 0, 0.0
+    bar = Progress("bench_control", total=runs + replays, unit="steps")
     for i in range(max(runs, replays)):
+        bar.update(text=f"in-process run {i + 1}" if i < runs else f"replay {i + 1}",
+                   force=True)
         if i < runs:
             loop = InProcessLoop(cfg)
             period = loop.period_ns
@@ -95,13 +99,16 @@ def in_process(runs: int, replays: int, duration: float | None) -> dict:
             finally:
                 loop.close()
             traces.append(trace)
-            print(f"  in-process run {i + 1}: {scenario.duration:g} s sim in {walls[-1]:.2f} s "
-                  f"wall, RTF {scenario.duration / walls[-1]:.2f}", flush=True)
+            bar.update(bar.done + 1, f"replay {i + 1}" if i < replays else "")
+            bar.echo(f"  in-process run {i + 1}: {scenario.duration:g} s sim in {walls[-1]:.2f} s "
+                     f"wall, RTF {scenario.duration / walls[-1]:.2f}")
         if i < replays:
             stance_ticks, d = replay_once(cfg, inputs, samples)
             diff = max(diff, d)
-            print(f"  replay {i + 1}: median tick "
-                  f"{percentile_us(samples['whole'][-len(inputs):], 50):.0f} us", flush=True)
+            bar.update(bar.done + 1, "")
+            bar.echo(f"  replay {i + 1}: median tick "
+                     f"{percentile_us(samples['whole'][-len(inputs):], 50):.0f} us")
+    bar.close()
     return {"walls": walls, "sim": scenario.duration, "traces": traces, "samples": samples,
             "stance_ticks": stance_ticks, "diff": diff, "cfg": cfg, "inputs": inputs}
 

@@ -38,6 +38,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from wheelleg_common.progress import Progress  # noqa: E402  (one updating line on a terminal)
 from bench_sim import (  # noqa: E402  (the shared helpers of the sibling benchmark)
     ROOT, ClockWatch, format_table, machine_line, pick_domain, stop_all, wait_for_line,
 )
@@ -285,22 +286,30 @@ def main(argv: list[str] | None = None) -> int:
     graphs: dict[float, list[dict]] = {}
     free: dict | None = None
     watch = ClockWatch()
+    bar = Progress("bench_graph", total=runs * (1 + len(rates)) + int(args.free_running),
+                   unit="runs")
     try:
         for i in range(runs):  # interleaved: a drift of the machine's load touches all alike
             periods = round(duration * 500)
+            bar.update(text=f"floor run {i + 1}", force=True)
             floors.append(floor_run(periods, 2_000_000))
-            print(f"  floor run {i + 1}: {floors[-1]['period'] * 1e6:.0f} us per period",
-                  flush=True)
+            bar.update(bar.done + 1)
+            bar.echo(f"  floor run {i + 1}: {floors[-1]['period'] * 1e6:.0f} us per period")
             for rate in rates:
+                bar.update(text=f"graph {rate:g} Hz run {i + 1}", force=True)
                 r = graph_run(watch, rate, duration, record, True, logdir, f"{rate:g}Hz_{i}")
                 graphs.setdefault(rate, []).append(r)
-                print(f"  graph {rate:g} Hz run {i + 1}: {r['wall'] / r['periods'] * 1e6:.0f} us "
-                      f"per period, RTF {r['rtf']:.2f} ({r['timeouts']} lockstep time-outs)",
-                      flush=True)
+                bar.update(bar.done + 1)
+                bar.echo(f"  graph {rate:g} Hz run {i + 1}: "
+                         f"{r['wall'] / r['periods'] * 1e6:.0f} us per period, "
+                         f"RTF {r['rtf']:.2f} ({r['timeouts']} lockstep time-outs)")
         if args.free_running:
+            bar.update(text="free-running 500 Hz", force=True)
             free = graph_run(watch, 500.0, duration, record, False, logdir, "free")
-            print(f"  free-running 500 Hz: {free['deadline']}", flush=True)
+            bar.update(bar.done + 1)
+            bar.echo(f"  free-running 500 Hz: {free['deadline']}")
     finally:
+        bar.close()
         watch.close()
         if tmp is not None:
             tmp.cleanup()

@@ -44,6 +44,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from wheelleg_common.progress import Progress  # one updating line on a terminal
+
 ROOT = Path(__file__).resolve().parents[1]
 PREFIX = "/bench/joint_states_"
 
@@ -186,20 +188,27 @@ def main() -> int:
         if args.keep:
             tmp = args.keep
             Path(tmp).mkdir(parents=True, exist_ok=False)
-        for n, rate in enumerate(float(r) for r in args.rates.split(",")):
-            results = [run_once(rate, args, Path(tmp), n * args.runs + i) for i in range(args.runs)]
+        rates = [float(r) for r in args.rates.split(",")]
+        bar = Progress("bench_recorder", total=len(rates) * args.runs, unit="runs")
+        for n, rate in enumerate(rates):
+            results = []
+            for i in range(args.runs):
+                bar.update(n * args.runs + i, f"{rate:.0f} msgs/s run {i + 1}", force=True)
+                results.append(run_once(rate, args, Path(tmp), n * args.runs + i))
+            bar.update((n + 1) * args.runs)
             throughput = statistics.median(r for r, _, _ in results)
             losses = [lost for _, lost, _ in results]
             cpu_us = statistics.median(
                 1e6 * cpu / max(1, rate * args.seconds - lost) for _, lost, cpu in results
             )
-            print(f"publish {rate:.0f} msgs/s: recorded median {throughput:.0f} msgs/s, "
-                  f"lost per run {losses}, recorder CPU {cpu_us:.1f} us/msg "
-                  f"({cpu_us * rate * 1e-4:.0f} % of a core)", flush=True)
+            bar.echo(f"publish {rate:.0f} msgs/s: recorded median {throughput:.0f} msgs/s, "
+                     f"lost per run {losses}, recorder CPU {cpu_us:.1f} us/msg "
+                     f"({cpu_us * rate * 1e-4:.0f} % of a core)")
             if not any(losses) and (highest is None or rate > highest):
                 highest, held = rate, throughput
             if any(losses):
                 lossy.append(rate)
+        bar.close()
     if highest is None:
         print(f"no rate recorded without loss in all {args.runs} runs ({args.topics} topics, "
               f"publisher depth {args.depth}, load {args.load})")

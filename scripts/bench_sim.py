@@ -41,6 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
+from wheelleg_common.progress import Progress  # one updating line on a terminal
+
 ROOT = Path(__file__).resolve().parents[1]
 SIM_MODULE = "wheelleg_sim.sim_node"
 HOLD_MODULE = "wheelleg_control.joint_hold_node"
@@ -374,6 +376,8 @@ def main(argv: list[str] | None = None) -> int:
         logdir = args.keep or Path(tmp.name)
         logdir.mkdir(parents=True, exist_ok=True)
         watch = ClockWatch()
+        bar = Progress("bench_sim lockstep", total=(runs + observed_runs) * len(rates),
+                       unit="runs")
         try:
             # rates interleaved, observed run(s) in the middle: a drift of the
             # machine's load touches every row alike
@@ -381,13 +385,16 @@ def main(argv: list[str] | None = None) -> int:
             schedule[runs // 2:runs // 2] = [True] * observed_runs
             for i, observe in enumerate(schedule):
                 for rate in rates:
+                    bar.update(text=f"{rate:g} Hz run {i + 1}", force=True)
                     r = lockstep_run(watch, rate, duration, logdir, f"{rate:g}Hz_{i}", observe)
-                    print(f"  {rate:g} Hz run {i + 1}{' (observed)' if observe else ''}: "
-                          f"{r['steps_per_s']:.0f} steps/s, RTF {r['rtf']:.2f} "
-                          f"({r['sim']:.2f} s sim in {r['wall']:.2f} s wall, "
-                          f"{r['timeouts']} lockstep time-outs)", flush=True)
+                    bar.update(bar.done + 1)
+                    bar.echo(f"  {rate:g} Hz run {i + 1}{' (observed)' if observe else ''}: "
+                             f"{r['steps_per_s']:.0f} steps/s, RTF {r['rtf']:.2f} "
+                             f"({r['sim']:.2f} s sim in {r['wall']:.2f} s wall, "
+                             f"{r['timeouts']} lockstep time-outs)")
                     results.setdefault((rate, observe), []).append(r)
         finally:
+            bar.close()
             watch.close()
             if tmp is not None:
                 tmp.cleanup()

@@ -19,6 +19,7 @@ import sys
 import time
 from pathlib import Path
 
+from wheelleg_common.progress import Progress
 from wheelleg_control.robustness import format_result, format_table, results_json, \
     run_battery, select
 
@@ -52,11 +53,21 @@ def main(argv: list[str] | None = None) -> int:
                   f"    {case.description}")
         return 0
 
+    # One updating line on a terminal (wheelleg_common.progress; nothing in a log file).
+    bar = Progress("battery", total=len(cases), unit="cases")
+    finished = []
+
     def progress(result) -> None:
-        print("\n".join(format_result(result)), file=sys.stderr, flush=True)
+        finished.append(result)
+        if args.progress:
+            bar.clear()
+            print("\n".join(format_result(result)), file=sys.stderr, flush=True)
+        bar.update(len(finished), f"last: {result.name} {result.status}", force=True)
 
     start = time.perf_counter()
-    results = run_battery(cases, jobs=args.jobs, progress=progress if args.progress else None)
+    with bar:
+        bar.update(0, f"{args.jobs} job(s)", force=True)
+        results = run_battery(cases, jobs=args.jobs, progress=progress)
     wall = time.perf_counter() - start
     print(format_table(results))
     print(f"wall time {wall:.1f} s with {args.jobs} job(s)")

@@ -13,13 +13,23 @@ DDS, recorded to a bag; stops when the scenario's sim time is over and prints th
 metrics table (from the bag). Bootstraps the project venv on first use.
 
 Options:
-  --duration S      sim time to run [s] (default: the scenario's duration)
+  --duration S      sim time to run [s] (default: the scenario's duration; with --idle
+                    0 = until stopped, Ctrl-C)
+  --urdf FILE       the robot to simulate and control (default: wheelleg_sim's
+                    wheelleg.urdf); the planner and the controller derive their
+                    robot-dependent values from it (check it first: scripts/robot_check FILE)
+  --idle            no scenario: the robot stands and waits for commands (cmd_vel,
+                    jump_command, the jump action; see "Talking to the graph")
   --controller C    wbc (default) or hold (joint-space hold, no balance)
   --no-flywheel     flywheel pitch control off in flight (paper Fig. 12 comparison)
   --free-running    step on the wall clock, as a robot runs (newest command held for
                     gate.hold_time; late and missing commands reported as deadlines)
   --gui             open the PyBullet GUI (needs a display)
   --namespace NS    run every node in namespace NS (topics become NS/joint_states, ...)
+  --robots N        N robots side by side in one world (one simulator, one /clock):
+                    robot k in namespace /robotk (topics /robot1/joint_states, ...,
+                    frames robot1/odom, ...) with its own planner, controller and
+                    scenario player; one bag records all (scripts/bag ... --ns robot2)
   --domain-id N     ROS_DOMAIN_ID for this run (default: $ROS_DOMAIN_ID or 0)
   --no-record       do not record the run (default: a bag in bags/<date-time>/)
   -h, --help        this text
@@ -35,7 +45,8 @@ The recorder's or the controller's death stops the run (exit status 1; a bag the
 recorder could not close is recovered); the planner's or the scenario player's is
 reported and the run goes on (the controller stops the robot), and start.sh exits 1.
 Every node ends with start.sh, however it ends (kill -9 included: each node watches
-its parent). Exit status: 0 done (1 if the metrics say the robot fell), 1 a node died,
+its parent). A domain where a simulator already runs (a node publishes /clock) is
+refused before anything starts: two simulators would fight over /clock. Exit status: 0 done (1 if the metrics say the robot fell), 1 a node died,
 2 bad options, the simulator's status if it failed, 129/130 on HUP/INT/TERM.
 USAGE
 }
@@ -43,6 +54,9 @@ USAGE
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 duration="" ; free=false ; gui=false ; ns="" ; controller=wbc ; flywheel=true
 record=true  # --no-record
+robots=""  # --robots N
+idle=false  # --idle
+urdf=""  # --urdf FILE
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs a value}"; shift 2 ;;
@@ -51,6 +65,9 @@ while [ $# -gt 0 ]; do
     --no-flywheel) flywheel=false; shift ;;
     --gui) gui=true; shift ;;
     --namespace) ns="${2:?--namespace needs a value}"; shift 2 ;;
+    --robots) robots="${2:?--robots needs a number}"; shift 2 ;;
+    --idle) idle=true; shift ;;
+    --urdf) urdf="${2:?--urdf needs a file}"; shift 2 ;;
     --domain-id) export ROS_DOMAIN_ID="${2:?--domain-id needs a value}"; shift 2 ;;
     --no-record) record=false; shift ;;
     -h|--help) usage; exit 0 ;;
@@ -58,8 +75,32 @@ while [ $# -gt 0 ]; do
   esac
 done
 
+if [ -n "$robots" ]; then
+  case "$robots" in
+    ''|*[!0-9]*) echo "start.sh: --robots needs a whole number >= 1, not '$robots'" >&2; exit 2 ;;
+  esac
+  if [ "$robots" -lt 1 ] || [ "$robots" -gt 16 ]; then
+    echo "start.sh: --robots must be 1 to 16, not $robots" >&2; exit 2
+  fi
+  if [ -n "$ns" ]; then
+    echo "start.sh: --robots and --namespace: choose one (--robots puts robot k in /robotk)" >&2
+    exit 2
+  fi
+fi
+
+if [ -n "$urdf" ]; then
+  [ -f "$urdf" ] || { echo "start.sh: --urdf: no such file: $urdf" >&2; exit 2; }
+  urdf="$(cd "$(dirname "$urdf")" && pwd)/$(basename "$urdf")"
+fi
+
 # shellcheck source=bootstrap.sh
 source "$root/scripts/bootstrap.sh"
+
+# One simulator per domain: another graph's /clock would drive this one's nodes.
+if ! probe="$(python -m wheelleg_sim.domain_probe 2>&1)"; then
+  echo "[start] ERROR: $probe" >&2
+  exit 2
+fi
 
 # out/<date-time>/ (logs) and bags/<date-time>/ (the bag), "-2", "-3", ... added when
 # another run started in the same second.
@@ -75,10 +116,31 @@ if [ -n "$ns" ]; then
   [ "${ns#/}" = "$ns" ] && ns="/$ns"  # ROS wants an absolute namespace
   common+=(-r "__ns:=$ns")
 fi
+# The robots: one in $ns (default), or /robot1 ... /robotN in one world (--robots N).
+robot_ns=("$ns") ; sim_robots=()
+if [ -n "$robots" ]; then
+  robot_ns=()
+  for k in $(seq "$robots"); do robot_ns+=("/robot$k"); sim_robots+=("robot$k"); done
+fi
+several() { [ ${#sim_robots[@]} -gt 0 ]; }
+list_param() {  # name items...: a ROS string-array parameter override, name:=['a','b']
+  local name="$1" out="" item; shift
+  for item in "$@"; do out+="${out:+,}'$item'"; done
+  echo "$name:=[$out]"
+}
+robot_dir() {  # namespace: where that robot's node logs go
+  if several; then mkdir -p "$run_dir${1}"; echo "$run_dir${1}"; else echo "$run_dir"; fi
+}
+robot_name() {  # namespace node: "the planner" or "the /robot2 planner"
+  if several; then echo "$1 $2"; else echo "$2"; fi
+}
+if [ -z "$duration" ] && $idle; then duration=0; fi  # idle: until stopped
 if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
   duration="$(python -c 'from wheelleg_control.in_process_loop import load_scenario; print(load_scenario().duration)')"
 fi
 sim_args=("${common[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration")
+several && sim_args+=(-p "$(list_param robot_namespaces "${sim_robots[@]}")")
+[ -n "$urdf" ] && sim_args+=(-p "urdf:=$urdf")
 $free && sim_args+=(-p lockstep:=false)
 $gui && sim_args+=(-p gui:=true)
 sim_time=(-p use_sim_time:=true)
@@ -87,14 +149,17 @@ sim_time=(-p use_sim_time:=true)
 # they have no second /clock subscription (each costs the simulator ~30 us a /clock).
 case "$controller" in
   wbc) ctl_module=wheelleg_control.controller_node
-       ctl_args=("${common[@]}" --params-file "$root/config/controller.yaml")
+       ctl_args=(--params-file "$root/config/controller.yaml")
        $flywheel || ctl_args+=(-p controller.flight.flywheel:=false) ;;
   hold) ctl_module=wheelleg_control.joint_hold_node
-        ctl_args=("${common[@]}" --params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
+        ctl_args=(--params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
   *) echo "start.sh: --controller must be wbc or hold, not '$controller'" >&2; exit 2 ;;
 esac
-planner_args=("${common[@]}" --params-file "$root/config/planner.yaml" "${sim_time[@]}")
-scenario_args=("${common[@]}" --params-file "$root/config/scenario.yaml")
+planner_args=(--params-file "$root/config/planner.yaml" "${sim_time[@]}")
+scenario_args=(--params-file "$root/config/scenario.yaml")
+ros_args() {  # namespace: the start of a robot's node's --ros-args
+  if several; then echo "--ros-args -r __ns:=$1"; else echo "${common[*]}"; fi
+}
 
 # --- stopping: SIGINT to every node, SIGKILL after 5 s; no node outlives this script ---
 # Each node also watches this script (wheelleg_common.node_runner.watch_parent: SIGTERM
@@ -138,15 +203,34 @@ release_sim() {
   kill "$guard_pid" 2>/dev/null || true
   wait "$guard_pid" 2>/dev/null || true
 }
+# --- progress line: on a terminal only ([ -t 1 ]; never in a log file or a pipe) ---
+# One updating line (sim time / duration, achieved RTF, phase, speed) from the first
+# robot's wbc/status (wheelleg_bag.run_progress: best effort, depth 1, nice 19).
+progress_pid=""
+progress_start() {
+  [ -t 1 ] && [ "$controller" = wbc ] || return 0
+  # shellcheck disable=SC2046  # ros_args: words on purpose
+  hup_ignored "${background[@]}" python -m wheelleg_bag.run_progress --duration "$duration" \
+    $(ros_args "${robot_ns[0]}") 2>"$run_dir/progress.log" &
+  progress_pid=$!
+}
+progress_stop() {  # SIGINT: the line is erased as it ends
+  [ -n "${progress_pid:-}" ] || return 0
+  kill -INT "$progress_pid" 2>/dev/null || true
+  wait "$progress_pid" 2>/dev/null || true
+  progress_pid=""
+}
+# --- end progress line ---
 stopping=false
 cleanup() {  # on exit, Ctrl-C, kill, or a closed terminal / dropped ssh session
   $stopping && return 0
   stopping=true
+  progress_stop  # the progress line is erased before any closing output
   release_sim  # a stopped process takes no SIGINT
   stop_all
   sleep 0.2  # the tee of the simulator's log
   grep -h "deadline summary" "$run_dir/simulator.log" 2>/dev/null \
-    | sed 's/^.*\]: /[start] simulator /' || true
+    | sed -e 's/^.*\]: \(\/[^:]*\): /[start] simulator \1: /' -e 's/^.*\]: /[start] simulator /' || true
   if [ -n "${rec_pid:-}" ]; then  # recorder (wheelleg_bag): last, after every other node
     stop_one "$rec_pid" recorder
     rec_pid=""
@@ -198,8 +282,10 @@ start_node() {  # name log module args...: start a node off the control loop
 # --- recorder (wheelleg_bag): started first, stopped last so that the bag is complete ---
 bag_dir="$bags_root/$run_name"
 start_recorder() {
+  local extra=()
+  several && extra+=(-p "$(list_param namespaces "${robot_ns[@]}")")
   hup_ignored "${rec_priority[@]}" python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
-    -p "output:=$bag_dir" >"$run_dir/recorder.log" 2>&1 &
+    -p "output:=$bag_dir" "${extra[@]}" >"$run_dir/recorder.log" 2>&1 &
   rec_pid=$!
   for _ in $(seq 300); do  # until it says it is subscribed and writing (<= 30 s)
     grep -q "ready: recording" "$run_dir/recorder.log" && return 0
@@ -214,17 +300,28 @@ if $record; then start_recorder; fi
 # --- end recorder ---
 
 echo "[start] logs: $run_dir (ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-0}, discovery ${ROS_AUTOMATIC_DISCOVERY_RANGE})"
-start_node planner "$run_dir/planner.log" wheelleg_planner.planner_node "${planner_args[@]}"
+progress_start  # the progress line (a terminal only): drawn from the first wbc/status on
+for r in "${robot_ns[@]}"; do
+  # shellcheck disable=SC2046  # ros_args: words on purpose
+  start_node "$(robot_name "$r" planner)" "$(robot_dir "$r")/planner.log" \
+    wheelleg_planner.planner_node $(ros_args "$r") "${planner_args[@]}"
+done
 hup_ignored python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
 sim_pid=$!
 pids+=($sim_pid) ; names+=(simulator) ; logs+=("$run_dir/simulator.log")
-start_node "scenario player" "$run_dir/scenario.log" wheelleg_planner.scenario_node "${scenario_args[@]}"
-# Sim time starts with the controller's first command. Before that the scenario player
-# must reach the planner and see /clock, or its first commands would be lost.
-for _ in $(seq 300); do
-  grep -q "ready: planner matched" "$run_dir/scenario.log" && break
-  kill -0 "$sim_pid" 2>/dev/null || break
-  sleep 0.1
+$idle || for r in "${robot_ns[@]}"; do
+  # shellcheck disable=SC2046
+  start_node "$(robot_name "$r" "scenario player")" "$(robot_dir "$r")/scenario.log" \
+    wheelleg_planner.scenario_node $(ros_args "$r") "${scenario_args[@]}"
+done
+# Sim time starts with the controllers' first commands. Before that each scenario player
+# must reach its planner and see /clock, or its first commands would be lost.
+$idle || for r in "${robot_ns[@]}"; do
+  for _ in $(seq 300); do
+    grep -q "ready: planner matched" "$(robot_dir "$r")/scenario.log" && break
+    kill -0 "$sim_pid" 2>/dev/null || break
+    sleep 0.1
+  done
 done
 
 # --- the controller's first commands in the bag ---
@@ -236,38 +333,59 @@ done
 # state, and no robot_description, to the new controller) until the recorder says it
 # has matched the controller's publishers; a guard resumes it should this script die
 # meanwhile (a stopped process would not take the SIGTERM of its parent watch).
-recorded() {  # topic (relative): the recorder has subscribed to it
-  grep -qF "subscribed to ${ns}/$1 " "$run_dir/recorder.log" 2>/dev/null
+recorded() {  # topic (full name): the recorder has subscribed to it
+  grep -qF "subscribed to $1 " "$run_dir/recorder.log" 2>/dev/null
 }
-matched_by_recorder() {  # topic (relative): the recorder has matched a publisher of it
-  grep -qE ": ${ns}/$1: [1-9][0-9]* publisher\(s\) matched" "$run_dir/recorder.log"
+matched_by_recorder() {  # topic (full name): the recorder has matched a publisher of it
+  grep -qE ": $1: [1-9][0-9]* publisher\(s\) matched" "$run_dir/recorder.log"
 }
 gate=()
 if $record; then
-  for topic in joint_commands wbc/status; do
-    [ "$controller" = hold ] && [ "$topic" = wbc/status ] && continue
-    recorded "$topic" && gate+=("$topic")
+  for r in "${robot_ns[@]}"; do
+    for topic in joint_commands wbc/status; do
+      [ "$controller" = hold ] && [ "$topic" = wbc/status ] && continue
+      recorded "$r/$topic" && gate+=("$r/$topic")
+    done
   done
 fi
 [ ${#gate[@]} -gt 0 ] && hold_sim
-hup_ignored python -m "$ctl_module" "${ctl_args[@]}" >"$run_dir/controller.log" 2>&1 &  # in the loop
-ctl_pid=$!
-pids+=($ctl_pid) ; names+=(controller) ; logs+=("$run_dir/controller.log")
+ctl_pids=()
+for r in "${robot_ns[@]}"; do
+  log="$(robot_dir "$r")/controller.log"
+  # shellcheck disable=SC2046
+  hup_ignored python -m "$ctl_module" $(ros_args "$r") "${ctl_args[@]}" \
+    $(several && [ "$controller" = wbc ] && echo "-p frame_prefix:=${r#/}/") >"$log" 2>&1 &  # in the loop
+  ctl_pids+=($!)
+  pids+=($!) ; names+=("$(robot_name "$r" controller)") ; logs+=("$log")
+done
+controllers_alive() {
+  local p; for p in "${ctl_pids[@]}"; do kill -0 "$p" 2>/dev/null || return 1; done
+}
 if $sim_held; then
   waited=0
   while [ "$waited" -lt 300 ]; do  # <= 30 s
     ready=true
     for topic in "${gate[@]}"; do matched_by_recorder "$topic" || ready=false; done
     $ready && break
-    kill -0 "$ctl_pid" 2>/dev/null || break
+    controllers_alive || break
     { [ -n "$rec_pid" ] && kill -0 "$rec_pid" 2>/dev/null; } || break
     sleep 0.1; waited=$((waited + 1))
   done
-  if ! $ready && kill -0 "$ctl_pid" 2>/dev/null && kill -0 "$rec_pid" 2>/dev/null; then
+  if ! $ready && controllers_alive && kill -0 "$rec_pid" 2>/dev/null; then
     echo "[start] WARNING: the recorder has not matched the controller's ${gate[*]} after" \
       "$((waited / 10)) s: its first commands may be missing from the bag" >&2
   fi
   release_sim
+fi
+
+if $idle; then  # say when the robots stand and take commands (sim time runs)
+  for _ in $(seq 300); do
+    [ "$(grep -c " claims " "$run_dir/simulator.log" 2>/dev/null)" -ge ${#robot_ns[@]} ] && break
+    kill -0 "$sim_pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  echo "[start] ready: standing and waiting for commands on ${robot_ns[*]:-/}" \
+    "(cmd_vel, jump_command, the jump action); Ctrl-C stops"
 fi
 
 # --- the run: until the simulator ends; a node that dies is named at once ---
@@ -290,10 +408,10 @@ watch_run() {
       s=0; wait "${pids[$i]}" || s=$?
       local name="${names[$i]}" pid="${pids[$i]}" log="${logs[$i]}"
       unset 'pids[i]' 'names[i]' 'logs[i]'
-      [ "$name" = "scenario player" ] && [ "$s" -eq 0 ] && continue  # its scenario is over
+      [ "${name%scenario player}" != "$name" ] && [ "$s" -eq 0 ] && continue  # its scenario is over
       report_death "$name" "$pid" "$s" "$log"
       died+=("$name")
-      if [ "$name" = controller ]; then
+      if [ "${name%controller}" != "$name" ]; then
         echo "[start] ERROR: no controller: stopping the run" >&2
         fatal=controller ; return 0
       fi

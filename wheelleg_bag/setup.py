@@ -22,6 +22,7 @@ setup(
             "recorder_node = wheelleg_bag.recorder_node:main",
             "player_node = wheelleg_bag.player_node:main",
             "bag = wheelleg_bag.bag:main",
+            "metrics_report = wheelleg_bag.metrics_report:main",
         ],
     },
 )

@@ -13,6 +13,7 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>wheelleg_msgs</exec_depend>
   <exec_depend>wheelleg_common</exec_depend>
+  <exec_depend>wheelleg_planner</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>proxsuite</exec_depend>

@@ -18,7 +18,9 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
+            "controller_node = wheelleg_control.controller_node:main",
             "joint_hold_node = wheelleg_control.joint_hold_node:main",
+            "robot_check = wheelleg_control.robot_check:main",
         ],
     },
 )

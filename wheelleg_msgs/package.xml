@@ -3,7 +3,7 @@
 <package format="3">
   <name>wheelleg_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the wheelleg two-wheeled-legged robot: jump commands, body references, jump and whole-body-controller status.</description>
+  <description>Messages of the wheelleg two-wheeled-legged robot: jump commands, body references, jump and whole-body-controller status; the jump action.</description>
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
   <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
 

@@ -19,6 +19,7 @@ setup(
     entry_points={
         "console_scripts": [
             "planner_node = wheelleg_planner.planner_node:main",
+            "scenario_node = wheelleg_planner.scenario_node:main",
             "jump = wheelleg_planner.jump_cli:main",
             "drive = wheelleg_planner.drive_cli:main",
         ],

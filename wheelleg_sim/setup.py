@@ -20,6 +20,7 @@ setup(
     entry_points={
         "console_scripts": [
             "sim_node = wheelleg_sim.sim_node:main",
+            "domain_probe = wheelleg_sim.domain_probe:main",
         ],
     },
 )

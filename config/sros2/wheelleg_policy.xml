@@ -9,7 +9,8 @@
        and ROS_SECURITY_KEYSTORE=keys ROS_SECURITY_ENABLE=true ROS_SECURITY_STRATEGY=Enforce.
      The recorder subscribes to everything it records (config/recorder.yaml); the CLI
      tools (scripts/jump and scripts/drive) need an enclave of their own that may publish
-     jump_command / cmd_vel and subscribe to jump_status. -->
+     jump_command / cmd_vel and subscribe to jump_status, or call the action jump (the
+     planner executes it, and subscribes wbc/status and joint_states while a goal lasts). -->
 <policy version="0.2.0">
   <enclaves>
     <enclave path="/wheelleg/simulator">
@@ -22,6 +23,8 @@
             <topic>/clock</topic>
             <topic>diagnostics</topic>
             <topic>robot_description</topic>
+            <topic>/tf_static</topic>
+            <topic>/world_description</topic>
             <topic>/rosout</topic>
             <topic>/parameter_events</topic>
           </topics>
@@ -58,7 +61,12 @@
             <topic>cmd_vel</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
+            <topic>wbc/status</topic>
+            <topic>joint_states</topic>
           </topics>
+          <actions execute="ALLOW">
+            <action>jump</action>
+          </actions>
           <services reply="ALLOW">
             <service>~/describe_parameters</service>
             <service>~/get_parameter_types</service>
@@ -107,6 +115,8 @@
             <topic>wbc/status</topic>
             <topic>effort_commands</topic>
             <topic>diagnostics</topic>
+            <topic>/tf</topic>
+            <topic>/tf_static</topic>
             <topic>/rosout</topic>
             <topic>/parameter_events</topic>
           </topics>

@@ -54,7 +54,7 @@ def test_topic_selection():
     assert topic_matches("/r1/cmd_vel", "cmd_vel") and topic_matches("/cmd_vel", "cmd_vel")
     assert not topic_matches("/r1/cmd_vel", "/cmd_vel") and not topic_matches("/xcmd_vel", "cmd_vel")
     assert select_topics(["/b", "/a"], None) == ["/a", "/b"]
-    assert PlayerConfig("x", 1.0, "", False, 0.0, 10, 0, True).wanted_topics() == ["cmd_vel", "jump_command"]
+    assert PlayerConfig("x", 1.0, "", False, 0.0, 10, 0, True, "").wanted_topics() == ["cmd_vel", "jump_command"]
 
 
 def test_replay_timing_and_sim_time_map():

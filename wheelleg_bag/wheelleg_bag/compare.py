@@ -33,11 +33,14 @@ class Comparison:
         return "\n".join(lines)
 
 
-def compare_runs(a: Path, b: Path) -> Comparison:
-    """Differences of ground_truth/odom and joint_states effort between bags a and b."""
+def compare_runs(a: Path, b: Path, ns_a: str | None = None, ns_b: str | None = None
+                 ) -> Comparison:
+    """Differences of ground_truth/odom and joint_states effort between the robot in
+    namespace ``ns_a`` of bag a and the one in ``ns_b`` of bag b (None: the bag's only
+    robot; a and b may be one bag of two robots)."""
     with Bag(a) as bag_a, Bag(b) as bag_b:
-        odom_a, odom_b = series.odometry(bag_a), series.odometry(bag_b)
-        joints_a, joints_b = series.joint_states(bag_a), series.joint_states(bag_b)
+        odom_a, odom_b = series.odometry(bag_a, ns_a), series.odometry(bag_b, ns_b)
+        joints_a, joints_b = series.joint_states(bag_a, ns_a), series.joint_states(bag_b, ns_b)
     if odom_a is None or odom_b is None:
         raise BagError(f"both bags need {series.ODOM} to be compared")
     ia, ib = _common(odom_a.t, odom_b.t)

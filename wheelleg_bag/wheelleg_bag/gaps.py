@@ -322,6 +322,12 @@ class GapReport:
         """One line per topic that misses something."""
         return [t.describe() for t in self.topics if not t.clean]
 
+    def select(self, topics: Iterable[str]) -> GapReport:
+        """The report of ``topics`` only (e.g. one robot's: :mod:`wheelleg_bag.robots`);
+        each topic keeps what it was counted against (its namespace's per-tick topics)."""
+        wanted = set(topics)
+        return GapReport(tuple(t for t in self.topics if t.topic in wanted))
+
 
 class RecordingCounter:
     """Counts the messages of a recording as they are written (topics by full name)."""

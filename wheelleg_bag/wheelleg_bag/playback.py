@@ -4,6 +4,12 @@ Replay keeps the recorded spacing of the messages' receive (log) times, divided 
 rate. Re-simulation instead sends each command at the *sim* time at which it was
 recorded: the last ``/clock`` value received before it (commands such as
 geometry_msgs/Twist carry no stamp of their own).
+
+Robots (:mod:`wheelleg_bag.robots`): with a ``namespace`` the player plays that robot's
+topics and the global ones (``/clock``, ``/tf``, ``/tf_static``), and relative
+``topics`` name the robot's own. Without one, a bag of one robot is played as it is,
+relative names matching in any namespace; a bag of several robots is refused, naming
+them, unless every topic asked for is an absolute name.
 """
 
 from __future__ import annotations
@@ -11,6 +17,8 @@ from __future__ import annotations
 import bisect
 from dataclasses import dataclass
 from typing import Iterable, Sequence
+
+from wheelleg_bag import robots
 
 RESIM_TOPICS = ("cmd_vel", "jump_command")  # what a user sends to the graph
 
@@ -31,6 +39,8 @@ class PlayerConfig:
         matched subscriptions (0 = start at once).
     resim: re-simulate: send the command topics when the live /clock reaches the sim
         time at which they were recorded (rate, loop and clock do not apply).
+    namespace: the robot to play in a bag of several (``robot2`` or ``/robot2``): its
+        topics and the global ones; "" = the bag's only robot (every topic).
     """
 
     bag: str
@@ -41,6 +51,7 @@ class PlayerConfig:
     qos_depth: int
     wait_for_subscribers: int
     resim: bool
+    namespace: str
 
     def __post_init__(self) -> None:
         if not self.bag:
@@ -53,6 +64,8 @@ class PlayerConfig:
             raise ValueError("qos_depth must be > 0 and wait_for_subscribers >= 0")
         if self.resim and (self.loop or self.clock):
             raise ValueError("resim follows the live /clock: loop and clock do not apply")
+        if self.namespace:
+            robots.normalize(self.namespace)  # ValueError names a bad one
 
     def wanted_topics(self) -> list[str] | None:
         """The topic names asked for (None = all)."""
@@ -76,6 +89,24 @@ def select_topics(topics: Iterable[str], wanted: Sequence[str] | None) -> list[s
     if not wanted:
         return topics
     return [t for t in topics if any(topic_matches(t, w) for w in wanted)]
+
+
+def select_for_robot(topics: Iterable[str], wanted: Sequence[str] | None,
+                     namespace: str) -> list[str]:
+    """The bag topics to replay for the robot in ``namespace`` ("" = none given; see the
+    module docstring); NamespaceError if none can be chosen."""
+    names = list(topics)
+    if not namespace:
+        if len(robots.robot_namespaces(names)) > 1 and (
+                not wanted or any(not w.startswith("/") for w in wanted)):
+            robots.choose_namespace(names, None)  # raises, naming the robots
+        return select_topics(names, wanted)
+    ns = robots.choose_namespace(names, namespace)
+    scope = robots.scope_topics(names, ns)
+    if not wanted:
+        return scope
+    full = {robots.join(ns, w) for w in wanted}
+    return [t for t in scope if t in full]
 
 
 def wall_offset(log_time_ns: int, first_log_time_ns: int, rate: float) -> float:

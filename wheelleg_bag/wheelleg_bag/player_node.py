@@ -9,6 +9,10 @@ Re-simulate mode (resim): replays only the command topics (cmd_vel, jump_command
 ``topics``) into a live graph, each when the live /clock reaches the sim time at which
 it was recorded, so that a recorded session runs again and can be compared.
 
+A bag of several robots: ``namespace`` chooses the robot (its topics and the global
+ones); without it such a bag is refused, naming its robots (see
+:func:`wheelleg_bag.playback.select_for_robot`).
+
 Parameters: ``config/player.yaml`` (see :class:`PlayerConfig`); ``--help``.
 """
 
@@ -29,7 +33,7 @@ from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
 from wheelleg_bag import msgdefs
-from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, wall_offset
+from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_for_robot, wall_offset
 from wheelleg_bag.qos import QosChoice, offer_for_recorded
 from wheelleg_bag.reader import Bag, BagError, RawMessage
 from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
@@ -41,8 +45,10 @@ ACK_TIMEOUT = 10.0  # [s] waiting for reliable subscribers to acknowledge at the
 HELP = """\
 Usage: python -m wheelleg_bag.player_node --ros-args --params-file config/player.yaml
            -p bag:=DIR [-p rate:=R] [-p topics:="T1 T2"] [-p loop:=true]
-           [-p clock:=HZ] [-p resim:=true] [-p wait_for_subscribers:=N] [-r from:=to ...]
-       (scripts/replay DIR [ROS args] passes config/player.yaml and the bag for you)
+           [-p clock:=HZ] [-p resim:=true] [-p wait_for_subscribers:=N]
+           [-p namespace:=robot2] [-r from:=to ...]
+       (scripts/replay DIR [--ns robot2] [ROS args] passes config/player.yaml, the bag
+       and the namespace for you)
 
 Republishes a wheelleg bag (rosbag2 layout, MCAP) with its recorded timing, or, with
 resim, sends its cmd_vel/jump_command messages into a live graph at their recorded sim
@@ -55,6 +61,8 @@ time. Parameters (config/player.yaml):
   qos_depth             keep-last depth of each publisher
   wait_for_subscribers  wait until each publisher has N subscribers before playing
   resim                 re-simulate the commands on the live /clock
+  namespace             the robot of a bag of several (robot2: /robot2/* and /clock, /tf,
+                        /tf_static; relative topics are its own); "" = the bag's only one
 """
 
 
@@ -67,7 +75,12 @@ class PlayerNode(Node):
             PlayerConfig, node_parameters(self), source="player parameters"
         )
         self.bag = Bag(self.config.bag)
-        topics = select_topics(self.bag.topics, self.config.wanted_topics())
+        try:
+            topics = select_for_robot(self.bag.topics, self.config.wanted_topics(),
+                                      self.config.namespace)
+        except ValueError:  # a bag of several robots and none chosen: the message names them
+            self.bag.close()
+            raise
         if self.config.clock:
             topics = [t for t in topics if t != CLOCK]
         if not topics:
@@ -187,7 +200,12 @@ def main(args: list[str] | None = None) -> int:
     if "-h" in argv or "--help" in argv:
         print(HELP, end="")
         return 0
-    rclpy.init(args=args)
+    from wheelleg_common.node_runner import init_rclpy  # the project's file if none given
+    try:
+        init_rclpy("player", args)
+    except ParameterError as exc:
+        print(f"player: {exc}", file=sys.stderr)
+        return 2
     try:
         node = PlayerNode()
     except (ParameterError, ValueError, BagError, OSError) as exc:

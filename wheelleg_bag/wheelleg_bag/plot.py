@@ -11,6 +11,10 @@ fig10_qp             force-distribution QP status, iterations, solve time (wbc/s
 fig11_joint_torques  applied joint torques (joint_states effort)
 fig12_flight_pitch   torso pitch with the flight phases shaded (phase from body_reference
                      or wbc/status)
+
+The figures are one robot's: ``ns`` names its namespace (:mod:`wheelleg_bag.robots`);
+without it, the bag's only robot. A bag of several robots without ``ns`` is refused
+(NamespaceError: "the bag holds robots /robot1, /robot2: choose one with --ns").
 """
 
 from __future__ import annotations
@@ -51,10 +55,15 @@ class _Data:
     wheel_note: str
 
 
-def plot_bag(path: Path, out_dir: Path) -> PlotReport:
-    """Write the figures of the bag at ``path`` into ``out_dir`` (created)."""
+def plot_bag(path: Path, out_dir: Path, ns: str | None = None,
+             progress: Callable[[int, int, str], None] | None = None) -> PlotReport:
+    """Write the figures of the robot in namespace ``ns`` (None: the bag's only robot)
+    of the bag at ``path`` into ``out_dir`` (created); ``progress(done, total, what)``
+    before reading the bag (done 0) and after each figure."""
+    if progress is not None:
+        progress(0, 8, "reading the bag")
     with Bag(path) as bag:
-        data = _load(bag)
+        data = _load(bag, series.namespace(bag, ns))
     out_dir.mkdir(parents=True, exist_ok=True)
     report = PlotReport()
     figures: dict[str, Callable[[_Data], plt.Figure | str]] = {
@@ -67,7 +76,9 @@ def plot_bag(path: Path, out_dir: Path) -> PlotReport:
         "fig11_joint_torques": _joint_torques,
         "fig12_flight_pitch": _flight_pitch,
     }
-    for name, make in figures.items():
+    for k, (name, make) in enumerate(figures.items()):
+        if progress is not None:
+            progress(k, len(figures), name)
         result = make(data)
         if isinstance(result, str):
             report.skipped[name] = result
@@ -79,16 +90,17 @@ def plot_bag(path: Path, out_dir: Path) -> PlotReport:
     return report
 
 
-def _load(bag: Bag) -> _Data:
-    odom, joints = series.odometry(bag), series.joint_states(bag)
+def _load(bag: Bag, ns: str) -> _Data:
+    odom, joints = series.odometry(bag, ns), series.joint_states(bag, ns)
     wheels, note = None, ""
     if odom is not None and joints is not None:
-        urdf = series.robot_description(bag)
+        urdf = series.robot_description(bag, ns)
         if urdf is None:
             note = "no robot_description in the bag: wheel heights not drawn"
         else:
             wheels = series.wheel_heights(odom, joints, RobotGeometry.from_urdf(urdf))
-    return _Data(odom, joints, series.body_reference(bag), series.wbc_status(bag), wheels, note)
+    return _Data(odom, joints, series.body_reference(bag, ns), series.wbc_status(bag, ns),
+                 wheels, note)
 
 
 def _missing(*topics: str) -> str:

@@ -1,18 +1,19 @@
 """Recorder node: writes every topic of the graph to a rosbag2-layout MCAP bag.
 
-Subscribes to the ``declared_topics`` at start, then polls the graph every
-``discovery_period`` and subscribes to each new topic that the include/exclude regexes
-select, with raw (serialized CDR) subscriptions whose QoS matches the publishers:
-reliable if all offer reliable, transient local if all offer it, else best effort /
-volatile (rosbag2's rule). Each message is stored with log_time = the time DDS
-received it and publish_time = the time its publisher sent it (DDS source timestamp),
-as rosbag2 does (wall clock, ns since the Unix epoch; the time it was taken if DDS gave
-none): log-time order across topics is arrival order; its MCAP ``sequence`` is the
-publisher's DDS sequence number. The file is flushed (chunk closed) every
-``flush_period``. SIGINT, SIGTERM, SIGHUP or the death of the process that started it
-(start.sh killed, even with SIGKILL: wheelleg_common.node_runner.watch_parent): take
-what DDS already delivered (at most 1 s), close the bag (MCAP summary + metadata.yaml)
-and print a summary line.
+Subscribes to the ``declared_topics`` at start (the relative ones in each robot
+namespace of ``namespaces``: one recorder, one bag for several robots), then polls the
+graph every ``discovery_period`` and subscribes to each new topic that the
+include/exclude regexes select, with raw (serialized CDR) subscriptions whose QoS
+matches the publishers: reliable if all offer reliable, transient local if all offer
+it, else best effort / volatile (rosbag2's rule). Each message is stored with
+log_time = the time DDS received it and publish_time = the time its publisher sent it
+(DDS source timestamp), as rosbag2 does (wall clock, ns since the Unix epoch; the time
+it was taken if DDS gave none): log-time order across topics is arrival order; its
+MCAP ``sequence`` is the publisher's DDS sequence number. The file is flushed (chunk
+closed) every ``flush_period``. SIGINT, SIGTERM, SIGHUP or the death of the process
+that started it (start.sh killed, even with SIGKILL:
+wheelleg_common.node_runner.watch_parent): take what DDS already delivered (at most
+1 s), close the bag (MCAP summary + metadata.yaml) and print a summary line.
 
 Nothing lost silently (:mod:`wheelleg_bag.gaps`): every missing control period of the
 ``tick_topics`` (sim-time stamps) and every jump in a publisher's sequence numbers is
@@ -63,7 +64,7 @@ from rclpy.signals import SignalHandlerOptions
 from wheelleg_bag import msgdefs
 from wheelleg_bag.gaps import RecordingCounter, TopicCounter
 from wheelleg_bag.qos import QosChoice, QosProfile, policy_name, request_for_offers
-from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared_entries
+from wheelleg_bag.recording import RecorderConfig, TopicSelector
 from wheelleg_bag.writer import BagWriter
 from wheelleg_common.node_runner import parent_gone, watch_parent
 from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
@@ -91,6 +92,8 @@ Parameters (all in config/recorder.yaml):
   discovery_period    graph polling period [s]
   subscription_depth  keep-last depth of each subscription [messages]
   tick_topics         topics published once per control period (gaps counted)
+  namespaces          robots' namespaces the relative declared topics are subscribed in
+                      ("" = the recorder's own; e.g. "['/robot1','/robot2']")
 """
 
 MAX_DRAIN = 1.0  # [s] taking already delivered messages after a stop signal
@@ -142,7 +145,7 @@ class RecorderNode(Node):
         self.counter = RecordingCounter(self.config.tick_topics)
         self._news: dict[str, list[int]] = {}  # topic -> [ticks missing, lost, stamp] since the last report
         self.failed = 0  # messages taken but not written (an error naming them was logged)
-        for name, type_name, transient_local in declared_entries(self.config.declared_topics):
+        for name, type_name, transient_local in self.config.declared_subscriptions():
             topic = self.resolve_topic_name(name)
             if self.selector.matches(topic) and topic not in self.topics:
                 self._subscribe(topic, type_name, QosChoice(True, transient_local), [])
@@ -446,7 +449,12 @@ def main(args: list[str] | None = None) -> int:
         return 1
     # Announce this participant every 0.2 s (see the XML) unless the user chose a profile.
     os.environ.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(FASTDDS_PROFILE))
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    from wheelleg_common.node_runner import init_rclpy  # the project's file if none given
+    try:
+        init_rclpy("recorder", args, signal_handler_options=SignalHandlerOptions.NO)
+    except ParameterError as exc:
+        print(f"recorder: {exc}", file=sys.stderr)
+        return 2
     try:
         node = RecorderNode()
     except (ParameterError, ValueError, OSError) as exc:

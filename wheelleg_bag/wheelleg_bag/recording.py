@@ -6,6 +6,8 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from wheelleg_bag import robots
+
 
 @dataclass(frozen=True)
 class RecorderConfig:
@@ -18,8 +20,8 @@ class RecorderConfig:
     exclude_regex: never record the topics whose full name matches; ``""`` = none.
     declared_topics: ``"<topic> <pkg/msg/Type> [transient_local]"`` entries subscribed
         at start, before any publisher exists, so that the first messages of a run are
-        not lost while discovery runs; relative names resolve in the recorder's
-        namespace. The QoS is reliable/volatile (reliable/transient local with the third
+        not lost while discovery runs; relative names resolve in each of ``namespaces``,
+        absolute ones (``/clock``, ``/tf``) once. The QoS is reliable/volatile (reliable/transient local with the third
         word: for latched topics, whose last message then comes whenever the publisher
         matches) until publishers show up, then as for discovered topics.
     compression: ``none`` or ``zstd``, per MCAP chunk.
@@ -32,6 +34,10 @@ class RecorderConfig:
     tick_topics: topics published once per control period with sim-time stamps,
         relative names matched at the end of a full name (``joint_states`` matches
         ``/robot1/joint_states``); their gaps are counted (:mod:`wheelleg_bag.gaps`).
+    namespaces: the robots' namespaces in which the relative ``declared_topics`` are
+        subscribed at start (``["/robot1", "/robot2"]``: one recorder for several robots);
+        ``""`` = the recorder's own namespace (one robot, as start.sh runs it); a
+        relative namespace is taken inside the recorder's.
     """
 
     output: str
@@ -44,6 +50,7 @@ class RecorderConfig:
     discovery_period: float
     subscription_depth: int
     tick_topics: tuple[str, ...]
+    namespaces: tuple[str, ...]
 
     def __post_init__(self) -> None:
         if not self.output:
@@ -65,6 +72,20 @@ class RecorderConfig:
         for name in self.tick_topics:
             if not name.strip("/") or " " in name:
                 raise ValueError(f"tick_topics entry '{name}' is not a topic name")
+        if not self.namespaces:
+            raise ValueError("namespaces must name at least one namespace (\"\" = the "
+                             "recorder's own)")
+        for namespace in self.namespaces:
+            if namespace.strip("/"):
+                try:
+                    robots.normalize(namespace)
+                except ValueError as exc:
+                    raise ValueError(f"namespaces: {exc}") from None
+
+    def declared_subscriptions(self) -> list[tuple[str, str, bool]]:
+        """(topic, type, transient_local) to subscribe at start: see
+        :func:`in_namespaces`."""
+        return in_namespaces(declared_entries(self.declared_topics), self.namespaces)
 
 
 class TopicSelector:
@@ -103,3 +124,21 @@ def declared_entries(entries: tuple[str, ...]) -> list[tuple[str, str, bool]]:
             )
         result.append((parts[0], parts[1], len(parts) == 3))
     return result
+
+
+def in_namespaces(entries: list[tuple[str, str, bool]], namespaces: tuple[str, ...]
+                  ) -> list[tuple[str, str, bool]]:
+    """The declared ``entries`` (topic, type, transient_local) for each of ``namespaces``:
+    a relative topic once per namespace (``joint_states`` in ``/robot1`` ->
+    ``/robot1/joint_states``; in ``""``, left relative: the recorder's namespace; in
+    ``robot1``, ``robot1/joint_states``: inside the recorder's), an absolute one once;
+    namespace by namespace, each in the order of ``entries``; no topic twice."""
+    result: dict[str, tuple[str, str, bool]] = {}
+    for namespace in namespaces:
+        for topic, type_name, transient_local in entries:
+            if not topic.startswith("/") and namespace.strip("/"):
+                ns = robots.normalize(namespace)
+                topic = robots.join(ns, topic) if namespace.startswith("/") else (
+                    ns.lstrip("/") + "/" + topic)
+            result.setdefault(topic, (topic, type_name, transient_local))
+    return list(result.values())

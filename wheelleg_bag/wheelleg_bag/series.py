@@ -1,9 +1,11 @@
 """Time series of a wheelleg run, decoded from its bag (no rclpy, no matplotlib).
 
-Times are the messages' header stamps in sim time [s]. Topics are found by the end of
-their name (``ground_truth/odom`` matches ``/ground_truth/odom`` and
-``/robot1/ground_truth/odom``; the shortest match wins). Each loader returns None when
-its topic is not in the bag.
+Times are the messages' header stamps in sim time [s]. Each loader takes the robot's
+``namespace`` (``robot2`` or ``/robot2``; None: the bag's only robot, see
+:func:`wheelleg_bag.robots.choose_namespace`, which raises NamespaceError for a bag of
+several robots) and reads exactly ``<namespace>/<topic>`` (``/robot2/ground_truth/odom``;
+``/ground_truth/odom`` for a robot in the root namespace): never another robot's topic.
+Each loader returns None when its topic is not in the bag.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wheelleg_bag import robots
 from wheelleg_bag.reader import Bag
 from wheelleg_common.description import RobotGeometry
 from wheelleg_common.joints import LEG_SIDES
@@ -37,19 +40,30 @@ class Series:
         return self.columns[name]
 
 
-def find_topic(bag: Bag, suffix: str) -> str | None:
-    """Full name of the bag topic that ends with ``suffix`` (shortest), else None."""
-    names = [n for n in bag.topics if n == "/" + suffix or n.endswith("/" + suffix)]
-    return min(names, key=len) if names else None
+def namespace(bag: Bag, ns: str | None = None) -> str:
+    """The robot namespace the loaders read for ``ns`` (see the module docstring)."""
+    return robots.choose_namespace(bag.topics, ns)
+
+
+def find_topic(bag: Bag, name: str, ns: str | None = None, root_fallback: bool = False
+               ) -> str | None:
+    """The bag topic ``name`` (relative) of the robot in ``ns`` (None: the bag's only
+    robot), exactly ``<ns>/<name>``, else None; ``root_fallback``: the root ``/<name>``
+    when the robot has none (the simulator's ``/diagnostics``)."""
+    topic = robots.join(namespace(bag, ns), name)
+    if topic in bag.topics:
+        return topic
+    root = robots.join(robots.ROOT, name)
+    return root if root_fallback and root in bag.topics else None
 
 
 def _stamp(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
-def _load(bag: Bag, suffix: str, row, keep=None) -> Series | None:
-    """The messages of the topic ending in ``suffix`` (those ``keep(msg)`` accepts)."""
-    topic = find_topic(bag, suffix)
+def _load(bag: Bag, name: str, row, keep=None, ns: str | None = None) -> Series | None:
+    """The messages of the robot's topic ``name`` (those ``keep(msg)`` accepts)."""
+    topic = find_topic(bag, name, ns)
     if topic is None:
         return None
     times, rows = [], []
@@ -64,7 +78,7 @@ def _load(bag: Bag, suffix: str, row, keep=None) -> Series | None:
     return Series(topic, np.array(times), columns)
 
 
-def odometry(bag: Bag) -> Series | None:
+def odometry(bag: Bag, ns: str | None = None) -> Series | None:
     """Ground truth: position x/y/z [m], quaternion qx..qw, roll/pitch/yaw [rad],
     forward speed along the heading [m/s], base-frame velocity vx/vy/vz [m/s]."""
 
@@ -80,10 +94,10 @@ def odometry(bag: Bag) -> Series | None:
             "forward_speed": float(world[0] * np.cos(yaw) + world[1] * np.sin(yaw)),
         }
 
-    return _load(bag, ODOM, row)
+    return _load(bag, ODOM, row, ns=ns)
 
 
-def joint_states(bag: Bag) -> Series | None:
+def joint_states(bag: Bag, ns: str | None = None) -> Series | None:
     """``<joint>.position`` [rad] and ``<joint>.effort`` [N m] of every joint."""
 
     def row(msg) -> dict[str, float]:
@@ -93,18 +107,18 @@ def joint_states(bag: Bag) -> Series | None:
             out[f"{name}.effort"] = msg.effort[i] if i < len(msg.effort) else np.nan
         return out
 
-    return _load(bag, JOINTS, row)
+    return _load(bag, JOINTS, row, ns=ns)
 
 
-def body_reference(bag: Bag) -> Series | None:
+def body_reference(bag: Bag, ns: str | None = None) -> Series | None:
     """Planner reference: phase, torso_height [m], forward_speed [m/s], pitch [rad]."""
     return _load(bag, REFERENCE, lambda m: {
         "phase": m.phase, "torso_height": m.torso_height,
         "forward_speed": m.forward_speed, "pitch": m.pitch,
-    })
+    }, ns=ns)
 
 
-def wbc_status(bag: Bag) -> Series | None:
+def wbc_status(bag: Bag, ns: str | None = None) -> Series | None:
     """Controller: virtual wrench Fx..Nz [N, N m], leg wrenches right_/left_ fx, fz,
     ny [N, N m], QP status, iterations, solve time [s], phase, estimated pitch [rad]."""
 
@@ -118,19 +132,24 @@ def wbc_status(bag: Bag) -> Series | None:
                 out[f"{side}_{key}"] = value
         return out
 
-    return _load(bag, WBC, row, keep=tick_status())
+    return _load(bag, WBC, row, keep=tick_status(), ns=ns)
 
 
 def tick_status():
     """A ``keep`` for wbc/status: the statuses of controller ticks only. A safe-command
     status sent because the inputs stopped (stale: at the end of every run the simulator
     stops first) answers no state: it is stamped 0, or with the last state answered,
-    whose own status came first; so a stamp 0 error and any repeated stamp are left out."""
+    whose own status came first; so a stamp 0 error and any repeated stamp are left out.
+    A safe-command status carries no estimate and no torques (the controller computed
+    none): left out too (at status_rate 100 Hz the last state answered may have had no
+    status of its own: a stale status then came with a new stamp, mid-flight, and read as
+    a stance tick)."""
     seen: set[float] = set()
 
     def keep(m) -> bool:
         stamp = _stamp(m)
-        if stamp in seen or (stamp <= 0 and m.level == LEVEL_ERROR):
+        if stamp in seen or (m.level == LEVEL_ERROR
+                             and (stamp <= 0 or len(m.joint_torques) == 0)):
             return False
         seen.add(stamp)
         return True
@@ -138,9 +157,10 @@ def tick_status():
     return keep
 
 
-def robot_description(bag: Bag) -> str | None:
-    """The URDF text the simulator published, if recorded."""
-    topic = find_topic(bag, DESCRIPTION)
+def robot_description(bag: Bag, ns: str | None = None) -> str | None:
+    """The URDF text the simulator published for the robot (the root one if the robot
+    has none of its own), if recorded."""
+    topic = find_topic(bag, DESCRIPTION, ns, root_fallback=True)
     if topic is None:
         return None
     return next((msg.data for _, _, msg in bag.decoded([topic])), None)
@@ -154,16 +174,11 @@ def wheel_heights(odom: Series, joints: Series, geometry: RobotGeometry) -> Seri
     rows = [(i, index[round(t * 1e9)]) for i, t in enumerate(odom.t) if round(t * 1e9) in index]
     t = np.array([odom.t[i] for i, _ in rows])
     columns = {}
-    for side, hip in zip(LEG_SIDES, geometry.hip_offsets):
+    for k, side in enumerate(LEG_SIDES):
         heights = []
         for i, j in rows:
-            q_hip = joints[f"{side}_hip.position"][j]
-            q_knee = joints[f"{side}_knee.position"][j]
-            axle = np.array(hip) + np.array([
-                -geometry.thigh_length * np.sin(q_hip) - geometry.shank_length * np.sin(q_hip + q_knee),
-                0.0,
-                -geometry.thigh_length * np.cos(q_hip) - geometry.shank_length * np.cos(q_hip + q_knee),
-            ])
+            axle = np.array(geometry.axle_in_torso(
+                k, joints[f"{side}_hip.position"][j], joints[f"{side}_knee.position"][j]))
             rotation = quat_to_matrix([odom["qx"][i], odom["qy"][i], odom["qz"][i], odom["qw"][i]])
             heights.append(odom["z"][i] + (rotation @ axle)[2] - geometry.wheel_radius)
         columns[side] = np.array(heights)

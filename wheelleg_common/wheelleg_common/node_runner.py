@@ -1,5 +1,5 @@
-"""The entry point every wheelleg node shares: --help, rclpy set-up, configuration
-errors, the spin loop and a clean, quiet shutdown on SIGINT, SIGTERM, SIGHUP or the
+"""The entry point every wheelleg node shares: --help, rclpy set-up (the project's
+parameter file when none is given, :func:`init_rclpy`), configuration errors, the spin loop and a clean, quiet shutdown on SIGINT, SIGTERM, SIGHUP or the
 death of the process that started the node.
 
 Shutdown. rclpy's own signal handlers shut the context down from the signal, while a
@@ -97,9 +97,16 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
     from rclpy.experimental import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        init_rclpy(name, args, signal_handler_options=SignalHandlerOptions.NO)
+    except ValueError as exc:  # no project parameter file to fall back on
+        print(f"{name}: configuration error: {exc}", file=sys.stderr)
+        return 2
+    from wheelleg_common.param_guard import refuse_parameter_changes
+
     try:
         node = make_node()
+        refuse_parameter_changes(node)  # parameters are read at start: say so on a set
     except ValueError as exc:  # ParameterError is a ValueError
         print(f"{name}: configuration error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
@@ -139,7 +146,32 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
         del node, executor
         gc.unfreeze()
         gc.collect()
+        # From here the process only exits. Python's teardown puts SIGINT back to its
+        # default, and a launcher's SIGINT arriving then (ros2 launch stops every node
+        # when the simulator ends, as the scenario player ends too) would make the exit
+        # a death by signal: ignore it.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
     return 0
+
+
+def init_rclpy(name: str, args: list[str] | None = None, **init_kwargs: object) -> None:
+    """``rclpy.init`` for the node ``name`` with its command line (``sys.argv`` if
+    ``args`` is None, else ``args`` without a program name), where a command line with no
+    ``--params-file`` gets the project's file for the node first
+    (:func:`wheelleg_common.params.with_project_params`: ``-p`` values still win); the
+    first log line then names that file. Raises ParameterError (a ValueError) if that
+    file is missing, before rclpy is initialised."""
+    import rclpy
+    from rclpy.logging import get_logger
+
+    from wheelleg_common.params import with_project_params
+
+    argv, defaults = with_project_params(sys.argv if args is None else args, name,
+                                         has_program=args is None)
+    rclpy.init(args=argv, **init_kwargs)
+    if defaults is not None:
+        get_logger(name).info(
+            f"parameters from {defaults} (the project's file: no --params-file given)")
 
 
 def _wait_for_acks(node, budget: float) -> None:

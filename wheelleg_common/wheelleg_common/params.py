@@ -4,7 +4,9 @@ The files in ``config/`` are the single source of every parameter value: the nod
 them with ``--ros-args --params-file``, and the rclpy-free cores (tests, the in-process
 loop, benchmarks) read the same files through :func:`load_config`. Config dataclasses
 therefore carry no default values; a missing or unknown key is an error that names the
-key and the file.
+key and the file. A node started without ``--params-file`` (``ros2 run wheelleg_sim
+sim_node``) gets its project file first (:func:`with_project_params`), so that ``-p``
+still overrides single values.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ import dataclasses
 import os
 import typing
 from pathlib import Path
-from typing import Any, Mapping, TypeVar
+from typing import Any, Mapping, Sequence, TypeVar
 
 import yaml
 
@@ -33,9 +35,9 @@ def config_dir() -> Path:
     env = os.environ.get("WHEELLEG_CONFIG_DIR")
     if env:
         return Path(env)
-    source = Path(__file__).resolve().parents[2] / "config"
-    if source.is_dir():
-        return source
+    root = Path(__file__).resolve().parents[2]  # the checkout, if this file is in one
+    if (root / "config").is_dir() and (root / "wheelleg_common" / "package.xml").is_file():
+        return root / "config"
     try:
         from ament_index_python.packages import get_package_share_directory
 
@@ -44,6 +46,65 @@ def config_dir() -> Path:
         raise ParameterError(
             "cannot find the wheelleg config folder; set WHEELLEG_CONFIG_DIR"
         ) from exc
+
+
+#: The project's parameter file (in :func:`config_dir`) of each node, by node name.
+NODE_PARAMS_FILES: dict[str, str] = {
+    "simulator": "sim.yaml",
+    "planner": "planner.yaml",
+    "scenario": "scenario.yaml",
+    "controller": "controller.yaml",
+    "joint_hold": "joint_hold.yaml",
+    "recorder": "recorder.yaml",
+    "player": "player.yaml",
+}
+
+#: rcl options inside ``--ros-args`` that take one value (the value is skipped).
+_ROS_OPTIONS_WITH_VALUE = frozenset({
+    "-p", "--param", "-r", "--remap", "-e", "--enclave", "--params-file", "--log-level",
+    "--log-config-file", "--log-file-name",
+})
+
+
+def gives_params_file(argv: Sequence[str]) -> bool:
+    """True if the command line ``argv`` has a ``--params-file`` in a ``--ros-args``
+    section (sections end at ``--``, as rcl reads them)."""
+    inside = False
+    tokens = iter(argv)
+    for token in tokens:
+        if token == "--ros-args":
+            inside = True
+        elif token == "--":
+            inside = False
+        elif inside and token == "--params-file":
+            return True
+        elif inside and token in _ROS_OPTIONS_WITH_VALUE:
+            next(tokens, None)
+    return False
+
+
+def with_project_params(argv: Sequence[str], node_name: str,
+                        has_program: bool = True) -> tuple[list[str], Path | None]:
+    """``argv`` (a node's command line) with the project's parameter file of ``node_name``
+    (:data:`NODE_PARAMS_FILES` in :func:`config_dir`) put first, if it gives no
+    ``--params-file``; and that file (None if ``argv`` is unchanged: it gave one, or
+    the node has no project file).
+
+    The file goes in a ``--ros-args --params-file FILE --`` section right after the
+    program name (``has_program``) or at the front: rcl applies parameter overrides in
+    order, so every ``-p NAME:=VALUE`` of ``argv`` still wins over the file's value.
+    Raises ParameterError if the node's project file is not there."""
+    argv = list(argv)
+    stem = NODE_PARAMS_FILES.get(node_name)
+    if stem is None or gives_params_file(argv):
+        return argv, None
+    path = config_dir() / stem
+    if not path.is_file():
+        raise ParameterError(
+            f"no --params-file given and the project's {path} is missing "
+            "(set WHEELLEG_CONFIG_DIR or pass --ros-args --params-file FILE)")
+    cut = 1 if has_program and argv else 0
+    return [*argv[:cut], "--ros-args", "--params-file", str(path), "--", *argv[cut:]], path
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -75,3 +75,97 @@ class RosClient:
         self.executor.shutdown()
         self.node.destroy_node()
         self.context.try_shutdown()
+
+
+def ros2_cli() -> Path | None:
+    """The real ``ros2`` command line for tests: ``$WHEELLEG_ROS2CLI``, else the
+    developers' copy at ``../shared/tools/ros2cli/ros2`` beside the checkout; None when
+    there is none (a user's clone: the tests that need it skip, saying so)."""
+    import os
+
+    for candidate in (os.environ.get("WHEELLEG_ROS2CLI"),
+                      REPO.parent / "shared" / "tools" / "ros2cli" / "ros2"):
+        if candidate and Path(candidate).is_file():
+            return Path(candidate)
+    return None
+
+
+def ros2_run(cli: Path, env: dict[str, str], *args: str, timeout: float = 90.0) -> str:
+    """``ros2 args`` with the real CLI ``cli`` from the project root: its output (stdout +
+    stderr), asserting that it exited 0."""
+    result = subprocess.run([str(cli), *args], env=env, capture_output=True, text=True,
+                            timeout=timeout, cwd=REPO)
+    out = result.stdout + result.stderr
+    assert result.returncode == 0, f"ros2 {' '.join(args)} failed:\n{out}"
+    return out
+
+
+def ros2_until(cli: Path, env: dict[str, str], expected: list[str], *args: str,
+               timeout: float = 30.0) -> str:
+    """``ros2 args`` (:func:`ros2_run`) again until its output holds every string of
+    ``expected``, or ``timeout`` s have passed; its last output.
+
+    A listing shows what discovery has found so far (``--spin-time`` without a daemon, the
+    daemon's view with one), which on a loaded machine can be less than the graph: asking
+    again until the whole answer is there is what a user does, and what tests must do."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while True:
+        out = ros2_run(cli, env, *args)
+        if all(text in out for text in expected) or time.monotonic() > deadline:
+            return out
+        time.sleep(0.5)  # discovery
+
+
+NO_ROS2_CLI = ("no ros2 CLI here (set WHEELLEG_ROS2CLI to a ros2 executable that runs with "
+               "the project venv, e.g. ../shared/tools/ros2cli/ros2)")
+
+
+class IdleGraph:
+    """``scripts/start.sh --idle`` for a test (its own session and domain; logs and bags
+    under ``folder``), as a context manager: entered once start.sh says ``[start] ready``
+    (the robot stands and takes commands), stopped with SIGTERM on exit (a background
+    start.sh ignores SIGINT: bash cannot trap a signal ignored on entry).
+
+    ``env``: the environment to talk to it with (domain, LOCALHOST discovery); ``bag()``:
+    its bag folder (closed once the context has exited)."""
+
+    def __init__(self, domain: int, folder: Path, timeout: float = 90.0) -> None:
+        import os
+
+        self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
+                        ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PROJECT=str(REPO),
+                        WHEELLEG_RUNS_DIR=str(folder / "out"),
+                        WHEELLEG_BAGS_DIR=str(folder / "bags"))
+        self.folder, self.domain, self.timeout = folder, domain, timeout
+        self.log = folder / "start.log"
+
+    def __enter__(self) -> IdleGraph:
+        self.folder.mkdir(parents=True, exist_ok=True)
+        with open(self.log, "w") as out:
+            self.proc = subprocess.Popen(
+                ["bash", str(REPO / "scripts" / "start.sh"), "--idle", "--domain-id",
+                 str(self.domain)], stdout=out, stderr=subprocess.STDOUT, env=self.env,
+                cwd=REPO, start_new_session=True)
+        try:
+            deadline = time.monotonic() + self.timeout
+            while "[start] ready" not in self.log.read_text():
+                assert self.proc.poll() is None, self.log.read_text()
+                assert time.monotonic() < deadline, self.log.read_text()
+                time.sleep(0.1)  # polling a log file
+        except BaseException:
+            self.__exit__()
+            raise
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        import os
+        import signal
+
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGTERM)
+        self.proc.wait(timeout=60)
+
+    def bag(self) -> Path:
+        return next((self.folder / "bags").iterdir())

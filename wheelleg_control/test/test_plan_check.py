@@ -17,10 +17,11 @@ from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
 @pytest.fixture(scope="module")
 def limits() -> PlanLimits:
-    path = config_dir() / "controller.yaml"
-    params = {k: v for k, v in read_params_file(path, "controller").items()
-              if k.startswith("plan_limits.")}
-    return dataclass_from_params(PlanLimits, params, prefix="plan_limits.")
+    """config/controller.yaml plan_limits derived for the package URDF."""
+    from wheelleg_control.controller_parameters import load_derived_controller
+    from wheelleg_sim.description_files import urdf_path
+
+    return load_derived_controller(urdf_path().read_text()).plan_limits
 
 
 def _jump_plan(geometry, speed: float, height: float) -> ReferencePlan:

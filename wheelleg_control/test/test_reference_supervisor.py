@@ -24,9 +24,12 @@ RESTARTED = Endpoint("/planner", b"planner-2")
 ROGUE = Endpoint("/rogue_planner", b"rogue")
 
 
-def _params(prefix: str) -> dict:
-    params = read_params_file(config_dir() / "controller.yaml", "controller")
-    return {k: v for k, v in params.items() if k.startswith(prefix)}
+def _derived():
+    """config/controller.yaml derived for the package URDF."""
+    from wheelleg_control.controller_parameters import load_derived_controller
+    from wheelleg_sim.description_files import urdf_path
+
+    return load_derived_controller(urdf_path().read_text())
 
 
 class Run:
@@ -36,9 +39,8 @@ class Run:
     graph shows (checked every 0.5 s of sim time)."""
 
     def __init__(self, geometry, rtf: float = 1.0) -> None:
-        self.limits = dataclass_from_params(PlanLimits, _params("plan_limits."),
-                                            prefix="plan_limits.")
-        self.stop = dataclass_from_params(StopConfig, _params("stop."), prefix="stop.")
+        derived = _derived()
+        self.limits, self.stop = derived.plan_limits, derived.stop
         self.geometry, self.rtf = geometry, rtf
         self.sup = ReferenceSupervisor(self.limits, self.stop, 0.5, geometry)
         self.planner = self.new_planner(0.0)

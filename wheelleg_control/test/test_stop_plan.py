@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
 from wheelleg_common.plan import ReferencePlan
 from wheelleg_common.reference import Phase
 from wheelleg_control.plan_check import PlanLimits, plan_problem
@@ -18,24 +17,27 @@ from wheelleg_planner.planner import JumpPlanner, JumpRequest
 DT = 0.002  # control period [s]
 
 
-def _controller_params(prefix: str) -> dict:
-    params = read_params_file(config_dir() / "controller.yaml", "controller")
-    return {k: v for k, v in params.items() if k.startswith(prefix)}
+def _derived():
+    from wheelleg_control.controller_parameters import load_derived_controller
+    from wheelleg_sim.description_files import urdf_path
+
+    return load_derived_controller(urdf_path().read_text())
 
 
 @pytest.fixture(scope="module")
 def stop() -> StopConfig:
-    return dataclass_from_params(StopConfig, _controller_params("stop."), prefix="stop.")
+    return _derived().stop
 
 
 @pytest.fixture(scope="module")
 def limits() -> PlanLimits:
-    return dataclass_from_params(PlanLimits, _controller_params("plan_limits."),
-                                 prefix="plan_limits.")
+    return _derived().plan_limits
 
 
 def test_stop_bounds_are_the_planners(stop):
-    """controller.yaml stop.* copies planner.yaml: one source of truth, checked here."""
+    """controller.yaml stop.* derive from planner.yaml for the same URDF: one source of
+    truth (and the default robot's values are those of before the derivation)."""
+    assert (stop.stand_height, stop.max_height_speed) == (0.85, 0.1)
     planner = load_planner_config()
     assert stop.stand_height == planner.stand_height
     assert stop.max_forward_acceleration == planner.max_forward_acceleration

@@ -35,6 +35,14 @@ without a step: reference_supervisor.py. More than one publisher on ``body_plan`
 ``graph_period`` s of wall time) is an ERROR naming the nodes. With ``use_sim_time``
 the node's /clock goes through wheelleg_common.sim_clock (the controller itself works
 from the states' stamps). Parameters: ``config/controller.yaml``.
+
+With ``publish_tf``: ``/tf`` (tf2_msgs/TFMessage, at ``tf_rate`` of sim time, stamped
+with the state's stamp) carries REP-105's ``odom -> base_link`` from the robot's own
+estimate (x, y dead-reckoned, the estimated height and attitude; ground truth stays on
+the simulator's ``ground_truth/odom``) and each moving joint's link transform from the
+joint states (robot_state_publisher's job); ``/tf_static`` (transient local, depth 1,
+as tf2_ros's StaticTransformBroadcaster) the fixed joints', once the description is
+known. Every frame gets ``frame_prefix`` (tf_publisher.py, wheelleg_common.tf_tree).
 """
 
 from __future__ import annotations
@@ -63,6 +71,9 @@ from wheelleg_common.plan_message import origin_ns, plan_from_message, reference
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_common.safety import safe_torques
 from wheelleg_common.sim_clock import ClockGate, SimClock, SimClockConfig
+from wheelleg_common.tf_tree import TfTree
+from wheelleg_control.controller_parameters import (ControllerParameters, PlanLimitsParameters,
+                                                    StopParameters, controller_configs_for)
 from wheelleg_control.estimator import Measurements
 from wheelleg_control.plan_check import PlanLimits
 from wheelleg_control.reference_supervisor import (ERROR, OK, WARN, Endpoint, Mode,
@@ -84,6 +95,20 @@ _NAMES = list(JOINT_NAMES)
 #: Topics whose publishers the graph check counts (body_plan's go to the supervisor).
 WATCHED = ("body_plan", "body_reference", "joint_states", "imu/data")
 _LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
+try:  # tf2_msgs: a full install's, or built into the venv by scripts/bootstrap.sh
+    from tf2_msgs.msg import TFMessage
+
+    from wheelleg_control.tf_publisher import TfMessages
+except ImportError as _tf_error:  # the node runs on without /tf and says why
+    TFMessage = TfMessages = None
+    TF_MISSING = f"{_tf_error}"
+else:
+    TF_MISSING = ""
+#: /tf as tf2_ros's TransformBroadcaster offers it; /tf_static as its
+#: StaticTransformBroadcaster: the last message to any later subscriber.
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+TF_STATIC_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @dataclass(frozen=True)
@@ -109,7 +134,13 @@ class ControllerNodeConfig:
         (wheelleg_common.sim_clock.SimClockConfig: max_jump, resync_count).
     plan_limits: what a received plan may ask, see PlanLimits.
     stop: the controlled stop and the resume's bounds, see StopConfig.
-    controller: the controller core's parameters, see ControllerConfig.
+    publish_tf: publish /tf and /tf_static (module docstring).
+    tf_rate: /tf rate [Hz of sim time]: the ticks whose stamp crosses a multiple of
+        1 / tf_rate.
+    frame_prefix: put before every frame name (e.g. "robot1/"), as robot_state_publisher's.
+    odom_frame: REP-105's odometry frame (unprefixed), as the simulator's odom_frame.
+    controller: the controller core's parameters, see ControllerConfig (the file's
+        design block and 0 = derived from robot_description: controller_parameters.py).
     """
 
     require_reference: bool
@@ -126,9 +157,13 @@ class ControllerNodeConfig:
     diagnostics_warn_hold: float
     max_clock_jump: float
     clock_resync_count: int
-    plan_limits: PlanLimits
-    stop: StopConfig
-    controller: ControllerConfig
+    plan_limits: PlanLimitsParameters  # type: ignore[valid-type]  (0 = derived)
+    stop: StopParameters  # type: ignore[valid-type]
+    publish_tf: bool
+    tf_rate: float
+    frame_prefix: str
+    odom_frame: str
+    controller: ControllerParameters  # type: ignore[valid-type]  (design; 0 = derived)
 
     def __post_init__(self) -> None:
         for name in ("stale_timeout", "safe_damping", "status_rate", "planner_timeout",
@@ -138,6 +173,10 @@ class ControllerNodeConfig:
         for name in ("graph_period", "diagnostics_period"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        if not (self.tf_rate > 0.0 and math.isfinite(self.tf_rate)):
+            raise ValueError(f"tf_rate must be finite and > 0 Hz, got {self.tf_rate}")
+        if not self.odom_frame:
+            raise ValueError("odom_frame must not be empty")
         if not self.publisher_depth >= 1:
             raise ValueError(f"publisher_depth must be >= 1, got {self.publisher_depth}")
         _ = self.sim_clock  # its own checks raise ValueError
@@ -244,6 +283,14 @@ class ControllerNode(Node):
                           if self.config.publish_effort_array else None)
         self.pub_diag = self.create_publisher(
             DiagnosticArray, "diagnostics", QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+        self.pub_tf = self.pub_tf_static = None
+        self.tf: TfMessages | None = None  # once the description is known
+        if self.config.publish_tf and TFMessage is None:
+            self.get_logger().error(f"publish_tf: tf2_msgs cannot be imported ({TF_MISSING}; "
+                                    "scripts/bootstrap.sh builds it into the venv): no /tf")
+        elif self.config.publish_tf:
+            self.pub_tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
+            self.pub_tf_static = self.create_publisher(TFMessage, "/tf_static", TF_STATIC_QOS)
         self.sim_clock = SimClock(self, self.config.sim_clock, self.faults)
         self.create_subscription(String, "robot_description", self._on_description, LATCHED)
         self.create_subscription(JointState, "joint_states", self._on_state, NEWEST)
@@ -293,22 +340,44 @@ class ControllerNode(Node):
         if self.controller is not None:
             return
         try:
-            controller = WholeBodyController(self.config.controller, msg.data)
+            derived = controller_configs_for(self.config.controller, self.config.plan_limits,
+                                             self.config.stop, msg.data)
+            controller = WholeBodyController(derived.controller, msg.data)
         except Exception as exc:  # a stranger's text: any parser error
             self._refuse("robot_description", "content", f"cannot use it: {exc}", ERROR)
             return
         self.controller = controller
-        self.supervisor = ReferenceSupervisor(self.config.plan_limits, self.config.stop,
+        self.supervisor = ReferenceSupervisor(derived.plan_limits, derived.stop,
                                               self.config.planner_timeout, controller.geometry)
         if self.plan_inbox is not None:
             self.supervisor.crowd_rule = "only the planner's plans (by publisher GID) are taken"
         self.get_logger().info("robot_description received: controlling")
+        if self.pub_tf is not None:
+            self._start_tf(msg.data)
         self._check_graph(time.monotonic())
         if self._pending_plan is not None:
             self._plan(*self._pending_plan)
         self._try_tick()
 
     _pending_plan: tuple[BodyPlan, bytes | None] | None = None  # came before the description
+
+    def _start_tf(self, urdf: str) -> None:
+        """The URDF's transform tree; /tf_static at once (stamped with the last state
+        answered, 0 before any: tf2 takes static transforms at any time)."""
+        try:
+            self.tf = TfMessages(TfTree(urdf, self.config.frame_prefix),
+                                 self.config.odom_frame, self.config.tf_rate, JOINT_NAMES)
+        except Exception as exc:  # a URDF the controller uses but tf cannot (a floating joint)
+            self.get_logger().error(f"robot_description: no /tf ({exc})")
+            return
+        static = self.tf.static_message(max(self.last_tick_ns, 0))
+        self.pub_tf_static.publish(static)
+        names = [t.child_frame_id for t in static.transforms]
+        self.get_logger().info(
+            f"/tf: {self.tf.tree.frame(self.config.odom_frame)} -> "
+            f"{self.tf.tree.frame(self.tf.tree.root_link)} (estimate) and "
+            f"{len(self.tf.tree.moving_joints)} joints' links at {self.config.tf_rate:g} Hz "
+            f"of sim time; /tf_static: {', '.join(names) or 'none'}")
 
     def _stamp(self, topic: str, gate: ClockGate, stamp) -> int | None:
         """The stamp [ns] of a sensor message if it is new on that sensor's timeline;
@@ -334,6 +403,8 @@ class ControllerNode(Node):
                 self.last_tick_ns = -1
                 if self.controller is not None:
                     self.controller.reset()
+                if self.tf is not None:
+                    self.tf.reset()
         return verdict.t_ns if verdict.new or verdict.resynced else None
 
     def _on_state(self, msg: JointState) -> None:
@@ -547,13 +618,20 @@ class ControllerNode(Node):
             text = _join(f"QP failed (status {out.qp.status}): last solution", text)
             self.force_status = True
         self._publish_torques(out.torques, stamp)
+        if self.tf is not None:  # after the command: the simulator waits for that one
+            try:
+                transforms = self.tf.update(out.estimate, m.q, stamp)
+                if transforms is not None:
+                    self.pub_tf.publish(transforms)
+            except Exception as exc:  # a non-finite estimate: no /tf this time, said
+                self._internal("tf", exc)
         if not self._status_due(stamp) and not self.force_status:
             return
         self.force_status = False
         if self.status_note:
             level, text = max(level, WARN), _join(text, self.status_note)
             self.status_note = ""
-        support = self.controller.geometry.torso_mass * self.config.controller.gravity
+        support = self.controller.geometry.torso_mass * self.controller.config.gravity
         self.pub_status.publish(status_message(out, stamp, level, text or "ok", support,
                                                reference, self.config.frame_id))
 

@@ -13,6 +13,8 @@ its torques drive the world for one control period.
 
 from __future__ import annotations
 
+import dataclasses
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,9 +24,11 @@ import numpy as np
 
 from wheelleg_common.description import RobotGeometry
 from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
+from wheelleg_common.robot_parameters import balanced_wheel_x
 from wheelleg_common.reference import BodyReferenceSample
 from wheelleg_common.rotations import quat_to_rpy
 from wheelleg_common.scenario import Scenario
+from wheelleg_control.controller_parameters import load_derived_controller
 from wheelleg_control.estimator import Measurements
 from wheelleg_control.whole_body_controller import ControlOutput, ControllerConfig, WholeBodyController
 from wheelleg_planner.config import PlannerConfig, PlannerRobot, load_planner_config
@@ -33,11 +37,23 @@ from wheelleg_sim.description_files import urdf_path
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
 
 
-def load_controller_config(path: Path | None = None) -> ControllerConfig:
-    """``controller.*`` of config/controller.yaml (or ``path``)."""
-    path = path or config_dir() / "controller.yaml"
-    return dataclass_from_params(ControllerConfig, read_params_file(path, "controller"),
-                                 prefix="controller.", source=str(path))
+def load_controller_config(path: Path | None = None, urdf: str | os.PathLike | None = None
+                           ) -> ControllerConfig:
+    """``controller.*`` of config/controller.yaml (or ``path``), derived for the robot of
+    the URDF file ``urdf`` (default: the package's wheelleg.urdf)."""
+    urdf = Path(urdf) if urdf is not None else urdf_path()
+    return load_derived_controller(urdf.read_text(), path).controller
+
+
+def start_pose(sim: SimConfig, urdf_xml: str, stand_height: float) -> SimConfig:
+    """``sim`` with the start pose derived for the robot ``urdf_xml``: the torso CoM at
+    the planner's stand height H0 [m], the axles where the whole robot's CoM is over them
+    (robot_parameters.balanced_wheel_x). config/sim.yaml's world.initial_* are these values
+    for the default robot."""
+    geometry = RobotGeometry.from_urdf(urdf_xml)
+    return dataclasses.replace(sim, initial_torso_height=stand_height,
+                               initial_wheel_x=balanced_wheel_x(geometry, urdf_xml,
+                                                                stand_height))
 
 
 def load_scenario(path: Path | None = None) -> Scenario:
@@ -80,11 +96,18 @@ class LoopConfig:
     urdf: Path
 
     @classmethod
-    def from_files(cls) -> LoopConfig:
-        """config/sim.yaml, planner.yaml, controller.yaml and the package URDF."""
-        return cls(sim=SimConfig.from_file(), planner=load_planner_config(),
-                   controller=load_controller_config(),
-                   control_rate=control_rate_from_sim_yaml(), urdf=urdf_path())
+    def from_files(cls, urdf: str | os.PathLike | None = None) -> LoopConfig:
+        """config/sim.yaml, planner.yaml, controller.yaml derived for the robot of the URDF
+        file ``urdf`` (default: the package's wheelleg.urdf): its planner and controller
+        parameters and its start pose (:func:`start_pose`); gravity from sim.yaml."""
+        urdf = Path(urdf) if urdf is not None else urdf_path()
+        text = urdf.read_text()
+        sim = SimConfig.from_file()
+        planner = load_planner_config(urdf=urdf, gravity=sim.gravity)
+        derived = load_derived_controller(text, planner=planner)
+        return cls(sim=start_pose(sim, text, planner.stand_height), planner=planner,
+                   controller=derived.controller, control_rate=control_rate_from_sim_yaml(),
+                   urdf=urdf)
 
 
 class InProcessLoop:

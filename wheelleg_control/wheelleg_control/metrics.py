@@ -7,7 +7,7 @@ controller status), so the same code scores an in-process run and a recorded bag
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 
@@ -16,9 +16,23 @@ from wheelleg_common.reference import Phase
 
 #: After a touchdown, stance tracking is "recovery" for this long [s].
 RECOVERY_WINDOW = 1.0
-#: A torso CoM below this height [m] or |pitch| above this [rad] is a fall.
+#: A fall is |pitch| above FALL_PITCH [rad] or the torso CoM below the height at which its
+#: hips would be only FALL_LEG_EXTENSION x L (L = L1 + L2) above the axles with the wheels
+#: on the ground (:func:`fall_height`): a crouch deeper than any the controller plans
+#: (plan_check.reach's lowest; the buffer's lowest is 0.4 L). Relative to the robot, so
+#: that a small robot standing is no fall and a large one sitting is.
+FALL_LEG_EXTENSION = 0.2
+#: ... which is 0.45 m on the default robot (wheelleg.urdf: 0.1 + 0.2 + 0.15 m).
 FALL_HEIGHT = 0.45
 FALL_PITCH = 0.8
+
+
+def fall_height(geometry) -> float:
+    """The torso CoM height [m] below which the robot of ``geometry`` (a
+    wheelleg_common.description.RobotGeometry) has fallen (see FALL_LEG_EXTENSION)."""
+    from wheelleg_common.robot_parameters import leg_height, rounded
+
+    return rounded(leg_height(geometry, FALL_LEG_EXTENSION))
 
 
 @dataclass(frozen=True)
@@ -76,6 +90,8 @@ class Metrics:
     # The simulator's deadline totals (diagnostics), when known: periods, fresh, late,
     # safe, fresh_ratio, command_age_median, command_age_max [periods], overruns, ...
     deadline: dict[str, float] | None = None
+    # Jumps the planner refused (jump_status EVENT_REJECTED): [sim time [s], reason].
+    jumps_rejected: list = field(default_factory=list)
 
     def to_json(self) -> str:
         return json.dumps(asdict(self), indent=2)
@@ -91,10 +107,11 @@ def _max_abs(values: np.ndarray) -> float:
     return float(np.max(np.abs(values))) if values.size else float("nan")
 
 
-def fall_index(s: RunSeries) -> int | None:
-    """Index of the first sample with the torso below FALL_HEIGHT or |pitch| above
-    FALL_PITCH, None if the robot never fell."""
-    fallen = np.flatnonzero((s.z < FALL_HEIGHT) | (np.abs(s.pitch) > FALL_PITCH))
+def fall_index(s: RunSeries, height: float = FALL_HEIGHT) -> int | None:
+    """Index of the first sample with the torso below ``height`` [m] (the robot's
+    :func:`fall_height`; default the default robot's) or |pitch| above FALL_PITCH, None if
+    the robot never fell."""
+    fallen = np.flatnonzero((s.z < height) | (np.abs(s.pitch) > FALL_PITCH))
     return int(fallen[0]) if fallen.size else None
 
 
@@ -111,11 +128,13 @@ def _flight_speed_error(s: RunSeries, flights: list[tuple[int, int]]) -> float:
     return _max_abs(np.concatenate(errors)) if errors else float("nan")
 
 
-def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.ndarray) -> Metrics:
+def compute_metrics(s: RunSeries, jump_heights: list[float], torque_limits: np.ndarray,
+                    fall_below: float = FALL_HEIGHT) -> Metrics:
     """Metrics of one run. The speed ramp ends when the reference first reaches its
     largest value. A fallen run is scored only up to the fall (what follows, a robot
-    tumbling on the ground, says nothing about the controller)."""
-    fall = fall_index(s)
+    tumbling on the ground, says nothing about the controller); ``fall_below``: the
+    robot's :func:`fall_height` [m]."""
+    fall = fall_index(s, fall_below)
     fall_time = None if fall is None else float(s.t[fall])
     full_duration = float(s.t[-1] - s.t[0])
     if fall is not None:
@@ -184,6 +203,8 @@ def format_table(m: Metrics) -> str:
     for i, (got, asked) in enumerate(zip(m.jump_clearance, m.jump_heights_asked)):
         rows.append((f"wheel clearance, jump {i + 1}", f"{got:.3f} m (asked {asked:.2f})",
                      f"{asked:.2f} m"))
+    for t, reason in m.jumps_rejected:
+        rows.append((f"jump rejected at t = {t:.2f} s", reason, "-"))
     for i, (lo, hi) in enumerate(m.flight_pitch_range):
         rows.append((f"pitch range in flight, jump {i + 1}", f"({lo:.3f}, {hi:.3f}) rad",
                      "(-0.015, 0.02) rad"))

@@ -12,7 +12,8 @@ controller's estimate. :func:`run_battery` runs cases in parallel processes (eac
 has its own PyBullet client); :func:`format_table` prints the figures.
 
 Common to every case, a fall (:func:`fall_time`): |roll| or |pitch| above
-``metrics.FALL_PITCH`` (0.8 rad) or the torso CoM below ``metrics.FALL_HEIGHT`` (0.45 m),
+``metrics.FALL_PITCH`` (0.8 rad) or the torso CoM below ``metrics.fall_height`` of the robot
+(0.45 m on the default robot: hips 0.2 L above the axles),
 the definition of the run metrics (metrics.py) with roll added. A run stops 0.5 s after a
 fall.
 
@@ -40,7 +41,7 @@ from wheelleg_common.reference import Phase
 from wheelleg_common.rotations import quat_to_matrix, quat_to_rpy
 from wheelleg_common.scenario import Scenario
 from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_scenario
-from wheelleg_control.metrics import FALL_HEIGHT, FALL_PITCH
+from wheelleg_control.metrics import FALL_HEIGHT, FALL_PITCH, fall_height
 from wheelleg_control.whole_body_controller import WholeBodyController
 from wheelleg_planner.config import PlannerRobot
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
@@ -205,6 +206,7 @@ class Run:
     controller_friction: float | None
     stopped: str = ""  # why the run ended before ``duration`` ('' if it did not)
     setup: tuple[str, ...] = ()  # how the loop was set up beyond the case's configs
+    fall_height: float = FALL_HEIGHT  # the robot's (metrics.fall_height) [m]
 
     @property
     def z(self) -> np.ndarray:
@@ -230,10 +232,12 @@ class Run:
 # -- judging: pure functions of time series ---------------------------------------------------
 
 
-def fall_time(t: np.ndarray, z: np.ndarray, roll: np.ndarray, pitch: np.ndarray) -> float | None:
-    """First time [s] with |roll| or |pitch| > FALL_TILT or z < FALL_HEIGHT; None if none."""
+def fall_time(t: np.ndarray, z: np.ndarray, roll: np.ndarray, pitch: np.ndarray,
+              height: float = FALL_HEIGHT) -> float | None:
+    """First time [s] with |roll| or |pitch| > FALL_TILT or z < ``height`` (the robot's
+    metrics.fall_height; default the default robot's FALL_HEIGHT); None if none."""
     fallen = np.flatnonzero((np.abs(roll) > FALL_TILT) | (np.abs(pitch) > FALL_TILT)
-                            | (z < FALL_HEIGHT))
+                            | (z < height))
     return float(t[fallen[0]]) if fallen.size else None
 
 
@@ -329,10 +333,11 @@ def lateral_drift(run: Run, start: float, end: float) -> float:
 
 
 def _fall_figures(run: Run) -> list[Figure]:
-    fell = fall_time(run.t, run.z, run.roll, run.pitch)
+    fell = fall_time(run.t, run.z, run.roll, run.pitch, run.fall_height)
     return [
         Figure("fall", "no" if fell is None else f"at {fell:.2f}", "" if fell is None else "s",
-               f"|roll|, |pitch| <= {FALL_TILT} rad, z >= {FALL_HEIGHT} m", fell is None),
+               f"|roll|, |pitch| <= {FALL_TILT} rad, z >= {run.fall_height:g} m",
+               fell is None),
         Figure("max |roll| / |pitch|", f"{max_abs(run.roll):.3f} / {max_abs(run.pitch):.3f}",
                "rad"),
     ]
@@ -926,6 +931,7 @@ class _Player:
         self.jumps: list[JumpRecord] = []
         self.k = 0
         self.fall_at: float | None = None
+        self.fall_height = fall_height(loop.geometry)
         self.stopped = ""
 
     def time(self, k: int) -> float:
@@ -1012,7 +1018,8 @@ class _Player:
                   ref_speed=reference.forward_speed, ref_yaw_rate=reference.yaw_rate,
                   ref_height=reference.torso_height, ref_phase=int(reference.phase))
         if self.fall_at is None and fall_time(np.array([t]), np.array([state.base_position[2]]),
-                                              np.array([roll]), np.array([pitch])) is not None:
+                                              np.array([roll]), np.array([pitch]),
+                                              self.fall_height) is not None:
             self.fall_at = t
         if self.fall_at is not None and t >= self.fall_at + AFTER_FALL:
             raise _Stop(f"fell at {self.fall_at:.2f} s")
@@ -1053,7 +1060,7 @@ class _Player:
             ref_phase=a["ref_phase"], velocity=self.velocity, jumps=self.jumps,
             boxes=self.boxes, wheel_radius=self.loop.geometry.wheel_radius,
             duration=self.case.duration, world_friction=self.loop.config.sim.ground_friction,
-            controller_friction=friction, stopped=self.stopped)
+            controller_friction=friction, stopped=self.stopped, fall_height=self.fall_height)
 
 
 def play(case: Case, base: LoopConfig | None = None) -> Run:

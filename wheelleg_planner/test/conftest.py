@@ -40,7 +40,7 @@ def robot() -> PlannerRobot:
         thigh_length=0.5,
         shank_length=0.5,
         wheel_radius=0.15,
-        torso_height=0.2,
+        hip_drop=0.1,
         knee_torque_limit=400.0,
         thigh_mass=0.0,
         shank_mass=0.0,

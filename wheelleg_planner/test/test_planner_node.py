@@ -291,7 +291,7 @@ def test_bad_jumps_and_a_jump_during_a_jump_are_rejected(launch, ros_client):
         (0.0, "both are 0"),
         (0.1, "outside the accepted range [0.25, 0.6]"),
         (0.7, "outside the accepted range [0.25, 0.6]"),
-        (0.55, "above what the torque limits allow (400.0 N·m x 0.9"),
+        (0.55, "above what the torque limits allow (400 N·m x 0.9"),
     ]
     for height, reason in cases:
         status = planner.jump(height)

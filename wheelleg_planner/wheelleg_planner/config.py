@@ -3,6 +3,13 @@
 No field has a default: every value comes from the params file (or, for
 :class:`PlannerRobot`, from the URDF the node reads), and ``__post_init__`` rejects
 inconsistent values with a ValueError naming the violated inequality.
+
+The file holds :class:`PlannerParameters`: the design choices (``planner.design.*``,
+:class:`PlannerDesign`: heights as fractions of the leg length, speeds as Froude numbers,
+...), the size-independent values, and every size-dependent value of
+:class:`PlannerConfig` as 0 = derived from the URDF (another value overrides it).
+:func:`planner_config_for` derives them for a robot (``wheelleg_common.robot_parameters``
+has the units); :func:`load_planner_config` does it for the package URDF by default.
 """
 
 from __future__ import annotations
@@ -14,8 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from wheelleg_common.description import RobotGeometry
-from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
+from wheelleg_common.robot_parameters import (leg_height, leg_reach_problem, resolve,
+                                              rounded, unchecked, world_gravity)
 
 #: Parameter prefix of the planner's keys in its params file.
 PARAM_PREFIX = "planner."
@@ -133,8 +141,8 @@ class PlannerConfig:
 class PlannerRobot:
     """Robot data the jump checks need; the node takes them from the URDF.
 
-    Each leg is a planar two-link chain in the sagittal plane: hip joint h/2 below the
-    torso CoM (and under it in x), thigh L1 to the knee, shank L2 to the wheel axle, the
+    Each leg is a planar two-link chain in the sagittal plane: hip joint ``hip_drop`` below
+    the torso CoM (and under it in x), thigh L1 to the knee, shank L2 to the wheel axle, the
     wheel of radius R on it; the thigh's and the shank's CoM at mid-link (as in the URDF).
     Leg masses are per leg; zero masses are the paper's massless legs.
     """
@@ -143,7 +151,7 @@ class PlannerRobot:
     thigh_length: float  # hip to knee, L1 [m]
     shank_length: float  # knee to wheel axle, L2 [m]
     wheel_radius: float  # R [m]
-    torso_height: float  # torso box height h; the hips sit h/2 below the CoM [m]
+    hip_drop: float  # the hip joints sit this far below the torso CoM [m] (URDF)
     knee_torque_limit: float  # actuator limit [N·m]
     thigh_mass: float  # one thigh [kg]
     shank_mass: float  # one shank [kg]
@@ -181,27 +189,140 @@ class PlannerRobot:
     @classmethod
     def from_geometry(cls, geometry: RobotGeometry) -> PlannerRobot:
         """The robot data of a URDF (the weakest knee's torque limit; the track from the
-        hips' lateral offsets, the wheels being under the hips)."""
-        knees = [lim for name, lim in zip(JOINT_NAMES, geometry.effort_limits) if "knee" in name]
-        lateral = [offset[1] for offset in geometry.hip_offsets]
+        hips' lateral offsets, the wheels being under the hips; the hips' height below the
+        torso CoM from the hip joints' origins)."""
         return cls(
             torso_mass=geometry.torso_mass,
             thigh_length=geometry.thigh_length,
             shank_length=geometry.shank_length,
             wheel_radius=geometry.wheel_radius,
-            torso_height=geometry.torso_size[2],
-            knee_torque_limit=min(knees),
+            hip_drop=geometry.hip_drop,
+            knee_torque_limit=geometry.effort_limit("knee"),
             thigh_mass=geometry.thigh_mass,
             shank_mass=geometry.shank_mass,
             wheel_mass=geometry.wheel_mass,
-            track_width=max(lateral) - min(lateral),
+            track_width=geometry.track_width,
         )
 
 
-def load_planner_config(
-    path: str | os.PathLike | None = None, node_name: str | None = "planner"
-) -> PlannerConfig:
-    """:class:`PlannerConfig` from a ROS 2 params file (default ``config/planner.yaml``)."""
+@dataclass(frozen=True)
+class PlannerDesign:
+    """The planner's size-independent design choices (``planner.design.*``), in the
+    robot's units (L = L1 + L2, g; see wheelleg_common.robot_parameters). Heights of the
+    torso CoM are given by the hip-to-axle distance they need, as a fraction of L."""
+
+    stand_leg_extension: float  # H0: hip-to-axle / L in stance
+    liftoff_leg_extension: float  # H1: ... at liftoff
+    retracted_leg_extension: float  # H_s: ... with the legs retracted in flight
+    buffer_leg_extension: float  # min_buffer_torso_height: ... at the buffer's lowest
+    buffer_dip: float  # [L]
+    min_jump_height: float  # [L]
+    max_jump_height: float  # [L]; lowered to what the torque rule allows
+    wheel_height_tracking_error: float  # [L]
+    wheel_x_tracking_error: float  # [L]
+    wheel_x: float  # [L]
+    max_forward_speed: float  # [sqrt(g L)] (a Froude number)
+    max_jump_speed: float  # [sqrt(g L)]
+    min_timed_jump_speed: float  # [sqrt(g L)]
+    max_forward_acceleration: float  # [g]
+    max_forward_jerk: float  # [g sqrt(g / L)]
+    max_yaw_rate: float  # [sqrt(g / L)]
+    max_yaw_acceleration: float  # [g / L]
+
+    def __post_init__(self) -> None:
+        _require_finite(self)
+        for field in dataclasses.fields(self):
+            if field.name not in ("wheel_x", "wheel_x_tracking_error"):
+                value = getattr(self, field.name)
+                _require(value > 0.0, f"design.{field.name} > 0 violated: {value}")
+
+
+#: ``planner.*`` of the params file: PlannerConfig's fields unchecked (a size-dependent
+#: one may be 0 = derived) and the design block.
+PlannerParameters = unchecked(PlannerConfig, "PlannerParameters",
+                              (("design", PlannerDesign),))
+
+#: The PlannerConfig fields derived from the URDF when the file gives 0.
+DERIVED_FIELDS: tuple[str, ...] = (
+    "gravity", "stand_height", "liftoff_height", "retracted_height",
+    "min_buffer_torso_height", *(f.name for f in dataclasses.fields(PlannerDesign)
+                                 if not f.name.endswith("_leg_extension")))
+
+
+def derived_planner_values(design: PlannerDesign, geometry: RobotGeometry, gravity: float
+                           ) -> dict[str, float]:
+    """Every derivable PlannerConfig value of the robot ``geometry`` under ``gravity``
+    [m/s^2] (before the torque rule's cap on max_jump_height, see
+    :func:`planner_config_for`). ValueError if a height is beyond the leg's reach or its
+    joint limits."""
+    L, g = geometry.leg_length, gravity
+    for name in ("stand_leg_extension", "liftoff_leg_extension", "retracted_leg_extension",
+                 "buffer_leg_extension"):
+        problem = leg_reach_problem(geometry, name, getattr(design, name))
+        if problem is not None:
+            raise ValueError(problem)
+    speed, rate = math.sqrt(g * L), math.sqrt(g / L)
+    units = {
+        "buffer_dip": L, "min_jump_height": L, "max_jump_height": L,
+        "wheel_height_tracking_error": L, "wheel_x_tracking_error": L, "wheel_x": L,
+        "max_forward_speed": speed, "max_jump_speed": speed, "min_timed_jump_speed": speed,
+        "max_forward_acceleration": g, "max_forward_jerk": g * rate, "max_yaw_rate": rate,
+        "max_yaw_acceleration": g / L,
+    }
+    values = {name: rounded(getattr(design, name) * unit) for name, unit in units.items()}
+    values.update(
+        gravity=g,
+        stand_height=rounded(leg_height(geometry, design.stand_leg_extension)),
+        liftoff_height=rounded(leg_height(geometry, design.liftoff_leg_extension)),
+        retracted_height=rounded(leg_height(geometry, design.retracted_leg_extension)),
+        min_buffer_torso_height=rounded(leg_height(geometry, design.buffer_leg_extension)),
+    )
+    return values
+
+
+def planner_config_for(params: PlannerParameters, geometry: RobotGeometry,
+                       gravity: float | None = None, source: str = "planner parameters"
+                       ) -> PlannerConfig:
+    """The PlannerConfig of ``params`` for the robot ``geometry``: each 0 replaced by its
+    derived value (gravity: ``gravity`` if given, else config/sim.yaml world.gravity).
+
+    A derived max_jump_height is lowered (to the mm) to the highest H_pt whose plan passes
+    the reach, grip and knee torque rules, when that is lower (a heavier torso, weaker
+    knees); jumps above it are refused with the reason anyway. ValueError (ParameterError)
+    with the reason if the robot cannot be planned for."""
+    from wheelleg_planner.planner import JumpPlanner  # the planner imports this module
+
+    if gravity is None:
+        gravity = params.gravity if params.gravity != 0.0 else world_gravity()
+    values = derived_planner_values(params.design, geometry, gravity)
+    config = resolve(params, values, PlannerConfig, skip=("design",), source=source)
+    if params.max_jump_height == 0.0:
+        flyable = JumpPlanner(config, PlannerRobot.from_geometry(geometry))._highest_flyable()
+        if flyable < config.max_jump_height and flyable > config.min_jump_height:
+            config = dataclasses.replace(
+                config, max_jump_height=math.floor(flyable * 1000.0 + 1e-9) / 1000.0)
+    return config
+
+
+def load_planner_parameters(path: str | os.PathLike | None = None,
+                            node_name: str | None = "planner") -> PlannerParameters:
+    """:data:`PlannerParameters` from a ROS 2 params file (default config/planner.yaml)."""
     path = Path(path) if path is not None else config_dir() / "planner.yaml"
     params = read_params_file(path, node_name)
-    return dataclass_from_params(PlannerConfig, params, prefix=PARAM_PREFIX, source=str(path))
+    return dataclass_from_params(PlannerParameters, params, prefix=PARAM_PREFIX,
+                                 source=str(path))
+
+
+def load_planner_config(
+    path: str | os.PathLike | None = None, node_name: str | None = "planner",
+    urdf: str | os.PathLike | None = None, gravity: float | None = None,
+) -> PlannerConfig:
+    """:class:`PlannerConfig` from a ROS 2 params file (default ``config/planner.yaml``)
+    for the robot of the URDF file ``urdf`` (default: the package's wheelleg.urdf)."""
+    if urdf is None:
+        from wheelleg_sim.description_files import urdf_path
+
+        urdf = urdf_path()
+    params = load_planner_parameters(path, node_name)
+    geometry = RobotGeometry.from_urdf(Path(urdf).read_text())
+    return planner_config_for(params, geometry, gravity, source=str(path or "planner.yaml"))

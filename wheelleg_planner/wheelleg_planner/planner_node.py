@@ -16,6 +16,21 @@ limit for the planner's torque rule). Publishes
   accepted jump (and of its phase changes), the commanded H_pt of a rejected one: the
   command's wheel_clearance if it is not 0, else its obstacle_height (as sent, NaN too).
 
+Serves the action ``jump`` (wheelleg_msgs/action/Jump, relative name): a goal is a
+JumpCommand stamped 0 through the same path as ``jump_command`` (same checks, jump_status
+events, rejection reasons). Every goal is accepted at request time; a jump the planner
+rejects is answered at once (ABORTED, result accepted false and the reason, which
+``ros2 action send_goal`` prints). One jump at a time: a goal while a jump is under way
+is rejected, as a command would be. Cancel requests are refused (the plan is with the
+controller; the planner cannot take a jump back). While a goal's jump lasts the node
+subscribes ``wbc/status`` and ``joint_states`` (only then: no cost to the control loop
+otherwise) and measures the jump from the controller's estimate (jump_action.py): the
+feedback at each phase change and every ``action_feedback_period``, the result
+``action_landing_window`` after touchdown (SUCCEEDED; ABORTED if the robot did not stay
+upright, the clock went back, or no /clock came for ``action_clock_timeout`` s of wall
+time). rclpy's ActionServer works with the EventsExecutor (spin_once); the goal's
+execute callback is a coroutine that awaits the result's future.
+
 A command takes effect ``command_lead`` s after the planner's clock (the latest
 ``/clock`` with ``use_sim_time``), so that the new plan reaches the controller before
 it matters; commands that come before sim time has started (the clock has not moved
@@ -49,13 +64,17 @@ from typing import Callable
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
 from rclpy.time import Time
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
-from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus
+from wheelleg_msgs.action import Jump
+from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus, WbcStatus
 
 from wheelleg_common.description import RobotGeometry
 from wheelleg_common.input_faults import InputFaults, non_finite, stamp_problem
@@ -63,8 +82,11 @@ from wheelleg_common.node_runner import run_node
 from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_common.plan_message import plan_to_message, reference_message
 from wheelleg_common.sim_clock import SimClock
-from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_planner.config import PlannerConfig, PlannerParameters, PlannerRobot, planner_config_for
 from wheelleg_planner.input_report import InputGuardParams, InputReport
+from wheelleg_planner.jump_action import (
+    MEASURED_FROM, JumpActionConfig, JumpTimes, JumpTracker, LegGeometry, StatusSample,
+    command_fields)
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import JumpDecision, JumpPlanner, JumpRequest, PhaseChange
 from wheelleg_planner.validation import command_problem
@@ -90,11 +112,15 @@ class PlannerNodeConfig(InputGuardParams):
     plan_history: the published plan keeps this much of the past [s].
     cmd_vel_stamped: take geometry_msgs/TwistStamped on cmd_vel instead of Twist.
     frame_id: frame_id of the references (the natural frame's name).
-    planner: the planner core's parameters, see PlannerConfig.
+    planner: the planner core's parameters (PlannerParameters: design choices, 0 =
+        derived from robot_description), see wheelleg_planner.config.
     max_clock_jump, clock_resync_count: the /clock check [s of sim time, -]
         (wheelleg_common.sim_clock.SimClockConfig: max_jump, resync_count).
     diagnostics_period, diagnostics_warn_hold: [s of wall time]
         (input_report.DiagnosticsConfig: period, warn_hold).
+    action_landing_window, action_upright_tilt, action_feedback_period,
+        action_clock_timeout: the jump action [s of sim time, rad, s of sim time, s of
+        wall time] (jump_action.JumpActionConfig).
     """
 
     reference_rate: float
@@ -104,19 +130,41 @@ class PlannerNodeConfig(InputGuardParams):
     plan_history: float
     cmd_vel_stamped: bool
     frame_id: str
-    planner: PlannerConfig
+    planner: PlannerParameters  # type: ignore[valid-type]
     max_clock_jump: float
     clock_resync_count: int
     diagnostics_period: float
     diagnostics_warn_hold: float
+    action_landing_window: float
+    action_upright_tilt: float
+    action_feedback_period: float
+    action_clock_timeout: float
+
+    @property
+    def action(self) -> JumpActionConfig:
+        return JumpActionConfig(
+            landing_window=self.action_landing_window, upright_tilt=self.action_upright_tilt,
+            feedback_period=self.action_feedback_period,
+            clock_timeout=self.action_clock_timeout)
 
     def __post_init__(self) -> None:
         self.check_input_guard()
+        _ = self.action
         if not self.reference_rate > 0:
             raise ValueError(f"reference_rate must be > 0 Hz, got {self.reference_rate}")
         for name in ("command_lead", "max_schedule_ahead", "max_command_age", "plan_history"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0 s, got {getattr(self, name)}")
+
+
+@dataclass
+class JumpGoal:
+    """An action goal whose jump the planner accepted: measured until its result."""
+
+    handle: object  # rclpy.action.server.ServerGoalHandle
+    result: Future  # resolved with the Jump.Result once the goal is finished
+    tracker: JumpTracker
+    decision: JumpDecision
 
 
 class PlannerNode(Node):
@@ -129,6 +177,7 @@ class PlannerNode(Node):
         )
         self.planner: JumpPlanner | None = None
         self.robot: PlannerRobot | None = None
+        self.planner_config: PlannerConfig | None = None  # derived for robot_description
         self.pending_twist: Twist | None = None  # cmd_vel that came before the first tick
         self.last_twist: Twist | None = None  # the last one applied (replayed on a restart)
         self.published_revision = 0
@@ -168,6 +217,14 @@ class PlannerNode(Node):
         self.create_timer(self.config.diagnostics.period,
                           self._guard("diagnostics", self._publish_diagnostics),
                           clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
+        # the jump action: goals by jump id while their jump is measured
+        self.legs: LegGeometry | None = None
+        self.goals: dict[int, JumpGoal] = {}
+        self.measuring: list = []  # wbc/status and joint_states subscriptions, while goals
+        self.action_server = ActionServer(
+            self, Jump, "jump", execute_callback=self._execute_goal,
+            goal_callback=lambda _request: GoalResponse.ACCEPT,
+            cancel_callback=self._on_cancel)
         self.get_logger().info("waiting for robot_description")
 
     # -- bad input: refused, counted, logged (throttled), never raised ---------------
@@ -191,6 +248,7 @@ class PlannerNode(Node):
         return guarded
 
     def _publish_diagnostics(self) -> None:
+        self._check_goal_clock()
         report = self.report.report(
             not_ready=self.not_ready(),
             clock_accepted=self.clock_wall if self.sim_time else math.inf,
@@ -239,18 +297,22 @@ class PlannerNode(Node):
         if self.planner is not None:
             return  # the planner keeps the robot it started with
         try:
-            robot = PlannerRobot.from_geometry(RobotGeometry.from_urdf(msg.data))
-            planner = JumpPlanner(self.config.planner, robot,
+            geometry = RobotGeometry.from_urdf(msg.data)
+            robot = PlannerRobot.from_geometry(geometry)
+            planner_config = planner_config_for(self.config.planner, geometry)
+            planner = JumpPlanner(planner_config, robot,
                                   start_time=self.plan_time(self.now_ns()))
         except Exception as exc:  # noqa: BLE001 - ValueError, KeyError, XML ParseError, ...
             self._refuse("robot_description", "value",
                          f"cannot use robot_description: {type(exc).__name__}: {exc}")
             return
-        self.robot, self.planner = robot, planner
+        self.robot, self.planner, self.planner_config = robot, planner, planner_config
+        self.legs = LegGeometry(geometry)
         self.get_logger().info(
             f"planning with knee torque limit {robot.knee_torque_limit:g} N m, torso "
-            f"{robot.torso_mass:g} kg; jumps {self.config.planner.min_jump_height:g}-"
-            f"{self.config.planner.max_jump_height:g} m"
+            f"{robot.torso_mass:g} kg; jumps {planner_config.min_jump_height:g}-"
+            f"{planner_config.max_jump_height:g} m; stand height "
+            f"{planner_config.stand_height:g} m (derived from robot_description)"
         )
         if not self.sim_time:
             self._publish_plan()
@@ -282,9 +344,12 @@ class PlannerNode(Node):
         self.next_reference_ns = 0
         self.phase_events.clear()
         self.jump_heights.clear()
+        for jump_id in list(self.goals):
+            self._finish_goal(jump_id, f"/clock went back from {old_ns * 1e-9:.3f} to "
+                              f"{new_ns * 1e-9:.3f} s: the jump was dropped")
         if self.planner is None:
             return
-        self.planner = JumpPlanner(self.config.planner, self.robot,
+        self.planner = JumpPlanner(self.planner_config, self.robot,
                                    start_time=self.plan_time(new_ns))
         self.published_revision = 0
         self.pending_twist = self.last_twist
@@ -309,6 +374,10 @@ class PlannerNode(Node):
         while self.phase_events and self.phase_events[0].time <= t:
             change = self.phase_events.pop(0)
             self._publish_phase_change(change.jump_id, int(change.phase), change.time)
+        for jump_id, goal in list(self.goals.items()):
+            self._goal_feedback(goal, t)
+            if goal.tracker.due(t):
+                self._finish_goal(jump_id)
         if not self.sim_time or t_ns >= self.next_reference_ns:
             self.next_reference_ns = (t_ns // self.reference_period_ns + 1) * self.reference_period_ns
             self.pub_reference.publish(reference_message(sample, t_ns, self.config.frame_id))
@@ -328,13 +397,15 @@ class PlannerNode(Node):
 
     # -- commands -------------------------------------------------------------------
 
-    def _on_jump(self, msg: JumpCommand) -> None:
+    def _on_jump(self, msg: JumpCommand) -> JumpDecision:
+        """A jump command (topic or action goal): checked, planned or rejected, answered
+        on jump_status; the planner's decision."""
         stamp = msg.header.stamp
         kind, problem = "stamp", stamp_problem(stamp.sec, stamp.nanosec)
-        if problem is None:
+        if problem is None and self.planner_config is not None:
             kind, problem = "value", command_problem(
                 msg.obstacle_height, msg.wheel_clearance, msg.has_distance,
-                msg.distance_to_obstacle, msg.obstacle_depth, self.config.planner)
+                msg.distance_to_obstacle, msg.obstacle_depth, self.planner_config)
         if problem is None:
             kind, problem = "", self.not_ready()
         stamp_ns = _stamp_ns(stamp)
@@ -346,11 +417,13 @@ class PlannerNode(Node):
                 self._refuse("jump_command", kind, f"jump {_describe(msg)} rejected: {problem}")
             else:
                 self.get_logger().warning(f"jump {_describe(msg)} rejected: {problem}")
-            self._publish_decision(msg, JumpDecision(False, problem, None, 0))
-            return
+            decision = JumpDecision(False, problem, None, 0)
+            self._publish_decision(msg, decision)
+            return decision
         # Stamped in the future: planned now for its stamp (the plan reaches the
         # controller ahead of time); otherwise it takes effect after command_lead.
-        self._handle_jump(msg, self.plan_time(stamp_ns) if ahead > 0.0 else self.effective_time())
+        return self._handle_jump(
+            msg, self.plan_time(stamp_ns) if ahead > 0.0 else self.effective_time())
 
     def _stamp_window_problem(self, stamp_ns: int, ahead: float) -> tuple[str, str | None]:
         """(kind, why) a jump stamped ``stamp_ns`` (> 0), ``ahead`` s after the clock,
@@ -376,7 +449,7 @@ class PlannerNode(Node):
                 f"does not fire now; for a jump now {fix}")
         return "", None
 
-    def _handle_jump(self, msg: JumpCommand, t: float) -> None:
+    def _handle_jump(self, msg: JumpCommand, t: float) -> JumpDecision:
         distance = msg.distance_to_obstacle
         stamp_ns = _stamp_ns(msg.header.stamp)
         stamp = self.plan_time(stamp_ns)
@@ -396,10 +469,13 @@ class PlannerNode(Node):
             self.counts["jumps_accepted"] += 1
             self.get_logger().info(f"jump {_describe(msg)} accepted: {decision.reason}")
             self.jump_heights[decision.jump_id] = decision.plan.keys.obstacle_height
+            for goal in self.goals.values():  # a goal measuring its landing: cut there
+                goal.tracker.on_next_jump(decision.plan.t_start)
             self._publish_plan()
         else:
             self.get_logger().warning(f"jump {_describe(msg)} rejected: {decision.reason}")
         self._publish_decision(msg, decision)
+        return decision
 
     def _publish_decision(self, cmd: JumpCommand, decision: JumpDecision) -> None:
         if not decision.accepted:
@@ -446,6 +522,137 @@ class PlannerNode(Node):
         status.reason = f"jump {jump_id}: phase {Phase(phase).name.lower()} at {time_s:.3f} s"
         self.get_logger().info(status.reason)
         self.pub_status.publish(status)
+        goal = self.goals.get(jump_id)
+        if goal is not None:
+            goal.tracker.on_phase(Phase(phase))
+            self._goal_feedback(goal, time_s)
+
+    # -- the jump action ----------------------------------------------------------------
+
+    async def _execute_goal(self, handle) -> Jump.Result:
+        """A goal, accepted at request time: the jump through the command path; a
+        rejection is the result at once (ABORTED), an accepted jump's result comes when
+        its landing is measured (_finish_goal)."""
+        cmd = JumpCommand(**command_fields(handle.request))  # stamp 0: now
+        try:
+            decision = self._on_jump(cmd)
+        except Exception as exc:  # noqa: BLE001 - a goal must not end the node
+            line = self.faults.refuse("jump", "error", f"{type(exc).__name__}: {exc}")
+            if line is not None:
+                self.get_logger().error(line)
+            decision = JumpDecision(False, f"internal error: {type(exc).__name__}: {exc}",
+                                    None, 0)
+        if not decision.accepted:
+            handle.abort()
+            return Jump.Result(accepted=False, reason=decision.reason,
+                               planned_clearance=asked_clearance(cmd))
+        plan = decision.plan
+        goal = JumpGoal(handle, Future(), JumpTracker(
+            decision.jump_id, JumpTimes(*plan.boundaries()), self.config.action, self.legs),
+            decision)
+        self.goals[decision.jump_id] = goal
+        self._measure(True)
+        self._goal_feedback(goal, self.plan_time(self.now_ns()))
+        return await goal.result
+
+    def _on_cancel(self, handle) -> CancelResponse:
+        self.get_logger().warning(
+            "jump goal: cancel refused: an accepted jump's plan is with the controller "
+            "and the planner cannot take it back (before takeoff or in flight)")
+        return CancelResponse.REJECT
+
+    def _measure(self, on: bool) -> None:
+        """Subscribe wbc/status and joint_states (on), or drop them (off)."""
+        if on and not self.measuring:
+            self.measuring = [
+                self.create_subscription(WbcStatus, "wbc/status",
+                                         self._guard("wbc/status", self._on_wbc_status),
+                                         QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)),
+                self.create_subscription(JointState, "joint_states",
+                                         self._guard("joint_states", self._on_joint_states),
+                                         QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)),
+            ]
+        elif not on:
+            for subscription in self.measuring:
+                self.destroy_subscription(subscription)
+            self.measuring = []
+
+    def _on_wbc_status(self, msg: WbcStatus) -> None:
+        sample = StatusSample(
+            time=self.plan_time(_stamp_ns(msg.header.stamp)), torso_height=msg.torso_height,
+            roll=msg.roll, pitch=msg.pitch, left_contact=msg.left_contact,
+            right_contact=msg.right_contact, forward_speed=msg.forward_speed,
+            reference_speed=msg.reference.forward_speed)
+        for goal in self.goals.values():
+            goal.tracker.on_status(sample)
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        if len(msg.name) != len(msg.position):
+            return
+        t = self.plan_time(_stamp_ns(msg.header.stamp))
+        positions = dict(zip(msg.name, msg.position))
+        for goal in self.goals.values():
+            goal.tracker.on_joints(t, positions)
+
+    def _goal_feedback(self, goal: JumpGoal, t: float) -> None:
+        fb = goal.tracker.feedback(t)
+        if fb is not None:
+            goal.handle.publish_feedback(Jump.Feedback(
+                phase=fb.phase, phase_name=fb.phase_name, jump_id=fb.jump_id,
+                time_since_takeoff=fb.time_since_takeoff, torso_height=fb.torso_height,
+                wheel_clearance=fb.wheel_clearance, forward_speed=fb.forward_speed))
+
+    def _check_goal_clock(self) -> None:
+        """Abort the goals if /clock stopped for action_clock_timeout s of wall time."""
+        if not (self.goals and self.sim_time):
+            return
+        silent = time.monotonic() - self.clock_wall
+        if silent > self.config.action.clock_timeout:
+            for jump_id in list(self.goals):
+                self._finish_goal(jump_id, f"no /clock for {silent:.1f} s (at "
+                                  f"{self.plan_time(self.now_ns()):.3f} s): the jump's end "
+                                  "was not seen")
+
+    def _finish_goal(self, jump_id: int, abort: str | None = None) -> None:
+        """Answer a goal with what was measured: SUCCEEDED, or ABORTED (``abort`` says
+        why, or the robot did not stay upright)."""
+        goal = self.goals.pop(jump_id)
+        outcome = goal.tracker.outcome()
+        times, plan = goal.tracker.times, goal.decision.plan
+        if abort is None and outcome.measured and not outcome.upright:
+            abort = "the robot did not stay upright"
+        summary = outcome.summary()
+        reason = f"{goal.decision.reason}; {summary}"
+        if abort is not None:
+            reason = f"{abort}; {reason}"
+        result = Jump.Result(
+            accepted=True, reason=reason, jump_id=jump_id,
+            planned_clearance=plan.keys.obstacle_height,
+            takeoff_time=self._time_msg(times.takeoff),
+            planned_touchdown_time=self._time_msg(times.touchdown),
+            measured=outcome.measured, measured_from=MEASURED_FROM,
+            apex_clearance=outcome.apex_clearance,
+            liftoff_time=self._time_msg(outcome.liftoff_time),
+            touchdown_time=self._time_msg(outcome.touchdown_time),
+            touchdown_delay=outcome.touchdown_delay,
+            landing_speed_error=outcome.landing_speed_error, max_tilt=outcome.max_tilt,
+            upright=outcome.upright)
+        # One call site per severity: rclpy refuses a call site whose severity changes.
+        if abort is None:
+            goal.handle.succeed()
+            self.get_logger().info(f"jump goal {jump_id} done: {summary}")
+        else:
+            goal.handle.abort()
+            self.get_logger().warning(f"jump goal {jump_id} aborted: {abort}; {summary}")
+        goal.result.set_result(result)
+        if not self.goals:
+            self._measure(False)
+
+    def _time_msg(self, t: float):
+        """builtin_interfaces/Time of the core time t [s]; 0 if t is NaN (not seen)."""
+        if not math.isfinite(t):
+            return Time().to_msg()
+        return Time(nanoseconds=self._ros_ns(t)).to_msg()
 
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
         if isinstance(msg, TwistStamped):

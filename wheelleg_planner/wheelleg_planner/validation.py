@@ -3,7 +3,7 @@
 The torque rule: in the takeoff and in the buffer each leg carries
 F = m_torso (g + |z̈|) / 2. With the wheel axle under the hip, a planar two-link leg
 (thigh L1, shank L2, knee angle q from straight) has hip-to-axle distance
-d = torso_z − h/2 − R and d² = L1² + L2² + 2 L1 L2 cos q; virtual work F δd = τ δq gives
+d = torso_z − hip_drop − R and d² = L1² + L2² + 2 L1 L2 cos q; virtual work F δd = τ δq gives
 τ_knee = F L1 L2 sin q / d, which for L1 = L2 = L is F L sin α with cos α = d / (2L).
 It is evaluated at the worst point of each phase: takeoff at the torso height H0 with
 the constant takeoff acceleration (τ falls as the leg extends), the buffer along its two
@@ -66,7 +66,7 @@ class LegLoads:
 
 def hip_to_axle(torso_z: float, robot: PlannerRobot) -> float:
     """Hip-to-axle distance d [m] for a torso CoM at torso_z [m] with the wheel on the ground."""
-    return torso_z - robot.torso_height / 2.0 - robot.wheel_radius
+    return torso_z - robot.hip_drop - robot.wheel_radius
 
 
 def reach_problem(torso_z: float, robot: PlannerRobot) -> str | None:
@@ -104,7 +104,7 @@ def knee_torques(leg_force: np.ndarray, torso_z: np.ndarray, robot: PlannerRobot
         if problem is not None:
             raise ValueError(problem)
     L1, L2 = robot.thigh_length, robot.shank_length
-    d = torso_z - robot.torso_height / 2.0 - robot.wheel_radius
+    d = torso_z - robot.hip_drop - robot.wheel_radius
     cos_q = (d * d - L1 * L1 - L2 * L2) / (2.0 * L1 * L2)
     return leg_force * L1 * L2 * np.sqrt(np.maximum(1.0 - cos_q * cos_q, 0.0)) / d
 
@@ -242,6 +242,9 @@ def command_problem(
         return (
             f"wheel_clearance {wheel_clearance} m is outside the accepted range "
             f"[{config.min_jump_height}, {config.max_jump_height}] m"
+            + (" (max_jump_height: derived from the robot's leg length and knee torque "
+               "limit, planner.yaml design.max_jump_height)"
+               if wheel_clearance > config.max_jump_height else "")
         )
     if has_distance and distance < 0.0:
         return f"distance_to_obstacle must be >= 0, got {distance} m"
@@ -314,7 +317,7 @@ def load_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> 
         if torque > allowed:
             return (
                 f"{phase} needs {torque:.1f} N·m at the knee, above what the torque limits "
-                f"allow ({robot.knee_torque_limit} N·m x {config.torque_safety_factor} = "
+                f"allow ({robot.knee_torque_limit:g} N·m x {config.torque_safety_factor} = "
                 f"{allowed:.1f} N·m)"
             )
     return None

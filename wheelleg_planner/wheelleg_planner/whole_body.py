@@ -1,6 +1,6 @@
 """Where the legs put the whole robot's CoM: the planner's whole-body physics (no rclpy).
 
-The torso is a rigid body; each leg (``PlannerRobot``: hip h/2 below the torso CoM, thigh
+The torso is a rigid body; each leg (``PlannerRobot``: hip hip_drop below the torso CoM, thigh
 L1, shank L2, wheel on the axle, link CoMs mid-link) is posed by the wheel bottom's
 position relative to the torso CoM, (wheel_x, wheel_z) of the reference, with the knee
 bent forward. Both legs take the same pose (the sagittal plane). With the torso at the
@@ -38,7 +38,7 @@ def com_offset(robot: PlannerRobot, wheel_x, wheel_z) -> tuple[np.ndarray, np.nd
     ValueError if a pose is out of the leg's reach (hip-to-axle distance not in
     (|L1 − L2|, L1 + L2])."""
     L1, L2 = robot.thigh_length, robot.shank_length
-    hip_z = -robot.torso_height / 2.0
+    hip_z = -robot.hip_drop
     ax = np.asarray(wheel_x, dtype=float)
     az = np.asarray(wheel_z, dtype=float) + robot.wheel_radius
     ux, uz = np.broadcast_arrays(ax, az - hip_z)  # hip -> axle

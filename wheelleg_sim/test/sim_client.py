@@ -8,7 +8,8 @@ from wheelleg_common.joints import JOINT_NAMES
 class SimClient:
     """Subscribes to the simulator's outputs and answers its states."""
 
-    def __init__(self, ros_client) -> None:
+    def __init__(self, ros_client, prefix: str = "") -> None:
+        """``prefix``: before the topic names, e.g. "robot2/" (a robot of several)."""
         from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
@@ -29,12 +30,12 @@ class SimClient:
             reliability=ReliabilityPolicy.RELIABLE,
             durability=DurabilityPolicy.TRANSIENT_LOCAL,
         )
-        node.create_subscription(JointState, "joint_states", self.states.append, reliable)
-        node.create_subscription(Imu, "imu/data", self.imus.append, reliable)
+        node.create_subscription(JointState, prefix + "joint_states", self.states.append, reliable)
+        node.create_subscription(Imu, prefix + "imu/data", self.imus.append, reliable)
         node.create_subscription(Clock, "/clock", self.clocks.append, reliable)
-        node.create_subscription(DiagnosticArray, "diagnostics", self.diagnostics.append, reliable)
-        node.create_subscription(String, "robot_description", self.description.append, latched)
-        self.pub = node.create_publisher(JointState, "joint_commands", reliable)
+        node.create_subscription(DiagnosticArray, prefix + "diagnostics", self.diagnostics.append, reliable)
+        node.create_subscription(String, prefix + "robot_description", self.description.append, latched)
+        self.pub = node.create_publisher(JointState, prefix + "joint_commands", reliable)
 
     @staticmethod
     def stamp_ns(msg) -> int:

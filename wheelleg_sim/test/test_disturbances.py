@@ -24,7 +24,7 @@ def bodies(world: SimWorld) -> list[tuple[float, np.ndarray, np.ndarray, np.ndar
     """(mass, CoM, CoM velocity, angular velocity, world inertia) of every link of the
     robot and of the payload body, if any."""
     client, parts = world.client_id, []
-    ids = [world.robot_id] + ([world._payload[2][0]] if world._payload and world._payload[2]
+    ids = [world.robot_id] + ([world.robot._payload[2][0]] if world.robot._payload and world.robot._payload[2]
                               else [])
     for body in ids:
         for link in range(-1, pb.getNumJoints(body, physicsClientId=client)):
@@ -205,7 +205,7 @@ def test_offset_payload_makes_no_moment_in_free_fall(make_world: MakeWorld) -> N
     position, orientation = pb.getBasePositionAndOrientation(world.robot_id,
                                                              physicsClientId=world.client_id)
     rotation = np.array(pb.getMatrixFromQuaternion(orientation)).reshape(3, 3)
-    payload = pb.getBasePositionAndOrientation(world._payload[2][0],
+    payload = pb.getBasePositionAndOrientation(world.robot._payload[2][0],
                                                physicsClientId=world.client_id)[0]
     assert np.linalg.norm(np.array(payload) - position - rotation @ [0.0, 0.1, 0.0]) < 1e-3
 
@@ -239,7 +239,7 @@ def _slip_ratio(world: SimWorld, other: int) -> float:
     hold_legs(world, q_ref, 60.0, 30)
     assert np.all(world.state().wheel_slip > 0.3)  # ground truth: spinning, not rolling
     ratios = []
-    for link in world._wheel_ids:
+    for link in world.robot._wheel_ids:
         for c in pb.getContactPoints(bodyA=world.robot_id, bodyB=other, linkIndexA=link,
                                      physicsClientId=world.client_id):
             if c[9] > 1.0:

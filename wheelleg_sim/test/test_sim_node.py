@@ -151,8 +151,22 @@ def test_free_running_with_a_prompt_controller_is_fresh(launch, ros_client):
     """Free-running at 500 Hz with a test-side controller that answers each joint_states
     at once: the simulator steps in real time, >= 95 % of the periods are FRESH and
     diagnostics stay OK; at SIGINT it logs the deadline summary and sends the totals."""
+    import gc
+
     from diagnostic_msgs.msg import DiagnosticStatus
 
+    # The answering controller is this pytest process: a full garbage collection over the
+    # heap the earlier tests of the suite left stalled it for ~170 ms twice in 5 s (84
+    # periods unanswered, measured in CI), which says nothing about the simulator.
+    gc.collect()
+    gc.freeze()
+    try:
+        _prompt_controller_is_fresh(launch, ros_client, DiagnosticStatus)
+    finally:
+        gc.unfreeze()
+
+
+def _prompt_controller_is_fresh(launch, ros_client, DiagnosticStatus) -> None:
     node, client = _free_running(launch, ros_client, every=1)
 
     def fresh_and_ok(v) -> bool:
@@ -210,10 +224,13 @@ def test_sigint_stops_the_node_cleanly(sim):
     assert "Traceback" not in node.output()
 
 
-def test_config_error_exits_with_a_clear_message(ros_domain):
-    """Started without its parameter file the node names the missing parameter and exits 2."""
+def test_config_error_exits_with_a_clear_message(ros_domain, tmp_path):
+    """Given a parameter file that lacks a parameter, the node names it and exits 2."""
+    incomplete = tmp_path / "sim.yaml"
+    incomplete.write_text("/**:\n  ros__parameters:\n    lockstep: true\n")
     result = subprocess.run(
-        [sys.executable, "-m", "wheelleg_sim.sim_node"],
+        [sys.executable, "-m", "wheelleg_sim.sim_node", "--ros-args", "--params-file",
+         str(incomplete)],
         capture_output=True, text=True, timeout=60, cwd=REPO,
     )
     assert result.returncode == 2

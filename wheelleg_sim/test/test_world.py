@@ -56,11 +56,12 @@ def world_from_base(state: SimState) -> np.ndarray:
 
 
 def test_config_file_has_the_design_values(sim_config: SimConfig) -> None:
-    """config/sim.yaml: 1 kHz physics, g 9.81, mu 1, H0 0.85 m, no obstacle, no noise."""
+    """config/sim.yaml: 1 kHz physics, g 9.81, mu 1, start pose derived (0), no
+    obstacle, no noise."""
     assert sim_config.physics_rate == 1000.0
     assert sim_config.gravity == pytest.approx(9.81)
     assert sim_config.ground_friction == 1.0
-    assert sim_config.initial_torso_height == 0.85
+    assert sim_config.initial_torso_height == 0.0  # derived from the URDF
     assert sim_config.obstacle_x == ()
     assert sim_config.imu_noise_model == "ideal" and sim_config.imu_noise is None
     assert sim_config.encoder_bits == 0
@@ -105,6 +106,8 @@ def test_spawns_standing(make_world: MakeWorld, geometry: RobotGeometry,
                          sim_config: SimConfig) -> None:
     """At time 0 the torso is level at H0, the legs in the stance IK, the wheels touch."""
     world = make_world()
+    sim_config = world.config  # the start pose derived for the URDF: H0 0.85 m
+    assert sim_config.initial_torso_height == 0.85 and sim_config.initial_wheel_x == 0.032
     state = world.state()
     assert world.joint_names == JOINT_NAMES
     assert world.dt == pytest.approx(1e-3) and state.time == 0.0

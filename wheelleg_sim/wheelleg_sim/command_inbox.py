@@ -182,3 +182,27 @@ class CommandInbox:
             self._gid_take = None
         self._wait_set.destroy_when_not_in_use()
         self._sub.destroy_when_not_in_use()
+
+
+class InboxWaiter:
+    """Waits on several :class:`CommandInbox` at once (one rcl wait set): the commands
+    of every robot of a simulator."""
+
+    def __init__(self, inboxes: list[CommandInbox], context) -> None:
+        self._inboxes = list(inboxes)
+        self._wait_set = _rclpy.WaitSet(len(self._inboxes), 0, 0, 0, 0, 0, context.handle)
+
+    def wait(self, timeout: float) -> bool:
+        """Block until a message waits in any inbox or ``timeout`` s passed; True if one
+        does."""
+        if len(self._inboxes) == 1:
+            return self._inboxes[0].wait(timeout)
+        ws = self._wait_set
+        ws.clear_entities()
+        for inbox in self._inboxes:
+            ws.add_subscription(inbox._sub)
+        ws.wait(max(0, int(timeout * 1e9)))
+        return any(ws.is_ready("subscription", i) for i in range(len(self._inboxes)))
+
+    def close(self) -> None:
+        self._wait_set.destroy_when_not_in_use()

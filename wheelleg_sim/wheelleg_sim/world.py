@@ -7,6 +7,7 @@ start, x the initial heading (REP-103). Joint arrays follow ``JOINT_NAMES``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass, fields
@@ -77,12 +78,14 @@ class SimConfig:
     physics_rate: float  # physics steps per second [Hz]
     gravity: float  # magnitude of gravity, along -z of the world [m/s^2]
     ground_friction: float  # Coulomb friction coefficient of the ground and obstacles [-]
-    initial_torso_height: float  # torso CoM height at the start, H0 [m]
-    initial_wheel_x: float  # axle ahead of the hip at the start, torso frame [m]
+    initial_torso_height: float  # torso CoM height at the start, H0 [m]; 0 = derived
+    initial_wheel_x: float  # axle ahead of the hip at the start, torso frame [m] (used
+    #                          only with an initial_torso_height > 0)
     imu_noise_model: str  # IMU_NOISE_MODELS: "ideal" or the name of an imu_<name> block
     imu_bmi088: ImuNoise  # Bosch BMI088 (config/sim.yaml: its data sheet values)
     encoder_bits: int  # joint encoder resolution, 2 pi / 2^bits [rad]; 0 = exact
     noise_seed: int  # seed of the sensor noise generators [-]
+    robot_spacing: float  # lateral distance between the lanes of several robots [m]
     # Box obstacles, parallel lists. The one exception to "no defaults": ROS 2 cannot
     # type an empty list parameter, so "no obstacles" is written by leaving them out.
     obstacle_x: tuple[float, ...] = ()  # near edge of each box ahead of the start [m]
@@ -94,7 +97,8 @@ class SimConfig:
         _check(self.physics_rate > 0.0, "physics_rate must be > 0 Hz", self.physics_rate)
         _check(self.gravity >= 0.0, "gravity must be >= 0 m/s^2", self.gravity)
         _check(self.ground_friction >= 0.0, "ground_friction must be >= 0", self.ground_friction)
-        _check(self.initial_torso_height > 0.0, "initial_torso_height must be > 0 m",
+        _check(self.initial_torso_height >= 0.0,
+               "initial_torso_height must be > 0 m (or 0: derived from the URDF)",
                self.initial_torso_height)
         _check(True, "initial_wheel_x must be a distance [m]", self.initial_wheel_x)
         obstacles = {
@@ -114,6 +118,7 @@ class SimConfig:
                              f"got {self.imu_noise_model!r}")
         if not 0 <= self.encoder_bits <= 32:
             raise ValueError(f"encoder_bits must be 0 (exact) to 32, got {self.encoder_bits}")
+        _check(self.robot_spacing > 0.0, "robot_spacing must be > 0 m", self.robot_spacing)
         if self.noise_seed < 0:
             raise ValueError(f"noise_seed must be >= 0, got {self.noise_seed}")
 
@@ -163,24 +168,36 @@ class SimState:
 
 
 class SimWorld:
-    """A PyBullet world with its own physics client, stepped at ``config.physics_rate``.
+    """A PyBullet world with its own physics client, stepped at ``config.physics_rate``:
+    the ground, the boxes and ``robots`` robots side by side (:class:`SimRobot`).
 
-    The robot is purely torque controlled (no joint motors, no damping); torques given
-    to :meth:`apply_torques` act on every following step until changed.
+    Robot k (0-based) starts at y = k ``config.robot_spacing`` (to its left, +y), facing
+    +x, with its own copy of the boxes in its lane; each robot's :class:`SimState` is
+    given in the frame of its own start (the world frame shifted by that robot's
+    ``origin``), so that every robot reads like the only one.
+
+    The robots are purely torque controlled (no joint motors, no damping); torques given
+    to :meth:`SimRobot.apply_torques` act on every following step until changed. The
+    single-robot methods of this class (``apply_torques``, ``state``, ``set_payload``,
+    ...) act on the first robot.
     """
 
-    def __init__(self, config: SimConfig, urdf_path: str | os.PathLike, gui: bool = False):
+    def __init__(self, config: SimConfig, urdf_path: str | os.PathLike, gui: bool = False,
+                 robots: int = 1):
+        if robots < 1:
+            raise ValueError(f"a world needs at least one robot, got {robots}")
+        if config.initial_torso_height == 0.0:  # derived: the robot's own stand pose
+            from wheelleg_common.robot_parameters import start_pose
+
+            height, wheel_x = start_pose(Path(urdf_path).read_text())
+            config = dataclasses.replace(config, initial_torso_height=height,
+                                         initial_wheel_x=wheel_x)
         self.config = config
         self.geometry = RobotGeometry.from_urdf(Path(urdf_path).read_text())
-        hip, knee, wheel = self.geometry.stance_joint_angles(
-            config.initial_torso_height, config.initial_wheel_x
-        )
-        self._initial_q = (hip, knee, wheel) * len(LEG_SIDES)
-        self._effort_limits = np.array(self.geometry.effort_limits)
         self._dt = 1.0 / config.physics_rate
         self._client = pb.connect(pb.GUI if gui else pb.DIRECT)
         try:
-            self._build(Path(urdf_path))
+            self._build(Path(urdf_path), robots)
         except Exception:
             pb.disconnect(physicsClientId=self._client)
             raise
@@ -189,7 +206,7 @@ class SimWorld:
 
     # -- construction -------------------------------------------------------------------
 
-    def _build(self, urdf_path: Path) -> None:
+    def _build(self, urdf_path: Path, robots: int) -> None:
         client, cfg = self._client, self.config
         pb.setPhysicsEngineParameter(
             fixedTimeStep=self._dt,
@@ -212,8 +229,10 @@ class SimWorld:
             ),
             physicsClientId=client,
         )
+        lanes = [k * cfg.robot_spacing for k in range(robots)]
         self.obstacle_ids = tuple(
-            self._add_box(x + depth / 2.0, depth, width, height)
+            self._add_box(x + depth / 2.0, lane, depth, width, height)
+            for lane in lanes
             for x, depth, width, height in zip(
                 cfg.obstacle_x, cfg.obstacle_depth, cfg.obstacle_width, cfg.obstacle_height
             )
@@ -221,43 +240,12 @@ class SimWorld:
         for body in (self.ground_id, *self.obstacle_ids):
             pb.changeDynamics(body, -1, lateralFriction=cfg.ground_friction,
                               physicsClientId=client)
+        self.robots: tuple[SimRobot, ...] = tuple(
+            SimRobot(self, urdf_path, np.array([0.0, lane, 0.0]), k)
+            for k, lane in enumerate(lanes))
 
-        self.robot_id = pb.loadURDF(
-            str(urdf_path),
-            basePosition=[0.0, 0.0, cfg.initial_torso_height],
-            flags=pb.URDF_USE_INERTIA_FROM_FILE,
-            physicsClientId=client,
-        )
-        index = {
-            pb.getJointInfo(self.robot_id, j, physicsClientId=client)[1].decode(): j
-            for j in range(pb.getNumJoints(self.robot_id, physicsClientId=client))
-        }
-        missing = [name for name in JOINT_NAMES if name not in index]
-        if missing:
-            raise ValueError(f"{urdf_path}: no joint(s) {', '.join(missing)}")
-        self._joint_ids = [index[name] for name in JOINT_NAMES]
-        self._torso_inertia = pb.getDynamicsInfo(self.robot_id, -1, physicsClientId=client)[2]
-        self._wheel_ids = [index[f"{side}_wheel"] for side in LEG_SIDES]
-        for link in (-1, *index.values()):
-            # Bullet multiplies the two bodies' coefficients: 1 here makes the contact
-            # friction the ground's. Bullet's default link damping (0.04) is removed.
-            pb.changeDynamics(
-                self.robot_id, link, lateralFriction=1.0, linearDamping=0.0,
-                angularDamping=0.0, jointDamping=0.0, physicsClientId=client,
-            )
-        # Bullet clamps every joint speed at 100 rad/s unless told otherwise: enforce the
-        # URDF's velocity limits instead (the actuators' no-load speeds).
-        for joint, limit in zip(self._joint_ids, self.geometry.velocity_limits):
-            pb.changeDynamics(self.robot_id, joint, maxJointVelocity=limit,
-                              physicsClientId=client)
-        pb.setJointMotorControlArray(
-            self.robot_id, list(index.values()), pb.VELOCITY_CONTROL,
-            forces=[0.0] * len(index), physicsClientId=client,
-        )
-        for joint, angle in zip(self._joint_ids, self._initial_q):
-            pb.resetJointState(self.robot_id, joint, angle, 0.0, physicsClientId=client)
-
-    def _add_box(self, centre_x: float, depth: float, width: float, height: float) -> int:
+    def _add_box(self, centre_x: float, centre_y: float, depth: float, width: float,
+                 height: float) -> int:
         half = [depth / 2.0, width / 2.0, height / 2.0]
         return pb.createMultiBody(
             baseMass=0.0,
@@ -268,7 +256,7 @@ class SimWorld:
                 pb.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.4, 0.2, 1.0],
                 physicsClientId=self._client,
             ),
-            basePosition=[centre_x, 0.0, height / 2.0],
+            basePosition=[centre_x, centre_y, height / 2.0],
             physicsClientId=self._client,
         )
 
@@ -294,28 +282,215 @@ class SimWorld:
         """Simulated time since the last reset [s]."""
         return self._steps * self._dt
 
+    @property
+    def robot(self) -> SimRobot:
+        """The first robot (the only one of a single-robot world)."""
+        return self.robots[0]
+
+    @property
+    def robot_id(self) -> int:
+        """PyBullet body id of the first robot."""
+        return self.robots[0].robot_id
+
     def reset(self) -> None:
         """Back to the initial standing state at time 0: zero torques, no external force,
         no payload, sensor noise re-seeded (new turn-on biases of the same seed)."""
-        self._remove_payload()  # restoreState wants the bodies it saved
+        for robot in self.robots:
+            robot.remove_payload()  # restoreState wants the bodies it saved
         pb.restoreState(stateId=self._snapshot, physicsClientId=self._client)
         self._steps = 0
+        for robot in self.robots:
+            robot.reset()
+
+    def step(self, n: int = 1) -> None:
+        """Advance ``n`` physics steps with each robot's current torques (and external
+        force).
+
+        The IMU's acceleration is the mean over these n steps (the base velocity's change
+        divided by n dt), as an IMU integrates over its sample interval: the last step
+        alone aliases Bullet's step-to-step contact oscillation into a bias. Likewise the
+        sensors' noise is one sample per call, over its n dt.
+        """
+        if n < 1:
+            raise ValueError(f"step count must be >= 1, got {n}")
+        client, robots = self._client, self.robots
+        for robot in robots:
+            robot.before_steps(n * self._dt)
+        # Bullet keeps a torque (and an external force) for one step only: give them
+        # again before every step.
+        for _ in range(n):
+            for robot in robots:
+                robot.drive()
+            pb.stepSimulation(physicsClientId=client)
+        self._steps += n
+        for robot in robots:
+            robot.after_steps()
+
+    # The first robot's interface (a single-robot world's).
+
+    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
+        """:meth:`SimRobot.apply_torques` of the first robot."""
+        return self.robots[0].apply_torques(tau)
+
+    def apply_external_force(self, force_world: np.ndarray,
+                             point_in_base: np.ndarray = np.zeros(3)) -> None:
+        """:meth:`SimRobot.apply_external_force` of the first robot."""
+        self.robots[0].apply_external_force(force_world, point_in_base)
+
+    def clear_external_force(self) -> None:
+        """No external force on the first robot from the next step on."""
+        self.robots[0].clear_external_force()
+
+    @property
+    def external_force(self) -> np.ndarray:
+        """The external force on the first robot's torso [N], world frame."""
+        return self.robots[0].external_force
+
+    def set_payload(self, mass: float, offset_in_base: np.ndarray = np.zeros(3)) -> None:
+        """:meth:`SimRobot.set_payload` of the first robot."""
+        self.robots[0].set_payload(mass, offset_in_base)
+
+    @property
+    def payload(self) -> tuple[float, np.ndarray]:
+        """The first robot's payload (mass [kg], offset in the torso frame [m])."""
+        return self.robots[0].payload
+
+    @property
+    def imu_bias(self) -> tuple[np.ndarray, np.ndarray]:
+        """The first robot's IMU biases, see :attr:`SimRobot.imu_bias`."""
+        return self.robots[0].imu_bias
+
+    @property
+    def imu_orientation_error(self) -> np.ndarray:
+        """The first robot's AHRS error, see :attr:`SimRobot.imu_orientation_error`."""
+        return self.robots[0].imu_orientation_error
+
+    def imu_noise_std(self, sample_interval: float) -> tuple[float, float, float]:
+        """Std devs (gyro [rad/s], accelerometer [m/s^2], roll/pitch [rad]) of one IMU
+        sample taken every ``sample_interval`` [s]: white noise and turn-on bias
+        together (what a consumer of the sample cannot tell apart), for the covariances
+        of sensor_msgs/Imu. Zeros for the ideal IMU."""
+        noise = self.config.imu_noise
+        if noise is None:
+            return 0.0, 0.0, 0.0
+        gyro = math.hypot(noise.gyro_noise_density / math.sqrt(sample_interval), noise.gyro_bias)
+        accel = math.hypot(noise.accel_noise_density / math.sqrt(sample_interval),
+                           noise.accel_bias)
+        return gyro, accel, noise.accel_bias / self.config.gravity
+
+    def state(self) -> SimState:
+        """The first robot's state after the last step, see :meth:`SimRobot.state`."""
+        return self.robots[0].state()
+
+    def close(self) -> None:
+        """Disconnect the physics client (the world is unusable afterwards)."""
+        if pb.isConnected(physicsClientId=self._client):
+            pb.disconnect(physicsClientId=self._client)
+
+    def __enter__(self) -> SimWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class SimRobot:
+    """One robot of a :class:`SimWorld`: its body, joint torques, external force,
+    payload and sensors.
+
+    ``origin``: where it starts in the world frame [m] (the torso CoM's ground
+    projection); its :class:`SimState` positions are relative to it. ``index``: its
+    place in the world (0-based), which also seeds its sensor noise.
+    """
+
+    def __init__(self, world: SimWorld, urdf_path: Path, origin: np.ndarray,
+                 index: int) -> None:
+        self.world = world
+        self.index = index
+        self.origin = _frozen(origin)
+        self.geometry = world.geometry
+        cfg = world.config
+        client = self._client = world.client_id
+        hip, knee, wheel = self.geometry.stance_joint_angles(
+            cfg.initial_torso_height, cfg.initial_wheel_x
+        )
+        self._initial_q = (hip, knee, wheel) * len(LEG_SIDES)
+        self._effort_limits = np.array(self.geometry.effort_limits)
+        self.robot_id = pb.loadURDF(
+            str(urdf_path),
+            basePosition=(self.origin + (0.0, 0.0, cfg.initial_torso_height)).tolist(),
+            flags=pb.URDF_USE_INERTIA_FROM_FILE,
+            physicsClientId=client,
+        )
+        index_of = {
+            pb.getJointInfo(self.robot_id, j, physicsClientId=client)[1].decode(): j
+            for j in range(pb.getNumJoints(self.robot_id, physicsClientId=client))
+        }
+        missing = [name for name in JOINT_NAMES if name not in index_of]
+        if missing:
+            raise ValueError(f"{urdf_path}: no joint(s) {', '.join(missing)}")
+        self._joint_ids = [index_of[name] for name in JOINT_NAMES]
+        self._torso_inertia = pb.getDynamicsInfo(self.robot_id, -1, physicsClientId=client)[2]
+        self._wheel_ids = [index_of[f"{side}_wheel"] for side in LEG_SIDES]
+        for link in (-1, *index_of.values()):
+            # Bullet multiplies the two bodies' coefficients: 1 here makes the contact
+            # friction the ground's. Bullet's default link damping (0.04) is removed.
+            pb.changeDynamics(
+                self.robot_id, link, lateralFriction=1.0, linearDamping=0.0,
+                angularDamping=0.0, jointDamping=0.0, physicsClientId=client,
+            )
+        # Bullet clamps every joint speed at 100 rad/s unless told otherwise: enforce the
+        # URDF's velocity limits instead (the actuators' no-load speeds).
+        for joint, limit in zip(self._joint_ids, self.geometry.velocity_limits):
+            pb.changeDynamics(self.robot_id, joint, maxJointVelocity=limit,
+                              physicsClientId=client)
+        pb.setJointMotorControlArray(
+            self.robot_id, list(index_of.values()), pb.VELOCITY_CONTROL,
+            forces=[0.0] * len(index_of), physicsClientId=client,
+        )
+        for joint, angle in zip(self._joint_ids, self._initial_q):
+            pb.resetJointState(self.robot_id, joint, angle, 0.0, physicsClientId=client)
+        self._payload: tuple | None = None
+
+    def reset(self) -> None:
+        """After the world's restoreState: zero torques, no external force, sensor noise
+        re-seeded (new turn-on biases of the same seed)."""
+        cfg = self.world.config
         self._tau = np.zeros(len(JOINT_NAMES))
         self._tau_list = self._tau.tolist()
         self._tau_last_step = self._tau
         self._previous_velocity = np.zeros(3)
-        self._interval = self._dt
+        self._interval = self.world.dt
         self._push: tuple[list[float], np.ndarray] | None = None
-        seeds = np.random.SeedSequence(self.config.noise_seed).spawn(2)
-        noise = self.config.imu_noise
+        # the first robot keeps the seeding of a single-robot world
+        entropy = cfg.noise_seed if self.index == 0 else [cfg.noise_seed, self.index]
+        seeds = np.random.SeedSequence(entropy).spawn(2)
+        noise = cfg.imu_noise
         self._imu = None if noise is None else _ImuErrors(
-            noise, seeds[0], self.config.gravity, self._world_from_base(), self._interval)
-        self._encoder_step = (2.0 * math.pi / 2 ** self.config.encoder_bits
-                              if self.config.encoder_bits else 0.0)
+            noise, seeds[0], cfg.gravity, self._world_from_base(), self._interval)
+        self._encoder_step = (2.0 * math.pi / 2 ** cfg.encoder_bits
+                              if cfg.encoder_bits else 0.0)
         # the first reading has no earlier one to differ from: no velocity error
         self._encoder_error = (self._quantization_error(self._joint_positions())
                                if self._encoder_step else np.zeros(len(JOINT_NAMES)))
         self._state: SimState | None = None
+
+    # -- what acts on the robot ---------------------------------------------------------
+
+    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
+        """Set the joint torques [N m] (``JOINT_NAMES`` order) for the following steps.
+
+        Clamped to the URDF effort limits; returns the torques that will be applied.
+        ValueError if ``tau`` is not a finite array of shape (6,).
+        """
+        tau = np.asarray(tau, dtype=float)
+        if tau.shape != (len(JOINT_NAMES),):
+            raise ValueError(f"torques must have shape ({len(JOINT_NAMES)},), got {tau.shape}")
+        if not np.all(np.isfinite(tau)):
+            raise ValueError(f"torques must be finite, got {tau}")
+        self._tau = np.clip(tau, -self._effort_limits, self._effort_limits)
+        self._tau_list = self._tau.tolist()
+        return self._tau.copy()
 
     def apply_external_force(self, force_world: np.ndarray,
                              point_in_base: np.ndarray = np.zeros(3)) -> None:
@@ -354,7 +529,7 @@ class SimWorld:
                              f"got {mass}")
         if mass < 0.0 and np.any(offset != 0.0):
             raise ValueError("a negative payload can only be at the torso CoM (offset 0)")
-        self._remove_payload()
+        self.remove_payload()
         if mass == 0.0:
             return
         client = self._client
@@ -393,8 +568,9 @@ class SimWorld:
             return 0.0, np.zeros(3)
         return self._payload[0], self._payload[1].copy()
 
-    def _remove_payload(self) -> None:
-        payload = getattr(self, "_payload", None)
+    def remove_payload(self) -> None:
+        """Back to the URDF's torso (no payload)."""
+        payload = self._payload
         if payload is not None:
             if payload[2] is None:
                 pb.changeDynamics(self.robot_id, -1, mass=self.geometry.torso_mass,
@@ -405,6 +581,8 @@ class SimWorld:
                 pb.removeConstraint(constraint, physicsClientId=self._client)
                 pb.removeBody(body, physicsClientId=self._client)
         self._payload = None
+
+    # -- sensors ------------------------------------------------------------------------
 
     @property
     def imu_bias(self) -> tuple[np.ndarray, np.ndarray]:
@@ -421,60 +599,26 @@ class SimWorld:
         is exp(error) * true attitude); zeros for the ideal IMU."""
         return np.zeros(3) if self._imu is None else self._imu.ahrs_error.copy()
 
-    def imu_noise_std(self, sample_interval: float) -> tuple[float, float, float]:
-        """Std devs (gyro [rad/s], accelerometer [m/s^2], roll/pitch [rad]) of one IMU
-        sample taken every ``sample_interval`` [s]: white noise and turn-on bias
-        together (what a consumer of the sample cannot tell apart), for the covariances
-        of sensor_msgs/Imu. Zeros for the ideal IMU."""
-        noise = self.config.imu_noise
-        if noise is None:
-            return 0.0, 0.0, 0.0
-        gyro = math.hypot(noise.gyro_noise_density / math.sqrt(sample_interval), noise.gyro_bias)
-        accel = math.hypot(noise.accel_noise_density / math.sqrt(sample_interval),
-                           noise.accel_bias)
-        return gyro, accel, noise.accel_bias / self.config.gravity
+    # -- stepping (called by SimWorld.step) ---------------------------------------------
 
-    def apply_torques(self, tau: np.ndarray) -> np.ndarray:
-        """Set the joint torques [N m] (``JOINT_NAMES`` order) for the following steps.
-
-        Clamped to the URDF effort limits; returns the torques that will be applied.
-        ValueError if ``tau`` is not a finite array of shape (6,).
-        """
-        tau = np.asarray(tau, dtype=float)
-        if tau.shape != (len(JOINT_NAMES),):
-            raise ValueError(f"torques must have shape ({len(JOINT_NAMES)},), got {tau.shape}")
-        if not np.all(np.isfinite(tau)):
-            raise ValueError(f"torques must be finite, got {tau}")
-        self._tau = np.clip(tau, -self._effort_limits, self._effort_limits)
-        self._tau_list = self._tau.tolist()
-        return self._tau.copy()
-
-    def step(self, n: int = 1) -> None:
-        """Advance ``n`` physics steps with the current torques (and external force).
-
-        The IMU's acceleration is the mean over these n steps (the base velocity's change
-        divided by n dt), as an IMU integrates over its sample interval: the last step
-        alone aliases Bullet's step-to-step contact oscillation into a bias. Likewise the
-        sensors' noise is one sample per call, over its n dt.
-        """
-        if n < 1:
-            raise ValueError(f"step count must be >= 1, got {n}")
-        client, robot, joints, tau = self._client, self.robot_id, self._joint_ids, self._tau_list
-        self._previous_velocity = pb.getBaseVelocity(robot, physicsClientId=client)[0]
-        self._interval = n * self._dt
+    def before_steps(self, interval: float) -> None:
+        """Before a world step of ``interval`` [s]: remember what the sensors difference."""
+        self._previous_velocity = pb.getBaseVelocity(self.robot_id,
+                                                     physicsClientId=self._client)[0]
+        self._interval = interval
         if self._encoder_step:
             self._encoder_error = self._quantization_error(self._joint_positions())
-        push = self._push
-        # Bullet keeps a torque (and an external force) for one step only: give them
-        # again before every step.
-        for _ in range(n):
-            pb.setJointMotorControlArray(
-                robot, joints, pb.TORQUE_CONTROL, forces=tau, physicsClientId=client
-            )
-            if push is not None:
-                self._apply_push(*push)
-            pb.stepSimulation(physicsClientId=client)
-        self._steps += n
+
+    def drive(self) -> None:
+        """Give Bullet this robot's torques (and push) for one physics step."""
+        pb.setJointMotorControlArray(
+            self.robot_id, self._joint_ids, pb.TORQUE_CONTROL, forces=self._tau_list,
+            physicsClientId=self._client)
+        if self._push is not None:
+            self._apply_push(*self._push)
+
+    def after_steps(self) -> None:
+        """After a world step: the sensors sample it."""
         self._tau_last_step = self._tau
         if self._imu is not None:
             self._imu.sample(self._interval, self._world_from_base())
@@ -503,26 +647,16 @@ class SimWorld:
         return np.round(q / step) * step - q
 
     def state(self) -> SimState:
-        """The state after the last step (computed once per step, on demand)."""
+        """The state after the last step (computed once per step, on demand); positions
+        relative to this robot's ``origin``."""
         if self._state is None:
             self._state = self._read_state()
         return self._state
 
-    def close(self) -> None:
-        """Disconnect the physics client (the world is unusable afterwards)."""
-        if pb.isConnected(physicsClientId=self._client):
-            pb.disconnect(physicsClientId=self._client)
-
-    def __enter__(self) -> SimWorld:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
     # -- state --------------------------------------------------------------------------
 
     def _read_state(self) -> SimState:
-        client, robot, cfg = self._client, self.robot_id, self.config
+        client, robot, cfg = self._client, self.robot_id, self.world.config
         joints = pb.getJointStates(robot, self._joint_ids, physicsClientId=client)
         position, orientation = pb.getBasePositionAndOrientation(robot, physicsClientId=client)
         linear, angular = pb.getBaseVelocity(robot, physicsClientId=client)
@@ -551,12 +685,13 @@ class SimWorld:
         contact = [
             sum(point[9] for point in pb.getContactPoints(
                 bodyA=robot, linkIndexA=wheel, physicsClientId=client))
-            if self._steps else 0.0
+            if self.world._steps else 0.0
             for wheel in self._wheel_ids
         ]
         wheels = pb.getLinkStates(robot, list(self._wheel_ids), computeLinkVelocity=1,
                                   physicsClientId=client)
-        centers = [state[0] for state in wheels]
+        origin = self.origin
+        centers = [np.array(state[0]) - origin for state in wheels]
         # ground truth slip: rolling speed R w (w about the heading's lateral axis) minus
         # the axle's speed along the heading = the contact point's speed, backwards
         cos_yaw, sin_yaw = world_from_base[0, 0], world_from_base[1, 0]
@@ -566,11 +701,11 @@ class SimWorld:
         slip = [radius * (-sin_yaw * w[7][0] + cos_yaw * w[7][1])
                 - (cos_yaw * w[6][0] + sin_yaw * w[6][1]) for w in wheels]
         return SimState(
-            time=self.time,
+            time=self.world.time,
             q=_frozen(q),
             dq=_frozen(dq),
             tau=_frozen(self._tau_last_step),
-            base_position=_frozen(position),
+            base_position=_frozen(np.array(position) - origin),
             base_orientation=_frozen(orientation),
             base_linear_velocity=_frozen(linear),
             base_angular_velocity=_frozen(angular),

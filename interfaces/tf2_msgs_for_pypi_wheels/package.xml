@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>tf2_msgs</name>
+  <version>0.36.4</version>
+  <description>The interfaces of ros2/geometry2's tf2_msgs (Jazzy), unchanged, for a venv of ROS 2 PyPI wheels without tf2_msgs. Built by wheelleg's scripts/bootstrap.sh; colcon ignores it (a full install has the real package).</description>
+  <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
+  <license>BSD-3-Clause</license>
+  <url type="repository">https://github.com/ros2/geometry2/tree/jazzy/tf2_msgs</url>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>builtin_interfaces</depend>
+  <depend>geometry_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>
