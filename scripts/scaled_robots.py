@@ -11,6 +11,7 @@ wheelleg_control/test/test_scaled_robots.py).
 
   .venv/bin/python scripts/scaled_robots.py                 # 1.0, 0.7, 1.3, 0.5
   .venv/bin/python scripts/scaled_robots.py 0.6 1.5 1.0:torso=1.5 1.0:thigh=1.2,shank=0.8
+  .venv/bin/python scripts/scaled_robots.py my_robot.urdf     # any URDF file (checked first)
 """
 
 from __future__ import annotations
@@ -25,7 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 for package in ("wheelleg_common", "wheelleg_sim", "wheelleg_planner", "wheelleg_control"):
     sys.path.insert(0, str(ROOT / package))
 
-from wheelleg_control.scaled_run import run_robot  # noqa: E402
+from wheelleg_control.robot_check import describe  # noqa: E402
+from wheelleg_control.scaled_run import run_robot, run_urdf  # noqa: E402
 
 
 def parse_robot(text: str) -> tuple[float, dict[str, float]]:
@@ -41,14 +43,23 @@ def parse_robot(text: str) -> tuple[float, dict[str, float]]:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("robots", nargs="*", default=["1.0", "0.7", "1.3", "0.5"],
-                        help="S or S:torso=K,thigh=A,shank=B (default 1.0 0.7 1.3 0.5)")
+                        help="S, S:torso=K,thigh=A,shank=B or a URDF file "
+                             "(default 1.0 0.7 1.3 0.5)")
     parser.add_argument("--json", type=Path, help="write the figures as JSON")
     args = parser.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for text in args.robots:
-            s, options = parse_robot(text)
-            result = run_robot(s, Path(tmp), **options)
+            if text.endswith(".urdf"):
+                try:
+                    describe(Path(text).read_text(), text)
+                except (OSError, ValueError, KeyError, RuntimeError) as exc:
+                    print(f"--- robot {text} ---\nrefused: {exc}", file=sys.stderr)
+                    return 2
+                result = run_urdf(Path(text))
+            else:
+                s, options = parse_robot(text)
+                result = run_robot(s, Path(tmp), **options)
             rows.append((text, result))
             print(f"--- robot {text} ---")
             print(result.text())

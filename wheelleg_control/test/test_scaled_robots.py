@@ -62,3 +62,40 @@ def test_small_robot_flies_a_jump_within_its_range():
     (jump,) = f["jumps"]
     assert jump["accepted"] and jump["ratio"] >= 0.95, jump
     assert max(abs(p) for p in jump["pitch"]) < 0.15 and math.isfinite(jump["clearance"])
+
+
+def test_a_robot_with_smaller_wheels_drives_and_jumps_from_its_urdf_file(tmp_path):
+    """Not a scaled copy: the default robot with 0.10 m wheels instead of 0.15 m (the
+    collision sphere and the visual cylinder edited in the URDF text), run from its file
+    (run_urdf, as `scripts/scaled_robots.py FILE`). Its stand height follows the wheel
+    (H0 0.80 m, was 0.85); 0 -> 2 m/s and one 0.45 m jump: no fall, cleared to >= 95 %
+    (measured 0.460 m, flight pitch (-0.030, 0.069) rad on the full default scenario)."""
+    from wheelleg_control.scaled_run import run_urdf
+    from wheelleg_sim.description_files import urdf_path
+
+    text = urdf_path().read_text()
+    assert text.count('radius="0.15"') == 4  # 2 wheels x (visual cylinder, collision sphere)
+    path = tmp_path / "small_wheels.urdf"
+    path.write_text(text.replace('radius="0.15"', 'radius="0.10"'))
+    f = run_urdf(path, Scenario(5.5, (0.0,), (2.0,), (3.35,), (0.45,))).figures
+    assert abs(f["stand_height"] - 0.80) < 1e-9, f["stand_height"]
+    assert not f["fell"]
+    (jump,) = f["jumps"]
+    assert jump["accepted"] and jump["ratio"] >= 0.95, jump
+
+
+def test_scaled_robots_script_refuses_a_urdf_it_cannot_control(tmp_path):
+    """`scripts/scaled_robots.py FILE` checks the file as robot_check does: a URDF without
+    the right knee joint exits 2 with the reason, and runs nothing."""
+    import subprocess
+    import sys
+
+    from wheelleg_common.testing import REPO
+    from wheelleg_sim.description_files import urdf_path
+
+    path = tmp_path / "no_knee.urdf"
+    path.write_text(urdf_path().read_text().replace('name="right_knee"', 'name="right_elbow"'))
+    done = subprocess.run([sys.executable, str(REPO / "scripts" / "scaled_robots.py"), str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done
+    assert "refused" in done.stderr and "right_knee" in done.stderr, done.stderr

@@ -1,6 +1,7 @@
 """The default scenario with a scaled or modified copy of the robot (no rclpy).
 
-:func:`run_robot` makes the robot (``wheelleg_common.urdf_scaling.scale_urdf``), plays
+:func:`run_robot` makes the robot (``wheelleg_common.urdf_scaling.scale_urdf``; :func:`run_urdf`
+takes any URDF file instead), plays
 config/scenario.yaml in the in-process loop with every size-dependent value derived
 from its URDF (nothing else changed) and scores it from ground truth with metrics.py:
 fell, speed errors, each jump's clearance (asked / got) or its rejection with the
@@ -67,7 +68,14 @@ def run_robot(s: float, folder: Path, torso_mass: float = 1.0, thigh: float = 1.
     text = scale_urdf(urdf_path().read_text(), s, torso_mass, thigh, shank)
     path = Path(folder) / f"robot_{s:g}_{torso_mass:g}_{thigh:g}_{shank:g}.urdf"
     path.write_text(text)
-    config = LoopConfig.from_files(urdf=path)
+    result = run_urdf(path, scenario)
+    result.figures.update(scale=s, torso_mass=torso_mass, thigh=thigh, shank=shank)
+    return result
+
+
+def run_urdf(path: Path, scenario: Scenario | None = None) -> ScaledResult:
+    """The default scenario (or ``scenario``) with the robot of the URDF file ``path``."""
+    config = LoopConfig.from_files(urdf=Path(path))
     scenario = scenario if scenario is not None else load_scenario()
     loop = InProcessLoop(config)
     try:
@@ -101,8 +109,7 @@ def run_robot(s: float, folder: Path, torso_mass: float = 1.0, thigh: float = 1.
                 for j in ("hip", "knee", "wheel")}
     limits = {j: g.effort_limit(j) for j in ("hip", "knee", "wheel")}
     figures = dict(
-        scale=s, torso_mass=torso_mass, thigh=thigh, shank=shank,
-        leg_length=g.leg_length, mass=g.total_mass, stand_height=config.planner.stand_height,
+        urdf=str(path), leg_length=g.leg_length, mass=g.total_mass, stand_height=config.planner.stand_height,
         fall_height=low, fell=m.fell, fall_time=m.fall_time,
         speed_error_ramp=m.speed_error_ramp, speed_error_stance=m.speed_error_stance,
         speed_error_recovery=m.speed_error_recovery, speed_error_flight=m.speed_error_flight,
