@@ -130,7 +130,7 @@ def test_tracker_due_and_feedback() -> None:
     fb = tracker.feedback(1.0)
     assert (fb.phase, fb.phase_name, fb.jump_id, fb.time_since_takeoff) == (
         int(Phase.TAKEOFF), "takeoff", 2, 0.0)
-    assert math.isnan(fb.torso_height)  # no status yet
+    assert math.isnan(fb.torso_height) and math.isnan(fb.wheel_clearance)  # no status yet
     assert tracker.feedback(1.11).phase_name == "takeoff"  # the period passed
     flight(tracker)
     tracker.on_phase(Phase.FLIGHT)
@@ -142,6 +142,26 @@ def test_tracker_due_and_feedback() -> None:
     assert fb.wheel_clearance == pytest.approx(0.0, abs=1e-9)
     assert tracker.window_end() == pytest.approx(2.9)
     assert tracker.due(2.9)  # the status of 2.9 s is in (samples run to 3.6 s but are cut)
+
+
+def test_feedback_before_takeoff_carries_the_newest_estimate() -> None:
+    """While a goal waits for its takeoff (1.0 s) the feedback already gives the robot's
+    newest estimate: torso height, speed and the wheels' clearance (0 on the ground, from
+    the status and the joint state of the same stamp); the result still counts only the
+    statuses from takeoff on."""
+    tracker = JumpTracker(4, TIMES, CONFIG, legs())
+    g = tracker.legs.geometry
+    stand = g.torso_height_for_leg_length(g.leg_length)
+    tracker.on_joints(0.5, {"left_hip": 0.0, "left_knee": 0.0, "right_hip": 0.0,
+                            "right_knee": 0.0})
+    tracker.on_status(StatusSample(0.5, stand, 0.0, 0.0, True, True, 1.2, 1.2))
+    fb = tracker.feedback(0.52)
+    assert fb.phase_name == "waiting"
+    assert (fb.torso_height, fb.forward_speed) == (stand, 1.2)
+    assert fb.wheel_clearance == pytest.approx(0.0, abs=1e-9)
+    assert tracker.samples == []  # before takeoff: not part of the jump's measurement
+    tracker.on_status(StatusSample(0.6, math.nan, 0.0, 0.0, True, True, 1.3, 1.3))
+    assert tracker.feedback(0.7).forward_speed == 1.2  # a NaN status is not an estimate
 
 
 def test_tracker_without_status() -> None:

@@ -183,6 +183,8 @@ class JumpTracker:
     cutoff: float = math.inf  # the next jump's takeoff: the landing window ends there [s]
     _last_feedback: float = -math.inf
     _feedback_phase: str = ""
+    _latest: StatusSample | None = None  # newest finite status, any time (for feedback)
+    _latest_joints: tuple[float, tuple[float, float, float, float]] | None = None  # (t, q)
 
     # -- input ------------------------------------------------------------------------
 
@@ -200,15 +202,18 @@ class JumpTracker:
 
     def on_joints(self, t: float, positions: Mapping[str, float]) -> None:
         """A joint state at t [s] (by name; needs {left,right}_{hip,knee}); kept while the
-        jump and its landing window last, paired with the status of the same time."""
-        if not self.times.takeoff - 0.1 <= t <= self.window_end() + 0.1:
-            return
+        jump and its landing window last, paired with the status of the same time (the
+        newest one is kept for the feedback at any time)."""
         try:
             q = (positions["left_hip"], positions["left_knee"],
                  positions["right_hip"], positions["right_knee"])
         except KeyError:
             return
         if not all(math.isfinite(v) for v in q):
+            return
+        if self._latest_joints is None or t >= self._latest_joints[0]:
+            self._latest_joints = (t, tuple(float(v) for v in q))
+        if not self.times.takeoff - 0.1 <= t <= self.window_end() + 0.1:
             return
         self._joints[round(t * 1e9)] = tuple(float(v) for v in q)
         self._pair_pending()
@@ -220,6 +225,8 @@ class JumpTracker:
                   sample.forward_speed, sample.reference_speed)
         if not all(math.isfinite(v) for v in values):
             return
+        if self._latest is None or sample.time >= self._latest.time:
+            self._latest = sample
         if not self.times.takeoff <= sample.time <= self.window_end() + TIME_TOLERANCE:
             return
         if sample.time >= self.cutoff:
@@ -258,13 +265,21 @@ class JumpTracker:
 
     def feedback(self, t: float) -> Feedback | None:
         """A feedback at the planner's time t [s] if one is due: on a phase change (as
-        the planner published it), else every feedback_period."""
+        the planner published it), else every feedback_period; with the newest estimate
+        received (NaN before the first)."""
         name = self.phase_name()
         if name == self._feedback_phase and t - self._last_feedback < self.config.feedback_period:
             return None
         self._feedback_phase, self._last_feedback = name, t
-        last = self.samples[-1] if self.samples else None
-        clearance = self.clearances.get(len(self.samples) - 1, math.nan) if last else math.nan
+        last, clearance = self._latest, math.nan
+        if self.samples and last is self.samples[-1]:
+            clearance = self.clearances.get(len(self.samples) - 1, math.nan)
+        elif last is not None and self._latest_joints is not None \
+                and abs(self._latest_joints[0] - last.time) <= PAIR_TOLERANCE:
+            q = self._latest_joints[1]  # before takeoff (or a status the window left out)
+            clearance = min(
+                self.legs.wheel_bottom(last.torso_height, last.roll, last.pitch, q[0], q[1], 0),
+                self.legs.wheel_bottom(last.torso_height, last.roll, last.pitch, q[2], q[3], 1))
         return Feedback(
             phase=int(Phase.STANCE if self.landed else self.phase), phase_name=name,
             jump_id=self.jump_id, time_since_takeoff=t - self.times.takeoff,

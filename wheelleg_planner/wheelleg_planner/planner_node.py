@@ -220,7 +220,13 @@ class PlannerNode(Node):
         # the jump action: goals by jump id while their jump is measured
         self.legs: LegGeometry | None = None
         self.goals: dict[int, JumpGoal] = {}
-        self.measuring: list = []  # wbc/status and joint_states subscriptions, while goals
+        self.measuring: list = []  # the joint_states subscription, while goals are measured
+        self.latest_status: StatusSample | None = None  # the newest wbc/status, for new goals
+        # wbc/status (100 Hz) always: a goal's first feedback, at acceptance and takeoff,
+        # already carries the newest estimate (a subscription made then matches too late)
+        self.create_subscription(WbcStatus, "wbc/status",
+                                 self._guard("wbc/status", self._on_wbc_status),
+                                 QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE))
         self.action_server = ActionServer(
             self, Jump, "jump", execute_callback=self._execute_goal,
             goal_callback=lambda _request: GoalResponse.ACCEPT,
@@ -551,6 +557,8 @@ class PlannerNode(Node):
             decision.jump_id, JumpTimes(*plan.boundaries()), self.config.action, self.legs),
             decision)
         self.goals[decision.jump_id] = goal
+        if self.latest_status is not None:
+            goal.tracker.on_status(self.latest_status)  # the estimate now, for the feedback
         self._measure(True)
         self._goal_feedback(goal, self.plan_time(self.now_ns()))
         return await goal.result
@@ -562,12 +570,9 @@ class PlannerNode(Node):
         return CancelResponse.REJECT
 
     def _measure(self, on: bool) -> None:
-        """Subscribe wbc/status and joint_states (on), or drop them (off)."""
+        """Subscribe joint_states (500 Hz, on), or drop it (off)."""
         if on and not self.measuring:
             self.measuring = [
-                self.create_subscription(WbcStatus, "wbc/status",
-                                         self._guard("wbc/status", self._on_wbc_status),
-                                         QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)),
                 self.create_subscription(JointState, "joint_states",
                                          self._guard("joint_states", self._on_joint_states),
                                          QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)),
@@ -583,6 +588,7 @@ class PlannerNode(Node):
             roll=msg.roll, pitch=msg.pitch, left_contact=msg.left_contact,
             right_contact=msg.right_contact, forward_speed=msg.forward_speed,
             reference_speed=msg.reference.forward_speed)
+        self.latest_status = sample
         for goal in self.goals.values():
             goal.tracker.on_status(sample)
 
