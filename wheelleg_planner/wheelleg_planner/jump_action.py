@@ -93,6 +93,14 @@ class LegGeometry:
         up = (-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll))
         return torso_height + up[0] * x + up[1] * y + up[2] * z - self.geometry.wheel_radius
 
+    def clearance(self, sample: StatusSample, q: tuple[float, float, float, float]) -> float:
+        """The wheel clearance [m]: the lower wheel's lowest point above the ground, from a
+        status's estimate and the joint angles q = (left hip, left knee, right hip, right
+        knee) [rad] of the same time."""
+        return min(
+            self.wheel_bottom(sample.torso_height, sample.roll, sample.pitch, q[0], q[1], 0),
+            self.wheel_bottom(sample.torso_height, sample.roll, sample.pitch, q[2], q[3], 1))
+
 
 @dataclass(frozen=True)
 class StatusSample:
@@ -211,11 +219,12 @@ class JumpTracker:
             return
         if not all(math.isfinite(v) for v in q):
             return
+        q = tuple(float(v) for v in q)
         if self._latest_joints is None or t >= self._latest_joints[0]:
-            self._latest_joints = (t, tuple(float(v) for v in q))
+            self._latest_joints = (t, q)
         if not self.times.takeoff - 0.1 <= t <= self.window_end() + 0.1:
             return
-        self._joints[round(t * 1e9)] = tuple(float(v) for v in q)
+        self._joints[round(t * 1e9)] = q
         self._pair_pending()
 
     def on_status(self, sample: StatusSample) -> None:
@@ -252,9 +261,7 @@ class JumpTracker:
                 if abs(near - key) * 1e-9 > PAIR_TOLERANCE:
                     continue
                 q = self._joints[near]
-            self.clearances[index] = min(
-                self.legs.wheel_bottom(s.torso_height, s.roll, s.pitch, q[0], q[1], 0),
-                self.legs.wheel_bottom(s.torso_height, s.roll, s.pitch, q[2], q[3], 1))
+            self.clearances[index] = self.legs.clearance(s, q)
 
     # -- output -----------------------------------------------------------------------
 
@@ -276,10 +283,8 @@ class JumpTracker:
             clearance = self.clearances.get(len(self.samples) - 1, math.nan)
         elif last is not None and self._latest_joints is not None \
                 and abs(self._latest_joints[0] - last.time) <= PAIR_TOLERANCE:
-            q = self._latest_joints[1]  # before takeoff (or a status the window left out)
-            clearance = min(
-                self.legs.wheel_bottom(last.torso_height, last.roll, last.pitch, q[0], q[1], 0),
-                self.legs.wheel_bottom(last.torso_height, last.roll, last.pitch, q[2], q[3], 1))
+            # before takeoff (or a status the window left out)
+            clearance = self.legs.clearance(last, self._latest_joints[1])
         return Feedback(
             phase=int(Phase.STANCE if self.landed else self.phase), phase_name=name,
             jump_id=self.jump_id, time_since_takeoff=t - self.times.takeoff,
