@@ -188,6 +188,45 @@ def test_landed_still_wheel_regains_contact(estimator, urdf, geometry):
     assert est.contact == (True, True)
 
 
+def test_sustained_load_regains_contact_whatever_the_flight_estimate(estimator, urdf,
+                                                                     geometry):
+    """A contact declared too early (a mode switch's torque step) can leave the flight
+    estimate wrong: here it climbs at +0.4 m/s (IMU g + 40 m/s^2 for 5 ticks), so the
+    wheel reads as rising and its height test fails. A 300 N load on both wheels is then
+    no contact while it lasts less than 3 filter_time (15 ms: a low-pass transient), and
+    contact (the height back to the leg kinematics' 0.85 m) once it has lasted that long.
+    Measured before this rule in a free-running run (commands 1-5 periods late): the
+    estimate stayed in flight for 150 ms with 450 N on the wheels and the robot fell."""
+    model = TorsoFrameModel(urdf, geometry.wheel_radius)
+    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    q = [hip, knee, 0.0, hip, knee, 0.0]
+    est = estimator.update(sample(0.0, q, tau=loaded_torques(model, q, (250.0, 250.0))))
+    climbing = np.array([0.0, 0.0, G + 40.0])
+    t = DT
+    for _ in range(5):
+        est = estimator.update(sample(t, q, tau=loaded_torques(model, q, (0.0, 0.0),
+                                                               specific_force=climbing),
+                                      specific_force=climbing))
+        t += DT
+    assert est.contact == (False, False) and est.vertical_velocity > 0.3
+    sustained = 3.0 * estimator.config.filter_time
+    tau = loaded_torques(model, q, (300.0, 300.0))
+    first_loaded, contact_at = t, None
+    while t < first_loaded + 2 * sustained:
+        est = estimator.update(sample(t, q, tau=tau))
+        np.testing.assert_allclose(est.wheel_load, [300.0, 300.0], atol=1e-6)
+        if est.contact == (True, True):
+            contact_at = t
+            break
+        assert est.contact == (False, False)
+        t += DT
+    assert contact_at is not None, "no contact while the wheels carried 300 N for 30 ms"
+    print(f"contact regained {contact_at - first_loaded:.3f} s after the load came "
+          f"(sustained_load_time {sustained:.3f} s)")
+    assert sustained - 1e-9 <= contact_at - first_loaded + DT <= sustained + DT + 1e-9
+    assert est.height == pytest.approx(0.85, abs=1e-9)
+
+
 def test_one_wheel_load(estimator, urdf, geometry):
     """Different loads per side are told apart: left 300 N, right 15 N -> (True, False)."""
     model = TorsoFrameModel(urdf, geometry.wheel_radius)

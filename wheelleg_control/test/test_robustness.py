@@ -228,14 +228,16 @@ def test_jump_requests_for_the_planner_api_in_place():
 
 def test_case_list():
     """Unique names; every description says what passes; the fast subset covers a turn,
-    a push, IMU noise, low friction, latency and a box; the payload cases carry 20 % of the
-    torso."""
+    a push, IMU noise, low friction, latency (one tick, and late commands as free-running
+    on a slow machine) and a box; the payload cases carry 20 % of the torso."""
     cases = rb.all_cases()
     assert len({c.name for c in cases}) == len(cases)
     assert all("Pass" in c.description for c in cases)
     groups = {c.group for c in rb.fast_cases()}
     assert groups == {"turning", "pushes", "IMU noise", "low friction", "latency", "boxes"}
-    assert len(rb.fast_cases()) == 6
+    assert len(rb.fast_cases()) == 7
+    assert {c.name for c in rb.fast_cases() if c.group == "latency"} == {"latency_1tick",
+                                                                          "late_commands"}
     payloads = [e.mass for c in cases for e in c.script
                 if isinstance(e, rb.Payload) and c.group == "payload"]
     assert sorted(set(payloads)) == [-8.0, 8.0]

@@ -48,7 +48,9 @@ class EstimatorConfig:
     lowest point is below this height [m] and it rises slower than contact_rise_speed
     [m/s] (in flight the load estimate, which leaves out the torso's angular
     acceleration, is too noisy to decide alone: just after liftoff the wheel is still
-    low, but rising);
+    low, but rising), or when its load has lasted 3 filter_time (a load beyond the
+    low-pass's transient is the ground's, whatever the height and vertical speed
+    estimates, which a contact declared too early corrupts, say);
     filter_time: time constant of the differentiated rates (joint and axle) [s];
     accel_filter_time: time constant of the forward acceleration's low-pass [s] (it is
     fed back by Eq. 12's sliding surface; unfiltered, Bullet's step-to-step contact
@@ -207,6 +209,12 @@ class StateEstimator:
         spin = sum(pin_model.inertias[i].inertia[1, 1] for i in range(1, pin_model.njoints)
                    if "wheel" in pin_model.names[i])
         self._wheel_spin_lever = spin / (total * model.wheel_radius)
+        # A wheel loaded this long regains contact whatever its estimated height [s]: a
+        # joint torque step (the controller's mode switch) makes a load transient that
+        # decays with the rates' low-pass as exp(-t / filter_time), 5 % after 3 of them; a
+        # load that lasts longer is the ground's (the height estimate can be wrong: a
+        # contact declared too early resets the vertical speed from the kinematics).
+        self.sustained_load_time = 3.0 * config.filter_time
         self.reset()
 
     def reset(self) -> None:
@@ -217,6 +225,7 @@ class StateEstimator:
         self._axle_speed = [0.0, 0.0]
         self._axle_accel = [0.0, 0.0]
         self._contact = [True, True]
+        self._loaded_time = [0.0, 0.0]  # how long each wheel's load has meant contact [s]
         self._height = 0.0
         self._vz = 0.0
         self._vx = 0.0
@@ -289,10 +298,13 @@ class StateEstimator:
             # lowest wheel point: from the last height estimate (in flight: IMU-integrated)
             wheel_heights[side] = self._height + self._vz * dt + p_z - r_wheel
             rising = self._vz + v_rel_z > cfg.contact_rise_speed
+            loaded = loads[side] > cfg.contact_on
+            self._loaded_time[side] = self._loaded_time[side] + dt if loaded else 0.0
             if self._contact[side] and loads[side] < cfg.contact_off:
                 self._contact[side] = False
-            elif (not self._contact[side] and loads[side] > cfg.contact_on
-                  and wheel_heights[side] < cfg.contact_height and not rising):
+            elif not self._contact[side] and loaded and (
+                    (wheel_heights[side] < cfg.contact_height and not rising)
+                    or self._loaded_time[side] >= self.sustained_load_time):
                 self._contact[side] = True
 
         # whole-robot CoM relative to the mid-axle point

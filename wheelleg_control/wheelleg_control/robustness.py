@@ -527,7 +527,9 @@ def judge_landing_speed(run: Run, after: float, tolerance: float) -> list[Figure
 class Case:
     """One robustness case. ``sim`` / ``controller``: (field, value) pairs given to
     dataclasses.replace on the loop's SimConfig / ControllerConfig; ``latency_ticks``: the
-    torques of tick k act at tick k + latency_ticks (:class:`DelayedController`)."""
+    torques of tick k act at tick k + latency_ticks (:class:`DelayedController`);
+    ``late_commands``: (compute base [s], exponential tail mean [s], seed) of
+    :class:`LateCommands`, a controller slower than the period in a free-running graph."""
 
     name: str
     group: str
@@ -538,6 +540,7 @@ class Case:
     sim: tuple[tuple[str, Any], ...] = ()
     controller: tuple[tuple[str, Any], ...] = ()
     latency_ticks: int = 0
+    late_commands: tuple[float, float, int] = ()
     fast: bool = False  # in the fast subset (the test suite)
     notes: tuple[str, ...] = ()  # set up by ``prepare``: what it chose and why
     # Makes the case to play from the loop's config (called by run_case), e.g. a box
@@ -744,6 +747,17 @@ def all_cases() -> tuple[Case, ...]:
         "reported).",
         paper_duration, paper, functools.partial(judge_clearance, jumps=2, ratio=0.0),
         latency_ticks=1, fast=True))
+    cases.append(Case(
+        "late_commands", "latency",
+        "A free-running graph on a machine too slow for the 2 ms period (LateCommands "
+        "around loop.controller): each state costs the controller 1.4 ms + an exponential "
+        "0.6 ms (seed 1), it skips the states it has no time for, and each period the "
+        "newest command that has arrived applies: 45 % of the periods fresh, commands up "
+        "to 5 periods old (measured over DDS with start.sh --free-running on a busy 2-core "
+        "machine: 52-80 % fresh, up to 6), the paper scenario. Pass: no fall (clearances "
+        "reported).",
+        paper_duration, paper, functools.partial(judge_clearance, jumps=2, ratio=0.0),
+        late_commands=(1.4e-3, 0.6e-3, 1), fast=True))
 
     # boxes --------------------------------------------------------------------------------
     for height in (0.25, 0.30, 0.35, 0.40, 0.45):
@@ -851,6 +865,51 @@ class DelayedController:
         self._queue.append(np.array(out.torques, dtype=float))
         torques = self._queue.popleft() if len(self._queue) > self._ticks else self._queue[0]
         return dataclasses.replace(out, torques=torques.copy())
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._controller, name)
+
+
+class LateCommands:
+    """Stands in for loop.controller as a free-running graph whose controller is slower
+    than the control ``period`` [s]: the controller works on a state only when it is free
+    (it skips the others, as the node does) and takes ``base`` + an exponential of mean
+    ``tail`` [s] (``seed``) to answer it; each period the simulator applies the newest
+    command that has arrived before it steps (the held command otherwise). ``fresh`` and
+    ``late`` count the periods, ``oldest`` the largest age of an applied command
+    [periods]. The simulator's switch to the safe command after ``gate.hold_time`` (10
+    periods) is not modelled."""
+
+    def __init__(self, controller: Any, period: float, base: float, tail: float,
+                 seed: int) -> None:
+        self._controller = controller
+        self._period, self._base, self._tail = period, base, tail
+        self._rng = np.random.default_rng(seed)
+        self._tick = 0
+        self._free_at = 0.0  # [s] of sim time
+        self._sent: list[tuple[float, int, np.ndarray]] = []  # (arrival [s], state tick, torques)
+        self._applied: tuple[float, int, np.ndarray] | None = None
+        self._last_out: Any = None
+        self.fresh = self.late = self.oldest = 0
+
+    def update(self, measurements: Any, reference: Any) -> Any:
+        now = self._tick * self._period
+        if self._free_at <= now + 1e-12:
+            self._last_out = self._controller.update(measurements, reference)
+            self._free_at = now + self._base + self._rng.exponential(self._tail)
+            self._sent.append((self._free_at, self._tick,
+                               np.array(self._last_out.torques, dtype=float)))
+        arrived = [c for c in self._sent if c[0] <= now + self._period]
+        if arrived:
+            self._applied = max(arrived, key=lambda c: c[1])
+            self._sent = [c for c in self._sent if c[1] > self._applied[1]]
+        age = self._tick - self._applied[1] if self._applied is not None else 0
+        self.oldest = max(self.oldest, age)
+        self.fresh, self.late = self.fresh + (age == 0), self.late + (age > 0)
+        self._tick += 1
+        torques = self._applied[2] if self._applied is not None else np.zeros_like(
+            np.asarray(self._last_out.torques, dtype=float))
+        return dataclasses.replace(self._last_out, torques=torques.copy())
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._controller, name)
@@ -1078,6 +1137,9 @@ def play(case: Case, base: LoopConfig | None = None) -> Run:
                          "the case's ControllerConfig")
         if case.latency_ticks:
             loop.controller = DelayedController(loop.controller, case.latency_ticks)
+        if case.late_commands:
+            loop.controller = LateCommands(loop.controller, loop.period_ns * 1e-9,
+                                           *case.late_commands)
         run = _Player(loop, case).play()
         run.setup = tuple(setup)
         return run
