@@ -17,7 +17,9 @@ from typing import Callable, Iterator
 
 import pytest
 
-from wheelleg_common.testing import NodeProcess, RosClient
+from wheelleg_description.files import urdf_path
+from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_testing.support import NodeProcess, RosClient
 
 
 #: Domain ids the tests take (inclusive); each is held with a lock file while in use.
@@ -80,3 +82,21 @@ def ros_client(ros_domain: int) -> Iterator[RosClient]:
     client = RosClient("wheelleg_test_client")
     yield client
     client.close()
+
+
+@pytest.fixture(scope="session")
+def urdf_xml() -> str:
+    """Text of the robot's URDF."""
+    return urdf_path().read_text()
+
+
+@pytest.fixture(scope="session")
+def urdf(urdf_xml: str) -> str:
+    """Text of the robot's URDF (the controller tests' name)."""
+    return urdf_xml
+
+
+@pytest.fixture(scope="session")
+def geometry(urdf_xml: str) -> RobotGeometry:
+    """The robot geometry parsed from the URDF."""
+    return RobotGeometry.from_urdf(urdf_xml)

@@ -1,6 +1,6 @@
 # Simulator parameters (ROS 2 params file; the simulator node reads it with
 # --ros-args --params-file, the rclpy-free cores with SimConfig.from_file()).
-# The robot itself (geometry, masses, limits) is in wheelleg_sim/urdf/wheelleg.urdf.
+# The robot itself (geometry, masses, limits) is in wheelleg_description/urdf/wheelleg.urdf.
 /**:
   ros__parameters:
     # --- Node (wheelleg_sim/sim_node.py) ------------------------------------------
@@ -57,7 +57,7 @@
     duration: 0.0
     # PyBullet GUI (needs a display).
     gui: false
-    # The robot's URDF [path]: "" = wheelleg_sim/urdf/wheelleg.urdf (installed: the
+    # The robot's URDF [path]: "" = wheelleg_description/urdf/wheelleg.urdf (installed: the
     # package's share). Its text is latched on robot_description, from which the planner
     # and the controller derive their robot-dependent values (start.sh --urdf FILE).
     urdf: ""
@@ -102,7 +102,7 @@
       # rubber on a dry floor; the controller's QP uses mu for |f_x| <= mu f_z (Eq. 13).
       ground_friction: 1.0
       # Start pose: 0.0 = DERIVED from the robot's URDF
-      # (wheelleg_common.robot_parameters.start_pose, also printed by scripts/robot_check):
+      # (wheelleg_description.robot_parameters.start_pose, also printed by scripts/robot_check):
       # the torso CoM at the planner's stand height H0 (config/planner.yaml
       # design.stand_leg_extension x L + hip drop + wheel radius; 0.85 m on the default
       # robot) and the wheel axles initial_wheel_x ahead of the hips where the whole

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark of the whole-body controller: tick cost and in-process speed.
 
-(a) Tick cost, split: the in-process loop (``wheelleg_control.in_process_loop``:
+(a) Tick cost, split: the in-process loop (``wheelleg_eval.in_process_loop``:
     ``LoopConfig.from_files()``, ``InProcessLoop``, ``load_scenario()`` = the paper's
     9 s scenario, two 0.45 m jumps) runs with ``on_tick`` keeping each tick's state
     and reference (run 1). A fresh ``WholeBodyController`` then replays these inputs
@@ -67,7 +67,7 @@ def in_process(runs: int, replays: int, duration: float | None) -> dict:
     inputs, interleaved (run, replay, run, replay, ...) so that a drift of the machine's
     load touches both alike. Returns walls [s], sim [s], traces, per-tick replay samples,
     stance ticks, the largest replayed torque difference, the config and the ticks."""
-    from wheelleg_control.in_process_loop import (
+    from wheelleg_eval.in_process_loop import (
         InProcessLoop, LoopConfig, load_scenario, measurements,
     )
 

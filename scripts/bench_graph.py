@@ -191,7 +191,7 @@ def _cpu_seconds(pid: int) -> float | None:
 def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, lockstep: bool,
               logdir: Path, tag: str) -> dict:
     """The start.sh graph at ``rate``; timed by ``watch``; CPU per node."""
-    from wheelleg_common.testing import NodeProcess
+    from wheelleg_testing.support import NodeProcess
 
     env = dict(os.environ)
     cfg = ROOT / "config"
@@ -207,20 +207,20 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
     watch.subscribe()
     try:
         if record:
-            recorder = start("wheelleg_bag.recorder_node", "recorder", "--params-file",
+            recorder = start("wheelleg_bag.ros.recorder_node", "recorder", "--params-file",
                              str(cfg / "recorder.yaml"), "-p", f"output:={logdir / f'{tag}_bag'}",
                              background=True)
             wait_for_line(recorder, "ready: recording", 60.0)
-        start("wheelleg_planner.planner_node", "planner",
+        start("wheelleg_planner.ros.planner_node", "planner",
               "--params-file", str(cfg / "planner.yaml"), *sim_time, background=True)
-        sim = start("wheelleg_sim.sim_node", "simulator", "--params-file", str(cfg / "sim.yaml"),
+        sim = start("wheelleg_sim.ros.sim_node", "simulator", "--params-file", str(cfg / "sim.yaml"),
                     "-p", f"duration:={duration}", "-p", f"control_rate:={rate}",
                     "-p", f"lockstep:={'true' if lockstep else 'false'}")
-        player = start("wheelleg_planner.scenario_node", "scenario",
+        player = start("wheelleg_planner.ros.scenario_node", "scenario",
                        "--params-file", str(cfg / "scenario.yaml"), background=True)
         watch.wait_first_clock(sim)
         wait_for_line(player, "ready: planner matched", 60.0, watch)
-        start("wheelleg_control.controller_node", "controller",
+        start("wheelleg_control.ros.controller_node", "controller",
               "--params-file", str(cfg / "controller.yaml"))
         watch.spin_until(lambda: any(t > 0 for t, _ in watch.samples)
                          or sim.proc.poll() is not None, 60.0, "the first control step")
@@ -268,7 +268,7 @@ def main(argv: list[str] | None = None) -> int:
         floor_answer()
         return 0
 
-    from wheelleg_control.in_process_loop import load_scenario
+    from wheelleg_eval.in_process_loop import load_scenario
 
     runs = args.runs or (1 if args.quick else 2)
     rates = [float(r) for r in (args.rates or ("500" if args.quick else "500,1000")).split(",")]

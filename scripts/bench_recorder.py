@@ -112,7 +112,7 @@ def run_once(
     declared = ",".join(f"'{PREFIX}{i} sensor_msgs/msg/JointState'" for i in range(args.topics))
     with open(workdir / f"recorder{index}.log", "w") as log:
         recorder = subprocess.Popen(
-            [sys.executable, "-m", "wheelleg_bag.recorder_node", "--ros-args",
+            [sys.executable, "-m", "wheelleg_bag.ros.recorder_node", "--ros-args",
              "--params-file", str(ROOT / "config/recorder.yaml"), "-p", f"output:={bag}",
              "-p", f"include_regex:={PREFIX}.*", "-p", f"declared_topics:=[{declared}]",
              *(arg for p in args.param for arg in ("-p", p))],

@@ -7,8 +7,8 @@
     Timed per call with perf_counter: ``step(2)`` (reported per physics step) and
     ``state()``; ``--repeats`` repeats of ``--steps`` physics steps from ``reset()``.
     Median and p99 over all calls of all repeats, and the range of the repeats' medians.
-(b) Lockstep over DDS: ``wheelleg_sim.sim_node`` (config/sim.yaml, ``duration``) and
-    ``wheelleg_control.joint_hold_node`` (config/joint_hold.yaml, sim time) as
+(b) Lockstep over DDS: ``wheelleg_sim.ros.sim_node`` (config/sim.yaml, ``duration``) and
+    ``wheelleg_control.ros.joint_hold_node`` (config/joint_hold.yaml, sim time) as
     subprocesses in a ROS_DOMAIN_ID of their own with LOCALHOST discovery, at each
     control rate of ``--rates`` (``-p control_rate:=R``). From the first /clock with
     sim time > 0 (a subscriber in this process, dropped once it has seen it, so as not
@@ -44,8 +44,8 @@ import numpy as np
 from wheelleg_common.progress import Progress  # one updating line on a terminal
 
 ROOT = Path(__file__).resolve().parents[1]
-SIM_MODULE = "wheelleg_sim.sim_node"
-HOLD_MODULE = "wheelleg_control.joint_hold_node"
+SIM_MODULE = "wheelleg_sim.ros.sim_node"
+HOLD_MODULE = "wheelleg_control.ros.joint_hold_node"
 LOCKSTEP_WARNING = "no joint command for"  # the simulator's lockstep time-out warning
 
 
@@ -92,7 +92,7 @@ class ClockWatch:
     """
 
     def __init__(self) -> None:
-        from wheelleg_common.testing import RosClient
+        from wheelleg_testing.support import RosClient
 
         self.client = RosClient("bench_clock_watch")
         self.samples: list[tuple[int, float]] = []  # (sim time [ns], wall time [s])
@@ -211,7 +211,7 @@ def bench_core(repeats: int, steps: int) -> dict[str, list[np.ndarray]]:
     """Per-call durations [s] of step(2) (per physics step), state() and the PD, per repeat."""
     from wheelleg_common.joints import JOINT_NAMES
     from wheelleg_common.params import config_dir, read_params_file
-    from wheelleg_sim.description_files import urdf_path
+    from wheelleg_description.files import urdf_path
     from wheelleg_sim.world import SimConfig, SimWorld
 
     gains = read_params_file(config_dir() / "joint_hold.yaml", "joint_hold")
@@ -272,7 +272,7 @@ def core_rows(core: dict[str, list[np.ndarray]]) -> list[list[str]]:
 def lockstep_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
                  tag: str, observe: bool) -> dict[str, float]:
     """One simulator + joint-hold run, timed by ``watch``."""
-    from wheelleg_common.testing import NodeProcess
+    from wheelleg_testing.support import NodeProcess
 
     env = dict(os.environ)
     sim_args = ["--params-file", str(ROOT / "config/sim.yaml"), "-p", f"duration:={duration}",

@@ -23,9 +23,9 @@ import sys
 import numpy as np
 import pybullet as pb
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.scenario import Scenario
-from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig
+from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
 from wheelleg_planner.config import PlannerRobot
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 

@@ -66,7 +66,7 @@ class ReferenceRecorder:
         from std_msgs.msg import String
         from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
-        from wheelleg_sim.description_files import urdf_path
+        from wheelleg_description.files import urdf_path
 
         self.timeout = timeout
         self.Clock, self.JumpCommand, self.JumpStatus = Clock, JumpCommand, JumpStatus
@@ -185,11 +185,11 @@ def main(argv: list[str] | None = None) -> int:
     os.environ["ROS_DOMAIN_ID"] = str(domain)  # before rclpy.init, for node and us
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
-    from wheelleg_planner.plot import plot_jump_profiles
+    from wheelleg_eval.jump_plot import plot_jump_profiles
 
     log = tempfile.NamedTemporaryFile("w+", prefix="planner_", suffix=".log", delete=False)
     planner = subprocess.Popen(
-        [sys.executable, "-m", "wheelleg_planner.planner_node", "--ros-args",
+        [sys.executable, "-m", "wheelleg_planner.ros.planner_node", "--ros-args",
          "--params-file", str(args.params_file), "-p", "use_sim_time:=true",
          # one body_reference per control period of this script's /clock, and jumps
          # planned at the tick they are sent in

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from wheelleg_common.progress import Progress
-from wheelleg_control.robustness import format_result, format_table, results_json, \
+from wheelleg_eval.robustness import format_result, format_table, results_json, \
     run_battery, select
 
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The default scenario with scaled or modified copies of the robot, in the in-process loop.
 
-Each robot is made by ``wheelleg_common.urdf_scaling.scale_urdf`` (lengths x s, masses
+Each robot is made by ``wheelleg_description.scaling.scale_urdf`` (lengths x s, masses
 x s^3, inertias x s^5, efforts x s^4; optionally a heavier torso or other link lengths)
 and run with nothing else changed: config/*.yaml as they are, every size-dependent value
 derived from its URDF. Prints one column per robot: fell, speed errors, the jumps
@@ -26,8 +26,8 @@ ROOT = Path(__file__).resolve().parents[1]
 for package in ("wheelleg_common", "wheelleg_sim", "wheelleg_planner", "wheelleg_control"):
     sys.path.insert(0, str(ROOT / package))
 
-from wheelleg_control.robot_check import describe  # noqa: E402
-from wheelleg_control.scaled_run import run_robot, run_urdf  # noqa: E402
+from wheelleg_eval.robot_check import describe  # noqa: E402
+from wheelleg_eval.scaled_run import run_robot, run_urdf  # noqa: E402
 
 
 def parse_robot(text: str) -> tuple[float, dict[str, float]]:

@@ -97,7 +97,7 @@ fi
 source "$root/scripts/bootstrap.sh"
 
 # One simulator per domain: another graph's /clock would drive this one's nodes.
-if ! probe="$(python -m wheelleg_sim.domain_probe 2>&1)"; then
+if ! probe="$(python -m wheelleg_ros.domain_probe 2>&1)"; then
   echo "[start] ERROR: $probe" >&2
   exit 2
 fi
@@ -136,7 +136,7 @@ robot_name() {  # namespace node: "the planner" or "the /robot2 planner"
 }
 if [ -z "$duration" ] && $idle; then duration=0; fi  # idle: until stopped
 if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
-  duration="$(python -c 'from wheelleg_control.in_process_loop import load_scenario; print(load_scenario().duration)')"
+  duration="$(python -c 'from wheelleg_eval.in_process_loop import load_scenario; print(load_scenario().duration)')"
 fi
 sim_args=("${common[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration")
 several && sim_args+=(-p "$(list_param robot_namespaces "${sim_robots[@]}")")
@@ -148,10 +148,10 @@ sim_time=(-p use_sim_time:=true)
 # state with that state's stamp; the player reads /clock itself): without use_sim_time
 # they have no second /clock subscription (each costs the simulator ~30 us a /clock).
 case "$controller" in
-  wbc) ctl_module=wheelleg_control.controller_node
+  wbc) ctl_module=wheelleg_control.ros.controller_node
        ctl_args=(--params-file "$root/config/controller.yaml")
        $flywheel || ctl_args+=(-p controller.flight.flywheel:=false) ;;
-  hold) ctl_module=wheelleg_control.joint_hold_node
+  hold) ctl_module=wheelleg_control.ros.joint_hold_node
         ctl_args=(--params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
   *) echo "start.sh: --controller must be wbc or hold, not '$controller'" >&2; exit 2 ;;
 esac
@@ -162,7 +162,7 @@ ros_args() {  # namespace: the start of a robot's node's --ros-args
 }
 
 # --- stopping: SIGINT to every node, SIGKILL after 5 s; no node outlives this script ---
-# Each node also watches this script (wheelleg_common.node_runner.watch_parent: SIGTERM
+# Each node also watches this script (wheelleg_ros.node_runner.watch_parent: SIGTERM
 # from the kernel when it ends, SIGKILL included; WHEELLEG_PARENT_PID if it ended before).
 export WHEELLEG_PARENT_PID=$$
 pids=() ; names=() ; sim_pid="" ; sim_held=false ; guard_pid=""
@@ -205,12 +205,12 @@ release_sim() {
 }
 # --- progress line: on a terminal only ([ -t 1 ]; never in a log file or a pipe) ---
 # One updating line (sim time / duration, achieved RTF, phase, speed) from the first
-# robot's wbc/status (wheelleg_bag.run_progress: best effort, depth 1, nice 19).
+# robot's wbc/status (wheelleg_bringup.run_progress: best effort, depth 1, nice 19).
 progress_pid=""
 progress_start() {
   [ -t 1 ] && [ "$controller" = wbc ] || return 0
   # shellcheck disable=SC2046  # ros_args: words on purpose
-  hup_ignored "${background[@]}" python -m wheelleg_bag.run_progress --duration "$duration" \
+  hup_ignored "${background[@]}" python -m wheelleg_bringup.run_progress --duration "$duration" \
     $(ros_args "${robot_ns[0]}") 2>"$run_dir/progress.log" &
   progress_pid=$!
 }
@@ -240,7 +240,7 @@ cleanup() {  # on exit, Ctrl-C, kill, or a closed terminal / dropped ssh session
       -e 's/; recording gaps: /\n[start] recording gaps: /' || true
     if [ ! -f "$bag_dir/metadata.yaml" ]; then  # the recorder died without closing it
       echo "[start] the bag was not closed: recovering it (scripts/bag recover)" >&2
-      python -m wheelleg_bag.bag recover "$bag_dir" | sed 's/^/[start] /' || true
+      python -m wheelleg_eval.bag_cli recover "$bag_dir" | sed 's/^/[start] /' || true
     fi
     echo "[start] bag: $bag_dir"
   fi
@@ -284,7 +284,7 @@ bag_dir="$bags_root/$run_name"
 start_recorder() {
   local extra=()
   several && extra+=(-p "$(list_param namespaces "${robot_ns[@]}")")
-  hup_ignored "${rec_priority[@]}" python -m wheelleg_bag.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
+  hup_ignored "${rec_priority[@]}" python -m wheelleg_bag.ros.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
     -p "output:=$bag_dir" "${extra[@]}" >"$run_dir/recorder.log" 2>&1 &
   rec_pid=$!
   for _ in $(seq 300); do  # until it says it is subscribed and writing (<= 30 s)
@@ -304,15 +304,15 @@ progress_start  # the progress line (a terminal only): drawn from the first wbc/
 for r in "${robot_ns[@]}"; do
   # shellcheck disable=SC2046  # ros_args: words on purpose
   start_node "$(robot_name "$r" planner)" "$(robot_dir "$r")/planner.log" \
-    wheelleg_planner.planner_node $(ros_args "$r") "${planner_args[@]}"
+    wheelleg_planner.ros.planner_node $(ros_args "$r") "${planner_args[@]}"
 done
-hup_ignored python -m wheelleg_sim.sim_node "${sim_args[@]}" > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
+hup_ignored python -m wheelleg_sim.ros.sim_node "${sim_args[@]}" > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
 sim_pid=$!
 pids+=($sim_pid) ; names+=(simulator) ; logs+=("$run_dir/simulator.log")
 $idle || for r in "${robot_ns[@]}"; do
   # shellcheck disable=SC2046
   start_node "$(robot_name "$r" "scenario player")" "$(robot_dir "$r")/scenario.log" \
-    wheelleg_planner.scenario_node $(ros_args "$r") "${scenario_args[@]}"
+    wheelleg_planner.ros.scenario_node $(ros_args "$r") "${scenario_args[@]}"
 done
 # Sim time starts with the controllers' first commands. Before that each scenario player
 # must reach its planner and see /clock, or its first commands would be lost.
@@ -437,7 +437,7 @@ if [ ${#died[@]} -gt 0 ]; then
 fi
 if $record && [ "$controller" = wbc ]; then
   scored=0
-  python -m wheelleg_bag.metrics_report "$bag_dir" --json "$run_dir/metrics.json" || scored=$?
+  python -m wheelleg_eval.metrics_report "$bag_dir" --json "$run_dir/metrics.json" || scored=$?
   [ "$status" -eq 0 ] && status=$scored
 fi
 exit "$status"

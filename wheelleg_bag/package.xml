@@ -7,22 +7,21 @@
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>wheelleg_common</exec_depend>
+  <exec_depend>wheelleg_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>diagnostic_msgs</exec_depend>
-  <exec_depend>wheelleg_msgs</exec_depend>
-  <exec_depend>wheelleg_common</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- mcap, mcap-ros2-support and rosbags have no rosdep keys: pip (requirements.txt). -->
+  <!-- mcap, mcap-ros2-support, rosbags, imageio have no rosdep keys: pip (requirements.txt). -->
+  <test_depend>wheelleg_description</test_depend>
+  <test_depend>wheelleg_eval</test_depend>
+  <test_depend>wheelleg_msgs</test_depend>
+  <test_depend>wheelleg_testing</test_depend>
+  <test_depend>builtin_interfaces</test_depend>
+  <test_depend>geometry_msgs</test_depend>
+  <test_depend>sensor_msgs</test_depend>
+  <test_depend>std_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>wheelleg_sim</test_depend>
-  <test_depend>wheelleg_control</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

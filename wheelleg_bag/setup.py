@@ -19,10 +19,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "recorder_node = wheelleg_bag.recorder_node:main",
-            "player_node = wheelleg_bag.player_node:main",
-            "bag = wheelleg_bag.bag:main",
-            "metrics_report = wheelleg_bag.metrics_report:main",
+            "recorder_node = wheelleg_bag.ros.recorder_node:main",
+            "player_node = wheelleg_bag.ros.player_node:main",
         ],
     },
 )

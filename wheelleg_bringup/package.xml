@@ -7,14 +7,24 @@
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>wheelleg_bag</exec_depend>
+  <exec_depend>wheelleg_common</exec_depend>
+  <exec_depend>wheelleg_control</exec_depend>
+  <exec_depend>wheelleg_msgs</exec_depend>
+  <exec_depend>wheelleg_planner</exec_depend>
+  <exec_depend>wheelleg_ros</exec_depend>
+  <exec_depend>wheelleg_sim</exec_depend>
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>rclpy</exec_depend>
   <exec_depend>ros2launch</exec_depend>
-  <exec_depend>wheelleg_common</exec_depend>
-  <exec_depend>wheelleg_sim</exec_depend>
-  <exec_depend>wheelleg_planner</exec_depend>
-  <exec_depend>wheelleg_control</exec_depend>
-  <exec_depend>wheelleg_bag</exec_depend>
+  <test_depend>wheelleg_description</test_depend>
+  <test_depend>wheelleg_eval</test_depend>
+  <test_depend>wheelleg_testing</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>tf2_msgs</test_depend>
+  <test_depend>python3-numpy</test_depend>
+  <test_depend>python3-pybullet</test_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -18,9 +18,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "controller_node = wheelleg_control.controller_node:main",
-            "joint_hold_node = wheelleg_control.joint_hold_node:main",
-            "robot_check = wheelleg_control.robot_check:main",
+            "controller_node = wheelleg_control.ros.controller_node:main",
+            "joint_hold_node = wheelleg_control.ros.joint_hold_node:main",
         ],
     },
 )

@@ -18,10 +18,10 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "planner_node = wheelleg_planner.planner_node:main",
-            "scenario_node = wheelleg_planner.scenario_node:main",
-            "jump = wheelleg_planner.jump_cli:main",
-            "drive = wheelleg_planner.drive_cli:main",
+            "planner_node = wheelleg_planner.ros.planner_node:main",
+            "scenario_node = wheelleg_planner.ros.scenario_node:main",
+            "jump = wheelleg_planner.ros.jump_cli:main",
+            "drive = wheelleg_planner.ros.drive_cli:main",
         ],
     },
 )

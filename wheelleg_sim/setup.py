@@ -9,7 +9,6 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/urdf", ["urdf/wheelleg.urdf"]),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -19,8 +18,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "sim_node = wheelleg_sim.sim_node:main",
-            "domain_probe = wheelleg_sim.domain_probe:main",
+            "sim_node = wheelleg_sim.ros.sim_node:main",
         ],
     },
 )

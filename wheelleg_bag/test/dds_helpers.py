@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from wheelleg_common.params import config_dir
-from wheelleg_common.testing import NodeProcess, RosClient
+from wheelleg_testing.support import NodeProcess, RosClient
 
-RECORDER = "wheelleg_bag.recorder_node"
-PLAYER = "wheelleg_bag.player_node"
+RECORDER = "wheelleg_bag.ros.recorder_node"
+PLAYER = "wheelleg_bag.ros.player_node"
 
 
 def recorder_args(output, *extra: str) -> list[str]:

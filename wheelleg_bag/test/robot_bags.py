@@ -12,9 +12,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from synthetic_bags import LATCHED, stamp, write_bag
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 HEIGHT = 0.85  # torso CoM reference [m]
 WHEEL_X = 0.032  # axle ahead of the hip [m]

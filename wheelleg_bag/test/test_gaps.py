@@ -9,7 +9,7 @@ from pathlib import Path
 
 from synthetic_bags import RELIABLE, encoder, stamp
 from wheelleg_bag import msgdefs
-from wheelleg_bag.bag import main as bag_main
+from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_bag.gaps import RecordingCounter, bag_gaps, header_stamp_ns
 from wheelleg_bag.reader import Bag
 from wheelleg_bag.recover import recover

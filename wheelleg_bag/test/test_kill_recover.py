@@ -12,7 +12,7 @@ import pytest
 from rosbags.rosbag2 import Reader
 
 from dds_helpers import RECORDER, recorder_args, wait_for_output
-from wheelleg_bag.bag import main as bag_main
+from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_bag.reader import Bag, BagError
 
 pytestmark = pytest.mark.dds

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from synthetic_bags import stamp, write_bag
-from wheelleg_bag.bag import main as bag_main
+from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, topic_matches, wall_offset
 from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared, declared_entries
 from wheelleg_common.params import config_dir, dataclass_from_params, load_config, read_params_file

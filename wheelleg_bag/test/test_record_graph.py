@@ -42,7 +42,7 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
     bag = tmp_path / "run"
     recorder = launch(RECORDER, *recorder_args(bag))
     wait_for_output(ros_client, recorder, "ready: recording", 30.0)
-    sim = launch("wheelleg_sim.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
                  "-p", "duration:=2.0", "-p", "clock_rate:=0.0")  # /clock every step
     # The recorder must have matched the simulator before sim time starts (the start
     # state goes out again every lockstep_timeout until a controller answers; step 0
@@ -54,7 +54,7 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
         wait_for_output(ros_client, recorder, f"{topic}: 1 publisher(s) matched", 30.0)
     sim.proc.send_signal(signal.SIGSTOP)
     try:
-        launch("wheelleg_control.joint_hold_node", "--params-file",
+        launch("wheelleg_control.ros.joint_hold_node", "--params-file",
                str(config_dir() / "joint_hold.yaml"), "-p", "use_sim_time:=true")
         wait_for_output(ros_client, recorder, "/joint_commands: 1 publisher(s) matched", 30.0)
     finally:

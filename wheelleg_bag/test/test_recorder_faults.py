@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from dds_helpers import RECORDER, recorder_args, wait_for_output
-from wheelleg_bag.bag import main as bag_main
+from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_bag.gaps import bag_gaps
 from wheelleg_bag.reader import Bag
 

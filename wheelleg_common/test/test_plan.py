@@ -70,7 +70,7 @@ def test_message_round_trip_is_exact_and_bad_plans_are_refused():
     """plan -> BodyPlan -> plan gives the same numbers to the last bit; a message with
     uneven sizes, decreasing knots, a NaN, an unknown phase or a last segment that is not
     constant is refused with a reason."""
-    from wheelleg_common.plan_message import plan_from_message, plan_to_message
+    from wheelleg_ros.plan_message import plan_from_message, plan_to_message
 
     plan = ReferencePlan.standing(0.0, 0.85, 0.0, 0.0).with_channel(
         "forward_speed", 0.5, PiecewiseCubic((0.5, 1.5), (0.0, 0.1, 0.4, 0.0, 0.5, 0.0, 0.0, 0.0)))

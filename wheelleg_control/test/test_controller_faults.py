@@ -24,10 +24,10 @@ import time
 import numpy as np
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 pytestmark = pytest.mark.dds
 
@@ -152,7 +152,7 @@ def _spin(ros, seconds: float) -> None:
 
 
 def _controller(launch, *params: str):
-    return launch("wheelleg_control.controller_node", "--params-file",
+    return launch("wheelleg_control.ros.controller_node", "--params-file",
                   str(config_dir() / "controller.yaml"), "-p", "status_rate:=0.0",
                   "-p", "diagnostics_period:=0.2", *params)
 
@@ -235,7 +235,7 @@ def _standing_message(revision: int, **change):
     import dataclasses
 
     from wheelleg_common.plan import ReferencePlan
-    from wheelleg_common.plan_message import plan_to_message
+    from wheelleg_ros.plan_message import plan_to_message
 
     plan = dataclasses.replace(ReferencePlan.standing(0.0, 0.85, 0.0, 0.0), **change)
     return plan_to_message(plan, revision, 0.0, 0, "base_footprint")
@@ -309,8 +309,8 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
     wbc/status within 1 s, naming both nodes; its absurd plans and a plausible one that
     does not continue the planner's are refused (by GID: even a copy of the planner's
     plan); the planner's next plan is tracked."""
-    from wheelleg_common.plan_message import plan_to_message
-    from wheelleg_common.testing import RosClient
+    from wheelleg_ros.plan_message import plan_to_message
+    from wheelleg_testing.support import RosClient
     from wheelleg_planner.config import PlannerRobot, load_planner_config
     from wheelleg_planner.planner import JumpPlanner
 
@@ -413,10 +413,10 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
     cfg = config_dir()
     sim_time = ("-p", "use_sim_time:=true")
     planner_args = ("--params-file", str(cfg / "planner.yaml"), *sim_time)
-    planner = launch("wheelleg_planner.planner_node", *planner_args)
-    sim = launch("wheelleg_sim.sim_node", "--params-file", str(cfg / "sim.yaml"),
+    planner = launch("wheelleg_planner.ros.planner_node", *planner_args)
+    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(cfg / "sim.yaml"),
                  "-p", f"duration:={duration}")
-    scenario = launch("wheelleg_planner.scenario_node", "--params-file", str(scenario_file),
+    scenario = launch("wheelleg_planner.ros.scenario_node", "--params-file", str(scenario_file),
                       *sim_time)
     ros_client.spin_until(lambda: "ready: planner matched" in scenario.output(), 30.0,
                           "the scenario player to match the planner and /clock")
@@ -430,7 +430,7 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
                           "the controlled stop")
     stop_seen = sim_t()
     assert "[ERROR]" in controller.output() and "planner silent" in controller.output()
-    restarted = launch("wheelleg_planner.planner_node", *planner_args)
+    restarted = launch("wheelleg_planner.ros.planner_node", *planner_args)
     ros_client.spin_until(lambda: "tracking the planner's revision" in controller.output(),
                           30.0, "the controller to follow the restarted planner")
     resumed_at = sim_t()

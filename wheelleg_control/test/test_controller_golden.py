@@ -61,7 +61,7 @@ def record(path: Path = DATA, ticks: int = TICKS) -> None:
     """Run the in-process loop for ``ticks`` and write its inputs and outputs to ``path``."""
     import dataclasses
 
-    from wheelleg_control.in_process_loop import (
+    from wheelleg_eval.in_process_loop import (
         InProcessLoop, LoopConfig, load_scenario, measurements,
     )
 
@@ -127,7 +127,7 @@ def test_record_covers_a_whole_jump(golden):
 
 def test_controller_reproduces_the_golden_record(golden, urdf):
     """Every tick's outputs equal the recorded ones (see the module docstring)."""
-    from wheelleg_control.in_process_loop import load_controller_config
+    from wheelleg_eval.in_process_loop import load_controller_config
     from wheelleg_control.whole_body_controller import WholeBodyController
 
     ctl = WholeBodyController(load_controller_config(), urdf)

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 pytestmark = pytest.mark.dds
 
@@ -69,7 +69,7 @@ class Feeder:
 @pytest.fixture
 def feeder(launch, ros_client):
     """A controller node (no planner: it balances in place) matched with the feeder."""
-    node = launch("wheelleg_control.controller_node",
+    node = launch("wheelleg_control.ros.controller_node",
                   "--params-file", str(config_dir() / "controller.yaml"),
                   "-p", f"stale_timeout:={STALE}", "-p", "require_reference:=false",
                   "-p", "status_rate:=0.0")  # a wbc/status every tick
@@ -122,7 +122,7 @@ def test_bad_sensor_input_gets_the_safe_command(feeder):
 
 
 def _plan_message(plan, revision: int):
-    from wheelleg_common.plan_message import plan_to_message
+    from wheelleg_ros.plan_message import plan_to_message
 
     return plan_to_message(plan, revision, 0.0, 0, "base_footprint")
 
@@ -141,7 +141,7 @@ def test_plans_it_cannot_track_are_refused(launch, ros_client):
 
     from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
 
-    node = launch("wheelleg_control.controller_node",
+    node = launch("wheelleg_control.ros.controller_node",
                   "--params-file", str(config_dir() / "controller.yaml"),
                   "-p", "status_rate:=0.0")
     f = Feeder(ros_client)
@@ -197,7 +197,7 @@ def test_only_the_newest_state_is_answered(feeder):
 def test_status_at_status_rate(launch, ros_client):
     """With status_rate 100 Hz, 25 states 2 ms apart get a joint command each but a
     wbc/status only on the first tick of each 10 ms (stamps 0, 10, 20, 30, 40 ms)."""
-    launch("wheelleg_control.controller_node", "--params-file",
+    launch("wheelleg_control.ros.controller_node", "--params-file",
            str(config_dir() / "controller.yaml"), "-p", "require_reference:=false",
            "-p", "status_rate:=100.0")
     f = Feeder(ros_client)

@@ -16,9 +16,9 @@ import pytest
 
 from wheelleg_common.scenario import Scenario
 from wheelleg_control.estimator import Measurements, StateEstimator
-from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_controller_config
+from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_controller_config
 from wheelleg_control.torso_frame_model import TorsoFrameModel
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 G = 9.81
 DT = 0.002  # 500 Hz

@@ -9,8 +9,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_scenario
-from wheelleg_control.metrics import compute_metrics, series_from_trace
+from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_scenario
+from wheelleg_eval.metrics import compute_metrics, series_from_trace
 
 SEEDS = range(5)
 _cache: dict[tuple, dict] = {}

@@ -8,11 +8,11 @@ import multiprocessing
 import numpy as np
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_control.force_distribution import ForceDistributionQP, wrench_map
-from wheelleg_control.in_process_loop import load_controller_config
+from wheelleg_eval.in_process_loop import load_controller_config
 from wheelleg_control.whole_body_controller import WholeBodyController
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 HIP_RIGHT = np.array([0.0, -0.15, -0.1])  # W1: right leg, REP-103 y = -w/2
 HIP_LEFT = np.array([0.0, 0.15, -0.1])  # W2: left leg

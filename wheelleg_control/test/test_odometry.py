@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from wheelleg_common.scenario import Scenario
-from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig, load_scenario
+from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_scenario
 from wheelleg_control.odometry import PlanarOdometry
 
 

@@ -19,7 +19,7 @@ from wheelleg_planner.planner import JumpPlanner, JumpRequest
 def limits() -> PlanLimits:
     """config/controller.yaml plan_limits derived for the package URDF."""
     from wheelleg_control.controller_parameters import load_derived_controller
-    from wheelleg_sim.description_files import urdf_path
+    from wheelleg_description.files import urdf_path
 
     return load_derived_controller(urdf_path().read_text()).plan_limits
 

@@ -27,7 +27,7 @@ ROGUE = Endpoint("/rogue_planner", b"rogue")
 def _derived():
     """config/controller.yaml derived for the package URDF."""
     from wheelleg_control.controller_parameters import load_derived_controller
-    from wheelleg_sim.description_files import urdf_path
+    from wheelleg_description.files import urdf_path
 
     return load_derived_controller(urdf_path().read_text())
 

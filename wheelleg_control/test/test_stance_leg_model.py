@@ -10,9 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_control.stance_leg_model import StanceLegModel
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 G = 9.81
 M_SHANK, M_THIGH = 1.5, 2.0  # URDF [kg]

@@ -19,7 +19,7 @@ DT = 0.002  # control period [s]
 
 def _derived():
     from wheelleg_control.controller_parameters import load_derived_controller
-    from wheelleg_sim.description_files import urdf_path
+    from wheelleg_description.files import urdf_path
 
     return load_derived_controller(urdf_path().read_text())
 

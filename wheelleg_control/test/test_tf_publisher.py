@@ -13,9 +13,9 @@ import pytest
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir, read_params_file
-from wheelleg_common.testing import NO_ROS2_CLI, REPO, ros2_cli, ros2_run, ros2_until
-from wheelleg_common.tf_tree import TfTree
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_testing.support import NO_ROS2_CLI, REPO, ros2_cli, ros2_run, ros2_until
+from wheelleg_description.tf_tree import TfTree
+from wheelleg_description.files import urdf_path
 
 LINKS = ["left_thigh", "left_shank", "left_wheel_link",
          "right_thigh", "right_shank", "right_wheel_link"]
@@ -33,7 +33,7 @@ def test_messages_at_tf_rate_with_odometry():
     base_link (dead-reckoned x at 1 m/s, the estimated height, prefixed names) then the six
     joints' links; /tf_static has base_link -> imu_link; after reset the odometry starts
     over."""
-    from wheelleg_control.tf_publisher import TfMessages
+    from wheelleg_control.ros.tf_publisher import TfMessages
 
     tf = TfMessages(TfTree(urdf_path().read_text(), "robot1/"), "odom", 50.0, JOINT_NAMES)
     sent = []
@@ -76,7 +76,7 @@ def test_bad_rate_joints_and_estimates_refused():
     """tf_rate 0 and a URDF joint the joint states lack are ValueErrors that say so; a NaN
     height is a ValueError naming the pose (no /tf with NaN, which tf2 would drop) and
     the next finite estimate is sent."""
-    from wheelleg_control.tf_publisher import TfMessages
+    from wheelleg_control.ros.tf_publisher import TfMessages
 
     tree = TfTree(urdf_path().read_text())
     with pytest.raises(ValueError, match="tf_rate"):
@@ -103,7 +103,7 @@ def test_every_bag_declares_tf_with_a_standard_schema():
 
     from wheelleg_bag.msgdefs import SEPARATOR, full_definition
     from wheelleg_bag.recording import declared_entries, in_namespaces
-    from wheelleg_control.tf_publisher import TfMessages
+    from wheelleg_control.ros.tf_publisher import TfMessages
 
     entries = declared_entries(tuple(read_params_file(
         config_dir() / "recorder.yaml", "recorder")["declared_topics"]))
@@ -150,11 +150,11 @@ def test_live_graph_publishes_tf_and_latched_tf_static(launch, ros_client, ros_d
         TFMessage, "/tf", tf_msgs.append,
         QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
     cfg = config_dir()
-    controller = launch("wheelleg_control.controller_node", "--params-file",
+    controller = launch("wheelleg_control.ros.controller_node", "--params-file",
                         str(cfg / "controller.yaml"), "-p", "require_reference:=false")
     # sim time starts with the controller's first answer: match /tf before it
     ros_client.spin_until(lambda: sub.get_publisher_count() > 0, 30.0, "the /tf publisher")
-    sim = launch("wheelleg_sim.sim_node", "--params-file", str(cfg / "sim.yaml"),
+    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(cfg / "sim.yaml"),
                  "-p", "duration:=1.0")
     rate = read_params_file(cfg / "controller.yaml", "controller")["tf_rate"]
     ros_client.spin_until(lambda: sim.proc.poll() is not None, 60.0, "the simulator's 1 s")

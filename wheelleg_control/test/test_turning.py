@@ -12,7 +12,7 @@ import pytest
 
 from wheelleg_common.rotations import quat_to_rows
 from wheelleg_common.scenario import Scenario
-from wheelleg_control.in_process_loop import InProcessLoop, LoopConfig
+from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
 
 G = 9.81
 

@@ -4,9 +4,9 @@ import math
 
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_control.yaw_control import YawControl, YawGains, yaw_inertias
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 GAINS = YawGains(rate_gain=15.0, integral_gain=50.0, moment_max=40.0, inertia_pose_height=0.85)
 

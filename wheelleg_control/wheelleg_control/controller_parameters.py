@@ -9,7 +9,7 @@ height_kp``, ...) are 0 = derived; another value overrides the derivation.
 :func:`controller_configs_for` turns the file's parameters and a URDF into the
 ControllerConfig, PlanLimits and StopConfig the cores take.
 
-The masses and inertias (URDF, Pinocchio; ``wheelleg_common.robot_parameters``):
+The masses and inertias (URDF, Pinocchio; ``wheelleg_description.robot_parameters``):
 
 - height: the torso mass m_b, kp = m_b w^2, kd = 2 zeta m_b w;
 - roll, pitch: the torso's I_xx, I_yy about its CoM;
@@ -36,9 +36,9 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
-from wheelleg_common.robot_parameters import (RobotScales, knee_lever, resolve, rounded,
+from wheelleg_description.robot_parameters import (RobotScales, knee_lever, resolve, rounded,
                                               unchecked, world_gravity)
 from wheelleg_control.plan_check import PlanLimits
 from wheelleg_control.stop_plan import StopConfig

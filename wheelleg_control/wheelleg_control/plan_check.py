@@ -1,7 +1,7 @@
 """Whether a received reference plan is one this robot can track (no rclpy).
 
 The structure of a plan (sizes, finite and increasing times, constant last segments,
-known phases) is checked where it is decoded (wheelleg_common.plan_message); this
+known phases) is checked where it is decoded (wheelleg_ros.plan_message); this
 module checks what it asks of the robot, over every segment (a cubic's extremes are at
 its ends or where its derivative vanishes), as strictly as the planner checks a jump:
 every reference field is bounded by physics (speed, accelerations, tilt, torso height
@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import Phase
 

@@ -43,8 +43,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.plan import ReferencePlan
+from wheelleg_common.publisher_id import gid_bytes
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.plan_check import PlanLimits, phase_problem, plan_problem
 from wheelleg_control.reference_blend import ReferenceBlend
@@ -58,8 +59,6 @@ AGREE = 1e-6
 #: arrives first) is judged again once the graph names it, or after this long [s wall]
 #: (a DDS writer of no ROS node stays nameless: then it is a stranger).
 NAMING_TIME = 2.0
-#: Bytes of an rmw GID (RMW_GID_STORAGE_SIZE, Jazzy): as message infos carry them.
-GID_SIZE = 16
 
 
 class Mode(Enum):
@@ -83,7 +82,7 @@ class Endpoint:
 
     @staticmethod
     def of(node_namespace: str, node_name: str, gid) -> Endpoint:
-        gid = bytes(bytearray(gid)[:GID_SIZE]).ljust(GID_SIZE, b"\0")
+        gid = gid_bytes(gid)
         if not node_name or node_name.startswith("_NODE_"):
             return Endpoint("", gid)
         ns = node_namespace.rstrip("/")

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurements, StateEstimator
 from wheelleg_control.lean_balance import LeanGains, lean_balance_torque

@@ -52,7 +52,7 @@ def robot() -> PlannerRobot:
 @pytest.fixture
 def urdf_robot() -> PlannerRobot:
     """The robot of the package URDF (legs of mass: 2 + 1.5 + 2 kg per leg, kappa 0.142)."""
-    from wheelleg_common.description import RobotGeometry
-    from wheelleg_sim.description_files import urdf_path
+    from wheelleg_description.robot_model import RobotGeometry
+    from wheelleg_description.files import urdf_path
 
     return PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf_path().read_text()))

@@ -10,12 +10,12 @@ import math
 import pybullet
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_planner.jump_action import (
     GOAL_FIELDS, STATUS_GRACE, JumpActionConfig, JumpTimes, JumpTracker, LegGeometry,
     StatusSample, command_fields)
 from wheelleg_planner.jump_plan import Phase
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 
 CONFIG = JumpActionConfig(landing_window=1.0, upright_tilt=0.5, feedback_period=0.1,
                           clock_timeout=5.0)

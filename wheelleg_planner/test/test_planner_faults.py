@@ -36,7 +36,7 @@ class Graph:
         from std_msgs.msg import String
         from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
-        from wheelleg_sim.description_files import urdf_path
+        from wheelleg_description.files import urdf_path
 
         self.ros = ros_client
         self.Clock, self.JumpCommand, self.JumpStatus, self.Twist = (
@@ -164,7 +164,7 @@ FAST = ("-p", "diagnostics_period:=0.2")  # diagnostics at 5 Hz: the tests wait 
 
 
 def start_planner(launch, *extra: str):
-    return launch("wheelleg_planner.planner_node",
+    return launch("wheelleg_planner.ros.planner_node",
                   "--params-file", str(config_dir() / "planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "command_lead:=0.0", *FAST, *extra)
 
@@ -405,7 +405,7 @@ def test_scenario_player_survives_bad_clocks_and_keeps_its_schedule(launch, ros_
         "    scenario:\n      duration: 1.0\n      speed_command_times: [0.1]\n"
         "      speed_commands: [0.5]\n      jump_times: [0.6]\n      jump_clearances: [0.3]\n")
     planner = start_planner(launch)
-    player = launch("wheelleg_planner.scenario_node", "--params-file", str(scenario))
+    player = launch("wheelleg_planner.ros.scenario_node", "--params-file", str(scenario))
     graph = Graph(ros_client)
     graph.connect()
     graph.ros.spin_until(lambda: "ready: planner matched" in player.output()

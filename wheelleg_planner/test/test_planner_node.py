@@ -16,7 +16,7 @@ import time
 import pytest
 
 from wheelleg_common.params import config_dir
-from wheelleg_common.testing import REPO
+from wheelleg_testing.support import REPO
 from wheelleg_planner.config import load_planner_config
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
@@ -60,7 +60,7 @@ class PlannerHarness:
         from std_msgs.msg import String
         from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
-        from wheelleg_sim.description_files import urdf_path
+        from wheelleg_description.files import urdf_path
 
         self.ros = ros_client
         self.Clock, self.JumpCommand, self.JumpStatus, self.Twist = (
@@ -176,7 +176,7 @@ def start_planner(launch, *extra: str):
     with Eq. 8's hand values; test_jump_plan.py covers the generalization), one
     body_reference per 2 ms /clock tick of this harness and commands planned at the
     latest tick (command_lead 0; test_body_plan_* cover the lead)."""
-    return launch("wheelleg_planner.planner_node",
+    return launch("wheelleg_planner.ros.planner_node",
                   "--params-file", str(config_dir() / "planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "planner.whole_body_ballistics:=false",
                   "-p", "reference_rate:=500.0", "-p", "command_lead:=0.0", *extra)
@@ -199,7 +199,7 @@ def planner(launch, ros_client):
 
 
 def robot_from_urdf(urdf: str):
-    from wheelleg_common.description import RobotGeometry
+    from wheelleg_description.robot_model import RobotGeometry
     from wheelleg_planner.config import PlannerRobot
 
     return PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf))
@@ -396,12 +396,12 @@ def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
     planner.connect()
     ns = ("--ros-args", "-r", "__ns:=/robot1")
 
-    rejected = run_tool(planner, "wheelleg_planner.jump_cli", "0.6", *ns)
+    rejected = run_tool(planner, "wheelleg_planner.ros.jump_cli", "0.6", *ns)
     assert rejected.returncode == 1, rejected
     assert rejected.stdout.startswith("rejected: obstacle top 0.6 m needs H_pt 0.643 m > "
                                       "max_jump_height 0.515 m"), rejected
 
-    accepted = run_tool(planner, "wheelleg_planner.jump_cli", "--clearance", "0.45", "--follow",
+    accepted = run_tool(planner, "wheelleg_planner.ros.jump_cli", "--clearance", "0.45", "--follow",
                         *ns)
     assert accepted.returncode == 0, accepted
     lines = accepted.stdout.splitlines()
@@ -417,7 +417,7 @@ def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
         assert stamp_ns(planner.commands[-1].header.stamp) > 0, "stamped with /clock"
         assert stamp_ns(planner.commands[-1].header.stamp) in planner.ticks
 
-    drive = run_tool(planner, "wheelleg_planner.drive_cli", "0.5", *ns)
+    drive = run_tool(planner, "wheelleg_planner.ros.drive_cli", "0.5", *ns)
     assert drive.returncode == 0, drive
     assert drive.stdout.startswith("sent: forward speed 0.5 m/s, yaw rate 0 rad/s on "
                                    "/robot1/cmd_vel"), drive
@@ -432,8 +432,8 @@ def test_tools_exit_2_without_a_planner(ros_domain):
     procs = [
         subprocess.Popen([sys.executable, "-m", module, *args, "--timeout", "1"], cwd=REPO,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        for module, args in (("wheelleg_planner.jump_cli", ["0.45"]),
-                             ("wheelleg_planner.drive_cli", ["1.0"]))
+        for module, args in (("wheelleg_planner.ros.jump_cli", ["0.45"]),
+                             ("wheelleg_planner.ros.drive_cli", ["1.0"]))
     ]
     results = [(p.wait(60), *p.communicate()) for p in procs]
     (jump_rc, _, jump_err), (drive_rc, _, drive_err) = results
@@ -475,9 +475,9 @@ def test_body_plan_is_published_on_change_and_takes_effect_after_the_lead(launch
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from wheelleg_msgs.msg import BodyPlan
 
-    from wheelleg_common.plan_message import plan_from_message
+    from wheelleg_ros.plan_message import plan_from_message
 
-    node = launch("wheelleg_planner.planner_node",
+    node = launch("wheelleg_planner.ros.planner_node",
                   "--params-file", str(config_dir() / "planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "reference_rate:=500.0")
     harness = PlannerHarness(ros_client)

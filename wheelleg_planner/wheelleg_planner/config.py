@@ -8,7 +8,7 @@ The file holds :class:`PlannerParameters`: the design choices (``planner.design.
 :class:`PlannerDesign`: heights as fractions of the leg length, speeds as Froude numbers,
 ...), the size-independent values, and every size-dependent value of
 :class:`PlannerConfig` as 0 = derived from the URDF (another value overrides it).
-:func:`planner_config_for` derives them for a robot (``wheelleg_common.robot_parameters``
+:func:`planner_config_for` derives them for a robot (``wheelleg_description.robot_parameters``
 has the units); :func:`load_planner_config` does it for the package URDF by default.
 """
 
@@ -20,9 +20,9 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
-from wheelleg_common.robot_parameters import (leg_height, leg_reach_problem, resolve,
+from wheelleg_description.robot_parameters import (leg_height, leg_reach_problem, resolve,
                                               rounded, unchecked, world_gravity)
 
 #: Parameter prefix of the planner's keys in its params file.
@@ -208,7 +208,7 @@ class PlannerRobot:
 @dataclass(frozen=True)
 class PlannerDesign:
     """The planner's size-independent design choices (``planner.design.*``), in the
-    robot's units (L = L1 + L2, g; see wheelleg_common.robot_parameters). Heights of the
+    robot's units (L = L1 + L2, g; see wheelleg_description.robot_parameters). Heights of the
     torso CoM are given by the hip-to-axle distance they need, as a fraction of L."""
 
     stand_leg_extension: float  # H0: hip-to-axle / L in stance
@@ -320,7 +320,7 @@ def load_planner_config(
     """:class:`PlannerConfig` from a ROS 2 params file (default ``config/planner.yaml``)
     for the robot of the URDF file ``urdf`` (default: the package's wheelleg.urdf)."""
     if urdf is None:
-        from wheelleg_sim.description_files import urdf_path
+        from wheelleg_description.files import urdf_path
 
         urdf = urdf_path()
     params = load_planner_parameters(path, node_name)

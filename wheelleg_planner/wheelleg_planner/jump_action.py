@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_planner.jump_plan import Phase
 
 #: The goal's fields, JumpCommand's without the header (same names, meanings and units).

@@ -16,7 +16,7 @@ import numpy as np
 from wheelleg_common.plan import PiecewiseCubic
 from wheelleg_common.reference import Phase
 
-from .cubic import CubicSegment
+from wheelleg_planner.cubic import CubicSegment
 
 
 @dataclass(frozen=True)

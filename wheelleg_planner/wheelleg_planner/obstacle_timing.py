@@ -37,10 +37,10 @@ import numpy as np
 
 from wheelleg_common.plan import PiecewiseCubic
 
-from .config import PlannerRobot
-from .cubic import piecewise_values
-from .jump_plan import JumpPlan
-from .whole_body import flight_horizontal
+from wheelleg_planner.config import PlannerRobot
+from wheelleg_planner.cubic import piecewise_values
+from wheelleg_planner.jump_plan import JumpPlan
+from wheelleg_planner.whole_body import flight_horizontal
 
 #: Resolution [m] of the H_pt search (bisection between the vertical minimum and
 #: max_jump_height): the chosen H_pt is at most this above the smallest that clears.

@@ -31,10 +31,10 @@ import numpy as np
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import BodyReferenceSample
 
-from .config import PlannerConfig, PlannerRobot
-from .cubic import piecewise_values
-from .jump_plan import JumpPlan, Phase
-from .obstacle_timing import (
+from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_planner.cubic import piecewise_values
+from wheelleg_planner.jump_plan import JumpPlan, Phase
+from wheelleg_planner.obstacle_timing import (
     CLEARANCE_RESOLUTION,
     SPEED_RESOLUTION,
     Box,
@@ -45,9 +45,9 @@ from .obstacle_timing import (
     choose_clearance,
     time_takeoff,
 )
-from .speed_ramp import SpeedRamp
-from .whole_body import flight_speed_pieces
-from .validation import (
+from wheelleg_planner.speed_ramp import SpeedRamp
+from wheelleg_planner.whole_body import flight_speed_pieces
+from wheelleg_planner.validation import (
     clearance_range,
     command_problem,
     grip_acceleration_limit,

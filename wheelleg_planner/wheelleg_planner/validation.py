@@ -39,9 +39,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .config import PlannerConfig, PlannerRobot
-from .jump_plan import JumpPlan
-from .whole_body import stance_com_height
+from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_planner.jump_plan import JumpPlan
+from wheelleg_planner.whole_body import stance_com_height
 
 
 #: Samples per buffer cubic of the torque rule (the torque is smooth along each cubic:

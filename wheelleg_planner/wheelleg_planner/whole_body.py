@@ -27,8 +27,8 @@ import numpy as np
 
 from wheelleg_common.plan import PiecewiseCubic, cubic_from_ends
 
-from .config import PlannerRobot
-from .jump_plan import JumpPlan
+from wheelleg_planner.config import PlannerRobot
+from wheelleg_planner.jump_plan import JumpPlan
 
 
 def com_offset(robot: PlannerRobot, wheel_x, wheel_z) -> tuple[np.ndarray, np.ndarray]:

@@ -1,4 +1,4 @@
-"""Shared fixtures of the wheelleg_sim tests: the URDF, its geometry, the sim config."""
+"""Shared fixtures of the wheelleg_sim tests: the sim config and worlds."""
 
 from __future__ import annotations
 
@@ -6,21 +6,8 @@ from collections.abc import Callable, Iterator
 
 import pytest
 
-from wheelleg_common.description import RobotGeometry
-from wheelleg_sim.description_files import urdf_path
+from wheelleg_description.files import urdf_path
 from wheelleg_sim.world import SimConfig, SimWorld
-
-
-@pytest.fixture(scope="session")
-def urdf_xml() -> str:
-    """Text of the robot's URDF."""
-    return urdf_path().read_text()
-
-
-@pytest.fixture(scope="session")
-def geometry(urdf_xml: str) -> RobotGeometry:
-    """The robot geometry parsed from the URDF."""
-    return RobotGeometry.from_urdf(urdf_xml)
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,8 @@
 """One commander per robot: the publisher bookkeeping of the simulator (no DDS)."""
 
 from wheelleg_sim.command_gate import ERROR, OK, WARN
-from wheelleg_sim.commander import CommanderWatch, Publisher, gid_bytes
+from wheelleg_common.publisher_id import gid_bytes
+from wheelleg_sim.commander import CommanderWatch, Publisher
 
 CONTROLLER = Publisher("/controller", bytes(range(16)))
 ROGUE = Publisher("/rogue", bytes(range(100, 116)))

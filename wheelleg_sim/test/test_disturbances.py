@@ -13,7 +13,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from leg_hold import WHEELS, hold_legs
 from wheelleg_sim.world import SimConfig, SimWorld
 

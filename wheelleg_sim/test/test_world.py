@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
 from wheelleg_common.params import ParameterError, read_params_file, config_dir
 from leg_hold import WHEELS, hold_legs

@@ -3,7 +3,7 @@ ROS graph, which of them is the commander, and what to report.
 
 The simulator applies commands from one publisher at a time: the first valid command
 claims the topic for its publisher (identified by the publisher GID that rmw gives with
-each message, see :mod:`wheelleg_sim.command_inbox`); commands of any other publisher are
+each message, see :mod:`wheelleg_ros.gid_inbox`); commands of any other publisher are
 refused and counted. The claim is released when the commander leaves the graph (a
 restarted controller then claims again). More than one publisher on the topic is an
 ERROR on ``diagnostics`` and in the log, naming each publisher's node and GID. When the
@@ -15,23 +15,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from wheelleg_common.publisher_id import gid_text
 from wheelleg_sim.command_gate import ERROR, OK, WARN
 
 #: How a publisher whose node is not (yet) known is named.
 UNKNOWN_NODE = "unknown node"
-#: Bytes of an rmw GID (RMW_GID_STORAGE_SIZE in Jazzy's rmw/types.h).
-GID_SIZE = 16
-
-
-def gid_bytes(gid) -> bytes:
-    """A GID (bytes or a list of ints, e.g. TopicEndpointInfo.endpoint_gid) as the
-    GID_SIZE bytes that rmw_message_info_t.publisher_gid carries."""
-    return bytes(bytearray(gid)[:GID_SIZE]).ljust(GID_SIZE, b"\0")
-
-
-def gid_text(gid: bytes | None) -> str:
-    return "gid ?" if gid is None else f"gid {gid.hex()}"
-
 
 @dataclass(frozen=True)
 class Publisher:

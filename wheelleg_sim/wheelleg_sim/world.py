@@ -17,7 +17,7 @@ from typing import Any, Mapping
 import numpy as np
 import pybullet as pb
 
-from wheelleg_common.description import RobotGeometry
+from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
 from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
 
@@ -187,7 +187,7 @@ class SimWorld:
         if robots < 1:
             raise ValueError(f"a world needs at least one robot, got {robots}")
         if config.initial_torso_height == 0.0:  # derived: the robot's own stand pose
-            from wheelleg_common.robot_parameters import start_pose
+            from wheelleg_description.robot_parameters import start_pose
 
             height, wheel_x = start_pose(Path(urdf_path).read_text())
             config = dataclasses.replace(config, initial_torso_height=height,

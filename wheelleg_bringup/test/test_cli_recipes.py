@@ -1,0 +1,79 @@
+"""The README's ``ros2`` command-line recipes, run as written with the real ros2 CLI
+against ``scripts/start.sh --idle`` (skipped where no ros2 CLI is installed).
+
+Checks that every command given by topic or action is answered (the jump_status in the
+bag answers each jump command; ``ros2 action send_goal`` prints the result), the
+standard topics and the action are listed with their types, a parameter reads back and
+a change is refused with its reason, and ``scripts/bag info`` lists /tf.
+"""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import time
+
+import pytest
+
+from wheelleg_bag.reader import Bag
+from wheelleg_common.params import config_dir, read_params_file
+from wheelleg_testing.support import NO_ROS2_CLI, REPO, IdleGraph, ros2_cli, ros2_run, ros2_until
+
+CLI = ros2_cli()
+pytestmark = [pytest.mark.dds, pytest.mark.skipif(CLI is None, reason=NO_ROS2_CLI)]
+#: scripts/jump's H_pt for a 0.25 m top: top + the derived margin (config/planner.yaml).
+TOPIC_JUMPS = 2
+
+
+def test_readme_cli_recipes_are_answered_every_time(ros_domain, tmp_path):
+    """The graph idle; then, with the real CLI: topic/action lists, param get and a
+    refused param set, drive and jump by topic (``--once -w 2 --keep-alive 1``: the
+    planner and the recorder matched, and the writer alive 1 s to resend to a reader
+    that matched it late) and by action, echo; every jump command has its answer in the bag."""
+    with IdleGraph(ros_domain, tmp_path) as graph:
+        env = graph.env
+        try:
+            listed = ["/tf [tf2_msgs/msg/TFMessage]", "/tf_static [tf2_msgs/msg/TFMessage]",
+                      "/jump_command [wheelleg_msgs/msg/JumpCommand]",
+                      "/joint_states [sensor_msgs/msg/JointState]"]
+            topics = ros2_until(CLI, env, listed, "topic", "list", "-t")
+            for line in listed:
+                assert line in topics, topics
+            jump = "/jump [wheelleg_msgs/action/Jump]"
+            assert jump in ros2_until(CLI, env, [jump], "action", "list", "-t")
+            # param get refuses a node the daemon has not discovered yet ("Node not found")
+            assert "/controller" in ros2_until(CLI, env, ["/controller"], "node", "list")
+            tf_rate = read_params_file(config_dir() / "controller.yaml", "controller")["tf_rate"]
+            got = ros2_run(CLI, env, "param", "get", "/controller", "tf_rate")
+            assert f"Double value is: {float(tf_rate)}" in got, got
+            refused = subprocess.run([str(CLI), "param", "set", "/controller", "tf_rate", "10.0"],
+                                     env=env, capture_output=True, text=True, timeout=60, cwd=REPO)
+            assert "Setting parameter failed" in refused.stdout + refused.stderr, refused
+            assert "read at start" in refused.stdout + refused.stderr, refused
+
+            publish = ("topic", "pub", "--once", "-w", "2", "--keep-alive", "1")
+            ros2_run(CLI, env, *publish, "/cmd_vel", "geometry_msgs/msg/Twist",
+                     "{linear: {x: 0.5}}")
+            result = ros2_run(CLI, env, "action", "send_goal", "/jump",
+                              "wheelleg_msgs/action/Jump", "{obstacle_height: 0.30}")
+            assert "Goal accepted" in result and "accepted: true" in result, result
+            clearance = float(re.search(r"apex_clearance: ([-0-9.e]+)", result).group(1))
+            assert clearance >= 0.30, result
+            for _ in range(TOPIC_JUMPS):
+                ros2_run(CLI, env, *publish, "/jump_command", "wheelleg_msgs/msg/JumpCommand",
+                         "{obstacle_height: 0.25}")
+                time.sleep(2.0)  # the jump (about 1 s of sim time) before the next
+            speed = ros2_run(CLI, env, "topic", "echo", "--once", "--field", "forward_speed",
+                             "/wbc/status")
+            assert abs(float(speed.split()[0]) - 0.5) < 0.1, speed
+        finally:  # the ros2 daemon this test started
+            subprocess.run([str(CLI), "daemon", "stop"], env=env, capture_output=True,
+                           timeout=30)
+    bag_dir = graph.bag()
+    bag = Bag(bag_dir)
+    answers = [m for _, _, m in bag.decoded(["/jump_status"]) if m.event in (0, 1)]
+    assert len(answers) == 1 + TOPIC_JUMPS, [(m.event, m.reason) for m in answers]
+    assert all(m.accepted for m in answers), [m.reason for m in answers]
+    info = subprocess.run([str(REPO / "scripts" / "bag"), "info", str(bag_dir)], env=env,
+                          capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert info.returncode == 0 and "/tf " in info.stdout, info.stdout + info.stderr

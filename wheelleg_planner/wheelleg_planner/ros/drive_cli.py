@@ -1,0 +1,105 @@
+"""``drive SPEED``: send one velocity command (geometry_msgs/Twist on ``cmd_vel``).
+
+The planner ramps its forward-speed reference to SPEED (bounded acceleration and jerk,
+config/planner.yaml) and holds the yaw rate; a command that arrives during a jump is
+applied when the jump ends. The command stays in force until the next one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from geometry_msgs.msg import Twist, TwistStamped
+
+from wheelleg_planner.ros.cli import (
+    EPILOG_COMMON,
+    EXIT_OK,
+    EXIT_TIMEOUT,
+    RELIABLE,
+    CliNode,
+    fail,
+    finite_float,
+    parse_args,
+    positive_float,
+    run,
+)
+
+
+#: How long to stay after publishing, unless acknowledged earlier [s].
+LINGER = 0.2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="drive",
+        usage="%(prog)s [-h] SPEED [--yaw-rate W] [--timeout S] [--stamped] [--ros-args ...]",
+        description=(
+            "Set the wheelleg robot's forward speed and yaw rate: one geometry_msgs/Twist\n"
+            "(linear.x, angular.z) on cmd_vel, in force until the next one."
+        ),
+        epilog=(
+            "The planner clamps the speed to planner.max_forward_speed (3 m/s) and the\n"
+            "yaw rate to planner.max_yaw_rate (1.5 rad/s), ramps the speed reference with\n"
+            "bounded acceleration and jerk (0 -> 2 m/s in 3 s) and, during a jump, applies\n"
+            "the command when the jump ends. `drive 0` stops.\n\n"
+            "Exit status: 0 sent, 2 no planner within --timeout\n"
+            "(or bad usage), 130 interrupted.\n\n"
+            + EPILOG_COMMON
+            + "\nExamples:\n"
+            "  drive 2.0\n"
+            "  drive 1.0 --yaw-rate 0.3 --ros-args -r __ns:=/robot1\n"
+        ),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("speed", type=finite_float, metavar="SPEED",
+                        help="forward speed along the heading [m/s] (negative: backwards)")
+    parser.add_argument("--yaw-rate", type=finite_float, default=0.0, metavar="W",
+                        help="yaw rate about the vertical [rad/s], positive turns left "
+                        "(default 0)")
+    parser.add_argument("--timeout", type=positive_float, default=10.0, metavar="S",
+                        help="how long to wait for the planner [s] (default 10)")
+    parser.add_argument("--stamped", action="store_true",
+                        help="publish geometry_msgs/TwistStamped (for a planner started "
+                        "with cmd_vel_stamped:=true)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``drive``; returns the exit status."""
+    args, full_argv = parse_args(build_parser(), argv)
+    cli = CliNode("drive_cli", full_argv)
+    try:
+        return run(lambda: _drive(cli, args))
+    finally:
+        cli.close()
+
+
+def _drive(cli: CliNode, args: argparse.Namespace) -> int:
+    msg_type = TwistStamped if args.stamped else Twist
+    pub = cli.node.create_publisher(msg_type, "cmd_vel", RELIABLE)
+    if not cli.wait_for_planner([pub], also_publishes=["body_reference"],
+                                timeout=args.timeout):
+        return fail(
+            f"no planner: nothing subscribes to {pub.topic_name} ({msg_type.__name__}) and "
+            f"publishes body_reference (waited {args.timeout:g} s; is the planner running, in "
+            "this ROS_DOMAIN_ID and namespace?)",
+            EXIT_TIMEOUT,
+        )
+    msg = msg_type()
+    twist = msg.twist if args.stamped else msg
+    # TwistStamped: stamp zero = "now" (the planner applies commands on arrival).
+    twist.linear.x = args.speed
+    twist.angular.z = args.yaw_rate
+    cli.publish_and_linger(pub, msg, LINGER)
+    print(
+        f"sent: forward speed {args.speed:g} m/s, yaw rate {args.yaw_rate:g} rad/s on "
+        f"{pub.topic_name} ({pub.get_subscription_count()} subscriber(s))",
+        flush=True,
+    )
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

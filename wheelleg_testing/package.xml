@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>wheelleg_testing</name>
+  <version>0.1.0</version>
+  <description>Test support of wheelleg (nodes in other processes, a test-side rclpy client, the ros2 CLI) and the repository's own checks: packaging, declared dependencies, the layers contract, colcon.</description>
+  <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
