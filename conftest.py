@@ -18,7 +18,7 @@ from typing import Callable, Iterator
 import pytest
 
 from wheelleg_description.files import urdf_path
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_testing.support import NodeProcess, RosClient
 
 
@@ -97,6 +97,6 @@ def urdf(urdf_xml: str) -> str:
 
 
 @pytest.fixture(scope="session")
-def geometry(urdf_xml: str) -> RobotGeometry:
-    """The robot geometry parsed from the URDF."""
-    return RobotGeometry.from_urdf(urdf_xml)
+def robot_model(urdf_xml: str) -> RobotModel:
+    """The robot robot_model parsed from the URDF."""
+    return RobotModel.from_urdf(urdf_xml)

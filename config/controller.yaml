@@ -7,15 +7,12 @@
     require_reference: true        # answer no state before the planner's first body_plan
                                    #   (false: balance in place without a planner)
     stale_timeout: 0.5             # wall time without joint_states: safe command [s]
-    safe_damping: 20.0             # hip/knee damping of the safe command [N m s/rad]
     publish_effort_array: false    # also std_msgs/Float64MultiArray on effort_commands
     status_rate: 100.0             # wbc/status rate [Hz of sim time]; 0 = every tick. Like
                                    #   ros2_control's state_publish_rate: each status costs
                                    #   the control loop ~100 us of CPU (measured in the node),
                                    #   8 % of a lockstep period with the recorder on; ticks
                                    #   with a warning or error always get one
-    frame_id: "base_footprint"     # frame of the tracked reference in wbc/status: the
-                                   #   natural frame, as planner.yaml frame_id
     publisher_depth: 500           # history of joint_commands and wbc/status [messages]:
                                    #   1 s at 500 Hz (sim.yaml control_rate; wbc/status
                                    #   goes every tick while something is wrong), twice
@@ -53,19 +50,6 @@
     graph_period: 0.5              # [s wall] between two counts of the publishers of
                                    #   body_plan, body_reference, joint_states, imu/data:
                                    #   a second one is reported at ERROR within 1 s
-    diagnostics_period: 1.0        # [s wall] between two `diagnostics` messages (status
-                                   #   "controller", as the simulator and the planner)
-    diagnostics_warn_hold: 10.0    # [s wall] diagnostics level WARN this long after a
-                                   #   refused input, so that a reader at 1 Hz sees it (as
-                                   #   planner.yaml); wbc/status carries each refusal once
-    max_clock_jump: 1.0            # [s of sim time] largest forward step of the sensor
-                                   #   stamps (joint_states, imu/data; and of /clock with
-                                   #   use_sim_time) from the last accepted one; a larger one
-                                   #   is refused (wheelleg_common/sim_clock.py), as
-                                   #   planner.yaml max_clock_jump: states come every 2 ms
-    clock_resync_count: 20         # [-] consecutive refused stamps that form a timeline of
-                                   #   their own are followed (a restarted simulator: the
-                                   #   controller starts over), as planner.yaml
     # plan_limits, stop and controller: DERIVED keys hold 0.0 = computed at start from the
     # URDF (robot_description) and controller.design (wheelleg_control/
     # controller_parameters.py), rounded to 6 significant digits; any other value
@@ -118,9 +102,6 @@
                                    #   50 Hz (~6 %)
     frame_prefix: ""               # before every frame name, robot_state_publisher's
                                    #   parameter of that name: "robot1/" for several robots
-    odom_frame: "odom"             # REP-105 odometry frame, a copy of config/sim.yaml
-                                   #   odom_frame (the source; test_tf_publisher.py checks
-                                   #   them equal); base_link is the URDF's root link
     controller:
       design:                      # tuning choices, size-independent (see above)
         # --- wheel contact (estimator) ---
@@ -185,10 +166,6 @@
                                      #   launched at max_vertical_acceleration over 0.4 L
                                      #   fly 1.15 s; the planner's highest jump flies 0.575 s
         stop_max_height_speed: 0.03192754  # [sqrt(g L)]: 0.1 m/s default
-      gravity: 0.0                 # [m/s^2] derived: config/sim.yaml world.gravity (9.81)
-      ground_friction: 1.0         # Coulomb coefficient [-], as config/sim.yaml
-                                   #   world.ground_friction (the in-process loop and
-                                   #   the battery pass the world's value)
       estimator:
         contact_on: 0.0            # wheel load that means contact [N], derived (60.0)
         contact_off: 0.0           # wheel load that means no contact [N], derived (20.0)

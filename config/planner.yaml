@@ -23,7 +23,6 @@
         # reach and the hip and knee angle limits of the URDF (a robot that cannot hold
         # them is refused with the reason). Torso CoM height = hip drop (URDF hip origin)
         # + fraction x L + wheel radius.
-        stand_leg_extension: 0.6    # H0: knee bent 1.85 rad with L1 = L2 (0.85 m default)
         liftoff_leg_extension: 0.75 # H1: below a straight leg, which could push no more
         retracted_leg_extension: 0.55  # H_s: legs retracted in flight (0.80 m default)
         buffer_leg_extension: 0.4   # lowest torso CoM the buffer may plan: knee bent
@@ -56,28 +55,13 @@
         wheel_x: 0.0                # [L] wheel bottom x relative to the torso CoM in the
                                     #   references (0: under it)
         # --- Speeds as Froude numbers v / sqrt(g L) (sqrt(g L) = 3.13 m/s default) ----
-        max_forward_speed: 0.9578263  # cmd_vel clamp: 3.0 m/s default, above the
-                                    #   paper's 2 m/s run
         max_jump_speed: 0.7981886   # no jump above this forward speed: 2.5 m/s default
                                     #   (the paper jumps at 2 m/s, a margin above it)
         min_timed_jump_speed: 0.09578263  # no obstacle-timed jump below this liftoff
                                     #   speed (the wheels would not cover an edge in the
                                     #   flight time; boxes need >= 1.4 m/s): 0.3 m/s default
         # --- Ramps -------------------------------------------------------------------
-        max_forward_acceleration: 0.08154944  # [g] speed ramp bound, 0.8 m/s^2 (with the
-                                    #   jerk below 0 -> 2 m/s takes 2/0.8 + 0.8/1.6 = 3.0 s
-                                    #   on the default robot, paper sec. 4.1)
-        max_forward_jerk: 0.05207346  # [g sqrt(g/L)] ramp jerk bound, 1.6 m/s^3 default
-        max_yaw_rate: 0.4789131     # [sqrt(g/L)] cmd_vel clamp, 1.5 rad/s default (not in
-                                    #   the paper)
-        max_yaw_acceleration: 0.08154944  # [g/L] the yaw-rate reference ramps at this (no
-                                    #   step), 0.8 rad/s^2 default: at 2 m/s the lateral
-                                    #   acceleration v x yaw rate then changes at 1.6 m/s^3,
-                                    #   the forward ramp's jerk bound
       # --- Derived (0.0 = from the URDF and design; another value overrides) -----------
-      gravity: 0.0                  # g [m/s^2]: 0 = config/sim.yaml world.gravity, the one
-                                    #   source (the simulator's)
-      stand_height: 0.0             # H0 [m] (design.stand_leg_extension): 0.85 default
       liftoff_height: 0.0           # H1 [m] (design.liftoff_leg_extension): 1.00 default
       retracted_height: 0.0         # H_s [m], torso CoM to wheel bottom with the legs
                                     #   retracted (design.retracted_leg_extension): 0.80
@@ -88,13 +72,8 @@
       wheel_height_tracking_error: 0.0  # [m] (design x L): 0.013 default
       wheel_x_tracking_error: 0.0   # [m] (design x L): 0 default
       wheel_x: 0.0                  # [m] (design x L): 0 default
-      max_forward_speed: 0.0        # [m/s] (design x sqrt(g L)): 3.0 default
       max_jump_speed: 0.0           # [m/s]: 2.5 default
       min_timed_jump_speed: 0.0     # [m/s]: 0.3 default
-      max_forward_acceleration: 0.0 # [m/s^2] (design x g): 0.8 default
-      max_forward_jerk: 0.0         # [m/s^3]: 1.6 default
-      max_yaw_rate: 0.0             # [rad/s]: 1.5 default
-      max_yaw_acceleration: 0.0     # [rad/s^2]: 0.8 default
       # --- Size-independent choices ----------------------------------------------------
       min_wheel_load_fraction: 0.3  # [-], no ground phase (takeoff, buffer, stance) may ask
                                     #   a torso z'' that leaves less than this share of the
@@ -108,8 +87,6 @@
       torque_safety_factor: 0.9     # [-]; planned knee torque <= URDF limit x factor;
                                     #   leaves 10 % of the actuator for the feedback
       pitch_reference: 0.0          # [rad], torso pitch reference (paper keeps it level)
-      ground_friction: 1.0          # mu [-] of the wheels on the ground; as config/sim.yaml
-                                    #   world.ground_friction (1.0)
       lateral_friction_fraction: 0.5  # [-], turning (lateral acceleration v x yaw rate) may
                                     #   use at most this share of mu g: the rest is left for
                                     #   the forward force of the speed loop and the ramp, and
@@ -161,26 +138,6 @@
     plan_history: 1.0               # [s] the published body_plan keeps this much of the
                                     #   past (a late subscriber needs only the present)
     cmd_vel_stamped: false          # true: cmd_vel is geometry_msgs/TwistStamped
-    frame_id: "base_footprint"      # frame of the references: the natural frame (x heading,
-                                    #   z up, on the ground under the torso CoM)
-    max_clock_jump: 1.0             # [s of sim time] largest forward step of /clock from
-                                    #   the last accepted one; a larger one is refused
-                                    #   (wheelleg_common/sim_clock.py): the simulator
-                                    #   publishes every 10 ms of sim time (sim.yaml
-                                    #   clock_rate) and never catches up (free-running it
-                                    #   restarts its schedule), so 100x that is not a
-                                    #   simulator's (a 1e9 s /clock is a stranger's)
-    clock_resync_count: 20          # [-] consecutive refused /clock ticks that form a
-                                    #   timeline of their own (each later than the previous
-                                    #   by <= max_clock_jump) are followed: a restarted
-                                    #   simulator, a replayed bag. 20 ticks = 0.2 s at
-                                    #   100 Hz; a stray message, or one stamp repeated,
-                                    #   never moves the clock
-    diagnostics_period: 1.0         # [s of wall time] between two `diagnostics` messages
-                                    #   (DiagnosticArray, status "planner"; as the simulator)
-    diagnostics_warn_hold: 10.0     # [s of wall time] level WARN (ERROR: /clock refused
-                                    #   and none accepted) this long after a refused input,
-                                    #   so that a reader at 1 Hz sees it
     # --- The `jump` action (wheelleg_msgs/action/Jump; wheelleg_planner/jump_action.py) -
     action_landing_window: 1.0      # [s of sim time] the result's landing is measured this
                                     #   long after touchdown (speed error RMS, tilt); as the

@@ -4,14 +4,7 @@
   ros__parameters:
     lead_time: 0.2                       # scenario node: jump commands go out this early,
                                          #   stamped with their due time [s]
-    # scenario node (wheelleg_planner/scenario_node.py): the /clock check and diagnostics,
-    # as the planner's (config/planner.yaml); a scenario file without them gets these
-    max_clock_jump: 1.0                  # [s of sim time] a larger forward step of /clock is
-                                         #   refused (the simulator steps 10 ms a /clock)
-    clock_resync_count: 20               # [-] refused ticks of a timeline of their own
-                                         #   that are followed (a restarted simulator)
-    diagnostics_period: 1.0              # [s of wall time] between `diagnostics` messages
-    diagnostics_warn_hold: 10.0          # [s of wall time] WARN this long after a refusal
+    # (the /clock check and diagnostics timing: config/robot.yaml, as every node's)
     scenario:
       duration: 9.0                      # sim time of the run [s] (paper: to 9 s)
       speed_command_times: [0.0]         # when each forward-speed command is given [s]

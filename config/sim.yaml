@@ -66,20 +66,14 @@
     # ["robot1", "robot2", ...] = one robot per name, its topics robot1/joint_states ...
     # and frames robot1/odom ... (scripts/start.sh --robots N passes them).
     robot_namespaces: [""]
-    # Frame ids (REP-105): odometry frame, torso frame, IMU frame; with several robots
-    # each is prefixed "<name>/" (robot_state_publisher's frame_prefix convention).
-    odom_frame: "odom"
-    base_frame: "base_link"
-    imu_frame: "imu_link"
-    # Several robots: /tf_static gives world_frame -> <name>/odom at each robot's start.
-    world_frame: "world"
+    # Frame ids: config/robot.yaml (odom_frame, base_frame, imu_frame, world_frame); with
+    # several robots each is prefixed "<name>/" (robot_state_publisher's frame_prefix
+    # convention), and /tf_static gives world_frame -> <name>/odom at each start.
     gate:
       # Reuse the last valid command for this long when none or a bad one arrives
       # [s sim]: 10 control periods; then the safe command.
       hold_time: 0.02
-      # Hip/knee damping of the safe command [N m s/rad]: stops the legs folding fast
-      # without stiff feedback (explicit damping above ~300 is unstable at 1 kHz).
-      safe_damping: 20.0
+      # (the safe command's hip/knee damping: config/robot.yaml safe_damping)
     # Deadline accounting: each period's command is FRESH (answers the newest state),
     # LATE (older, held) or SAFE; published on diagnostics, level judged on a window.
     deadline:
@@ -94,13 +88,9 @@
       # running (the robot was not controlled at all).
       error_ratio: 0.1
     world:
-      # Physics step rate [Hz]. DESIGN §5: physics at 1 kHz.
+      # Physics step rate [Hz]: 1 kHz, twice the control rate.
       physics_rate: 1000.0
-      # Gravity magnitude along -z of the world [m/s^2]. Standard gravity.
-      gravity: 9.81
-      # Coulomb friction coefficient wheel/ground and wheel/obstacle [-]. Our choice:
-      # rubber on a dry floor; the controller's QP uses mu for |f_x| <= mu f_z (Eq. 13).
-      ground_friction: 1.0
+      # (gravity and the ground friction: config/robot.yaml gravity, ground_friction)
       # Start pose: 0.0 = DERIVED from the robot's URDF
       # (wheelleg_description.robot_parameters.start_pose, also printed by scripts/robot_check):
       # the torso CoM at the planner's stand height H0 (config/planner.yaml

@@ -39,6 +39,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from wheelleg_common.progress import Progress  # noqa: E402  (one updating line on a terminal)
+from wheelleg_description.robot_model import RobotModel
 from bench_sim import (  # noqa: E402  (the shared helpers of the sibling benchmark)
     format_table, machine_line, percentile_us,
 )
@@ -132,7 +133,7 @@ def replay_once(cfg, inputs, samples: dict[str, list[float]]) -> tuple[int, floa
     stance ticks and the largest torque difference to the recorded run."""
     from wheelleg_control.whole_body_controller import WholeBodyController
 
-    ctl = WholeBodyController(cfg.controller, cfg.urdf.read_text())
+    ctl = WholeBodyController(cfg.controller, RobotModel.from_file(cfg.urdf))
     bucket = dict.fromkeys(REPLAY_KEYS, 0.0)
     calls = {"qp": 0}
     ctl.estimator.update = _timed(ctl.estimator.update, bucket, "estimator")
@@ -176,7 +177,7 @@ def profile_replay(cfg, inputs, top: int) -> None:
 
     from wheelleg_control.whole_body_controller import WholeBodyController
 
-    ctl = WholeBodyController(cfg.controller, cfg.urdf.read_text())
+    ctl = WholeBodyController(cfg.controller, RobotModel.from_file(cfg.urdf))
     profiler = cProfile.Profile()
     profiler.enable()
     for m, ref, _ in inputs:

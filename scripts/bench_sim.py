@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Benchmark of the simulator: the PyBullet core's step cost and the lockstep round trip.
 
-(a) Core: ``SimWorld(SimConfig.from_file(), urdf_path())`` held by a joint PD computed
+(a) Core: ``SimWorld(SimConfig.from_files(), urdf_path())`` held by a joint PD computed
     here (gains of config/joint_hold.yaml, hips/knees at their start angles, wheels
     damped), torques applied every 2 physics steps (500 Hz control at 1 kHz physics).
     Timed per call with perf_counter: ``step(2)`` (reported per physics step) and
@@ -220,7 +220,7 @@ def bench_core(repeats: int, steps: int) -> dict[str, list[np.ndarray]]:
     per_tick = 2  # physics steps per control period: 500 Hz control at 1 kHz physics
     clock = time.perf_counter
     out: dict[str, list[np.ndarray]] = {"step": [], "state": [], "pd": []}
-    world = SimWorld(SimConfig.from_file(), str(urdf_path()))
+    world = SimWorld(SimConfig.from_files(), str(urdf_path()))
     try:
         for rep in range(repeats + 1):  # repeat 0: warm-up, not counted
             world.reset()

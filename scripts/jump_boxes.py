@@ -23,10 +23,9 @@ import sys
 import numpy as np
 import pybullet as pb
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
-from wheelleg_planner.config import PlannerRobot
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
 
@@ -36,8 +35,8 @@ def fly(speed: float, top: float, depth: float, ahead: float) -> dict:
     settle = speed / base.planner.max_forward_acceleration + (
         base.planner.max_forward_acceleration / base.planner.max_forward_jerk) + 0.3
     # where the wheels are when the speed has settled: the ramp's distance (trapezoid)
-    geometry = RobotGeometry.from_urdf(base.urdf.read_text())
-    probe = JumpPlanner(base.planner, PlannerRobot.from_geometry(geometry))
+    robot = RobotModel.from_file(base.urdf)
+    probe = JumpPlanner(base.planner, robot)
     probe.set_velocity_command(speed, 0.0, 0.0)
     ts = np.arange(0.0, settle, 1e-3)
     v = np.array([probe.sample(t).forward_speed for t in ts])
@@ -47,7 +46,7 @@ def fly(speed: float, top: float, depth: float, ahead: float) -> dict:
         base.sim, obstacle_x=(box_x,), obstacle_depth=(depth,), obstacle_width=(1.0,),
         obstacle_height=(top,)))
     loop = InProcessLoop(config)
-    R = geometry.wheel_radius
+    R = robot.wheel_radius
     decision = None
     rows: list[tuple[float, float, float, float, float]] = []
     touches: list[float] = []

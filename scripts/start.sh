@@ -138,7 +138,9 @@ if [ -z "$duration" ] && $idle; then duration=0; fi  # idle: until stopped
 if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
   duration="$(python -c 'from wheelleg_eval.in_process_loop import load_scenario; print(load_scenario().duration)')"
 fi
-sim_args=("${common[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration")
+# Every node gets the shared settings (config/robot.yaml) first, then its own file.
+shared=(--params-file "$root/config/robot.yaml")
+sim_args=("${common[@]}" "${shared[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration")
 several && sim_args+=(-p "$(list_param robot_namespaces "${sim_robots[@]}")")
 [ -n "$urdf" ] && sim_args+=(-p "urdf:=$urdf")
 $free && sim_args+=(-p lockstep:=false)
@@ -149,14 +151,14 @@ sim_time=(-p use_sim_time:=true)
 # they have no second /clock subscription (each costs the simulator ~30 us a /clock).
 case "$controller" in
   wbc) ctl_module=wheelleg_control.ros.controller_node
-       ctl_args=(--params-file "$root/config/controller.yaml")
+       ctl_args=("${shared[@]}" --params-file "$root/config/controller.yaml")
        $flywheel || ctl_args+=(-p controller.flight.flywheel:=false) ;;
   hold) ctl_module=wheelleg_control.ros.joint_hold_node
-        ctl_args=(--params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
+        ctl_args=("${shared[@]}" --params-file "$root/config/joint_hold.yaml" "${sim_time[@]}") ;;
   *) echo "start.sh: --controller must be wbc or hold, not '$controller'" >&2; exit 2 ;;
 esac
-planner_args=(--params-file "$root/config/planner.yaml" "${sim_time[@]}")
-scenario_args=(--params-file "$root/config/scenario.yaml")
+planner_args=("${shared[@]}" --params-file "$root/config/planner.yaml" "${sim_time[@]}")
+scenario_args=("${shared[@]}" --params-file "$root/config/scenario.yaml")
 ros_args() {  # namespace: the start of a robot's node's --ros-args
   if several; then echo "--ros-args -r __ns:=$1"; else echo "${common[*]}"; fi
 }
@@ -284,7 +286,7 @@ bag_dir="$bags_root/$run_name"
 start_recorder() {
   local extra=()
   several && extra+=(-p "$(list_param namespaces "${robot_ns[@]}")")
-  hup_ignored "${rec_priority[@]}" python -m wheelleg_bag.ros.recorder_node "${common[@]}" --params-file "$root/config/recorder.yaml" \
+  hup_ignored "${rec_priority[@]}" python -m wheelleg_bag.ros.recorder_node "${common[@]}" "${shared[@]}" --params-file "$root/config/recorder.yaml" \
     -p "output:=$bag_dir" "${extra[@]}" >"$run_dir/recorder.log" 2>&1 &
   rec_pid=$!
   for _ in $(seq 300); do  # until it says it is subscribed and writing (<= 30 s)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from wheelleg_common.params import config_dir
-from wheelleg_testing.support import NodeProcess, RosClient
+from wheelleg_testing.support import NodeProcess, RosClient, project_params
 
 RECORDER = "wheelleg_bag.ros.recorder_node"
 PLAYER = "wheelleg_bag.ros.player_node"
@@ -11,12 +11,12 @@ PLAYER = "wheelleg_bag.ros.player_node"
 
 def recorder_args(output, *extra: str) -> list[str]:
     """ROS arguments of a recorder with config/recorder.yaml writing to ``output``."""
-    return ["--params-file", str(config_dir() / "recorder.yaml"), "-p", f"output:={output}", *extra]
+    return [*project_params("recorder.yaml"), "-p", f"output:={output}", *extra]
 
 
 def player_args(bag, *extra: str) -> list[str]:
     """ROS arguments of a player with config/player.yaml playing ``bag``."""
-    return ["--params-file", str(config_dir() / "player.yaml"), "-p", f"bag:={bag}", *extra]
+    return [*project_params("player.yaml"), "-p", f"bag:={bag}", *extra]
 
 
 def wait_for_output(ros: RosClient, node: NodeProcess, text: str, timeout: float) -> None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from synthetic_bags import RELIABLE, encoder, stamp
+from wheelleg_testing.synthetic_bags import RELIABLE, encoder, stamp
 from wheelleg_bag import msgdefs
 from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_bag.gaps import RecordingCounter, bag_gaps, header_stamp_ns

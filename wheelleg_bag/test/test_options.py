@@ -8,17 +8,18 @@ from pathlib import Path
 
 import pytest
 
-from synthetic_bags import stamp, write_bag
+from wheelleg_testing.synthetic_bags import stamp, write_bag
 from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, topic_matches, wall_offset
 from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared, declared_entries
-from wheelleg_common.params import config_dir, dataclass_from_params, load_config, read_params_file
+from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
+from wheelleg_common.settings import load_node_config
 
 
 def test_config_files_load():
     """config/recorder.yaml and config/player.yaml hold exactly the two configs' keys
     (the player's bag is left empty there: scripts/replay sets it)."""
-    recorder = load_config(RecorderConfig, "recorder")
+    recorder = load_node_config(RecorderConfig, "recorder")
     assert recorder.flush_period <= 0.5, "kill -9 must lose at most ~1 s"
     assert ("/clock", "rosgraph_msgs/msg/Clock") in declared(recorder.declared_topics)
     entries = declared_entries(recorder.declared_topics)
@@ -32,7 +33,7 @@ def test_config_files_load():
 
 def test_recorder_config_is_checked():
     """Bad compression, periods, regexes or declared entries are refused with a reason."""
-    good = load_config(RecorderConfig, "recorder")
+    good = load_node_config(RecorderConfig, "recorder")
     for change, reason in (
         ({"compression": "lz4"}, "compression"),
         ({"flush_period": 0.0}, "flush_period"),

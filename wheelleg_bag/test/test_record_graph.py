@@ -24,6 +24,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from dds_helpers import RECORDER, recorder_args, wait_for_output
 from wheelleg_common.params import config_dir
+from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds
 
@@ -42,7 +43,7 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
     bag = tmp_path / "run"
     recorder = launch(RECORDER, *recorder_args(bag))
     wait_for_output(ros_client, recorder, "ready: recording", 30.0)
-    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", "duration:=2.0", "-p", "clock_rate:=0.0")  # /clock every step
     # The recorder must have matched the simulator before sim time starts (the start
     # state goes out again every lockstep_timeout until a controller answers; step 0
@@ -54,8 +55,7 @@ def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
         wait_for_output(ros_client, recorder, f"{topic}: 1 publisher(s) matched", 30.0)
     sim.proc.send_signal(signal.SIGSTOP)
     try:
-        launch("wheelleg_control.ros.joint_hold_node", "--params-file",
-               str(config_dir() / "joint_hold.yaml"), "-p", "use_sim_time:=true")
+        launch("wheelleg_control.ros.joint_hold_node", *project_params("joint_hold.yaml"), "-p", "use_sim_time:=true")
         wait_for_output(ros_client, recorder, "/joint_commands: 1 publisher(s) matched", 30.0)
     finally:
         sim.proc.send_signal(signal.SIGCONT)

@@ -16,7 +16,7 @@ from dds_helpers import RECORDER, recorder_args, wait_for_output
 from wheelleg_bag import robots
 from wheelleg_bag.reader import Bag
 from wheelleg_bag.recording import RecorderConfig, declared_entries, in_namespaces
-from wheelleg_common.params import load_config
+from wheelleg_common.settings import load_node_config
 
 NAMESPACES = ("/robot1", "/robot2")
 COUNT = 20
@@ -36,7 +36,7 @@ def test_declared_topics_per_namespace():
     assert [t for t, _, _ in in_namespaces(entries, ("fleet/r1",))][1] == "fleet/r1/joint_states"
     assert in_namespaces(entries, ("/robot1",))[2] == ("/robot1/body_plan",
                                                        "wheelleg_msgs/msg/BodyPlan", True)
-    config = load_config(RecorderConfig, "recorder")
+    config = load_node_config(RecorderConfig, "recorder")
     assert config.namespaces == ("",), "config/recorder.yaml: one robot by default"
     assert config.declared_subscriptions() == declared_entries(config.declared_topics)
     import dataclasses
@@ -54,7 +54,7 @@ def test_recorder_subscribes_each_robots_topics(launch, ros_client, tmp_path: Pa
     from sensor_msgs.msg import JointState
 
     bag = tmp_path / "robots"
-    config = load_config(RecorderConfig, "recorder")
+    config = load_node_config(RecorderConfig, "recorder")
     absolute = [n for n, _, _ in declared_entries(config.declared_topics) if n.startswith("/")]
     recorder = launch(RECORDER, *recorder_args(
         bag, "-p", "namespaces:=['/robot1','/robot2']",
@@ -102,7 +102,7 @@ def test_replay_takes_one_robot(launch, ros_client, tmp_path: Path):
     from sensor_msgs.msg import JointState
 
     from dds_helpers import PLAYER, player_args
-    from synthetic_bags import stamp, write_bag
+    from wheelleg_testing.synthetic_bags import stamp, write_bag
 
     rows = []
     for k in range(COUNT):

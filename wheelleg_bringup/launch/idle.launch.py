@@ -29,7 +29,9 @@ from launch.events import Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from wheelleg_bringup.project import after_log_line, is_true, params_file, project_value
+from wheelleg_bringup.project import (after_log_line, is_true, params_file, project_value,
+                                      shared_params_file,
+                                      shared_params_file)
 
 BACKGROUND = "nice -n 19"  # nodes off the control loop (scripts/start.sh)
 
@@ -44,15 +46,15 @@ def _graph(context, *_args, **_kwargs):
     simulator = Node(
         package="wheelleg_sim", executable="sim_node", name="simulator",
         namespace=namespace, output="screen",
-        parameters=[params_file("simulator"), {"duration": 0.0}])
+        parameters=[shared_params_file(), params_file("simulator"), {"duration": 0.0}])
     planner = Node(
         package="wheelleg_planner", executable="planner_node", name="planner",
         namespace=namespace, output="screen", prefix=BACKGROUND,
-        parameters=[params_file("planner"), {"use_sim_time": use_sim_time}])
+        parameters=[shared_params_file(), params_file("planner"), {"use_sim_time": use_sim_time}])
     controller = Node(
         package="wheelleg_control", executable="controller_node", name="controller",
         namespace=namespace, output="screen",
-        parameters=[params_file("controller")])
+        parameters=[shared_params_file(), params_file("controller")])
 
     def end_with(process, why: str):
         return RegisterEventHandler(OnProcessExit(
@@ -66,7 +68,7 @@ def _graph(context, *_args, **_kwargs):
     recorder = Node(
         package="wheelleg_bag", executable="recorder_node", name="recorder",
         namespace=namespace, output="screen",
-        parameters=[params_file("recorder"), {"output": bag}])
+        parameters=[shared_params_file(), params_file("recorder"), {"output": bag}])
     return [recorder, end_with(recorder, "the recorder ended"),
             after_log_line(recorder, "ready: recording", rest)]
 

@@ -45,6 +45,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from wheelleg_bringup.project import (after_log_line, is_true, params_file, project_value,
+                                      shared_params_file,
                                       scenario_duration)
 
 BACKGROUND = "nice -n 19"  # nodes off the control loop (scripts/start.sh)
@@ -61,23 +62,23 @@ def _graph(context, *_args, **_kwargs):
     simulator = Node(
         package="wheelleg_sim", executable="sim_node", name="simulator",
         namespace=namespace, output="screen",
-        parameters=[params_file("simulator"), {"duration": duration}])
+        parameters=[shared_params_file(), params_file("simulator"), {"duration": duration}])
     planner = Node(
         package="wheelleg_planner", executable="planner_node", name="planner",
         namespace=namespace, output="screen", prefix=BACKGROUND,
-        parameters=[params_file("planner"), {"use_sim_time": use_sim_time}])
+        parameters=[shared_params_file(), params_file("planner"), {"use_sim_time": use_sim_time}])
     scenario = Node(
         package="wheelleg_planner", executable="scenario_node", name="scenario",
         namespace=namespace, output="screen", prefix=BACKGROUND,
-        parameters=[params_file("scenario")])
+        parameters=[shared_params_file(), params_file("scenario")])
     controller = Node(
         package="wheelleg_control", executable="controller_node", name="controller",
         namespace=namespace, output="screen",
-        parameters=[params_file("controller")])
+        parameters=[shared_params_file(), params_file("controller")])
     recorder = Node(
         package="wheelleg_bag", executable="recorder_node", name="recorder",
         namespace=namespace, output="screen",
-        parameters=[params_file("recorder"), {"output": bag}])
+        parameters=[shared_params_file(), params_file("recorder"), {"output": bag}])
 
     def end_with(process, why: str):
         return RegisterEventHandler(OnProcessExit(

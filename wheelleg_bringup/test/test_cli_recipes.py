@@ -3,8 +3,9 @@ against ``scripts/start.sh --idle`` (skipped where no ros2 CLI is installed).
 
 Checks that every command given by topic or action is answered (the jump_status in the
 bag answers each jump command; ``ros2 action send_goal`` prints the result), the
-standard topics and the action are listed with their types, a parameter reads back and
-a change is refused with its reason, and ``scripts/bag info`` lists /tf.
+standard topics and the action are listed with their types, a parameter reads back, is
+described (unit, read-only, read at start) and a change is refused, and ``scripts/bag
+info`` lists /tf.
 """
 
 from __future__ import annotations
@@ -49,7 +50,10 @@ def test_readme_cli_recipes_are_answered_every_time(ros_domain, tmp_path):
             refused = subprocess.run([str(CLI), "param", "set", "/controller", "tf_rate", "10.0"],
                                      env=env, capture_output=True, text=True, timeout=60, cwd=REPO)
             assert "Setting parameter failed" in refused.stdout + refused.stderr, refused
-            assert "read at start" in refused.stdout + refused.stderr, refused
+            assert "read-only" in refused.stdout + refused.stderr, refused
+            described = ros2_run(CLI, env, "param", "describe", "/controller", "tf_rate")
+            assert "Read only: True" in described and "read at start" in described, described
+            assert "[Hz of sim time]" in described, described
 
             publish = ("topic", "pub", "--once", "-w", "2", "--keep-alive", "1")
             ros2_run(CLI, env, *publish, "/cmd_vel", "geometry_msgs/msg/Twist",

@@ -12,11 +12,11 @@ import time
 import numpy as np
 import pytest
 
-from sim_client import SimClient
+from wheelleg_testing.sim_client import SimClient
 
 from wheelleg_bag.reader import Bag
 from wheelleg_common.params import config_dir
-from wheelleg_testing.support import REPO
+from wheelleg_testing.support import REPO, project_params
 from wheelleg_description.files import urdf_path
 from wheelleg_sim.ros.sim_node import check_robot_namespaces
 from wheelleg_sim.world import SimConfig, SimWorld
@@ -28,7 +28,7 @@ def test_robots_stand_in_their_lanes_and_read_like_one_robot():
     """Two robots start robot_spacing apart along +y, each with its own copy of a box;
     driven with the same torques each one's state, relative to its own start, equals
     that of a robot alone in a world."""
-    config = SimConfig.from_file()
+    config = SimConfig.from_files()
     config = type(config)(**{**config.__dict__, "obstacle_x": (1.0,), "obstacle_depth": (0.3,),
                              "obstacle_width": (1.0,), "obstacle_height": (0.2,)})
     torques = np.array([5.0, 20.0, 1.0, -5.0, 20.0, 1.0])
@@ -79,7 +79,7 @@ def test_lockstep_waits_for_every_robot(launch, ros_client):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from tf2_msgs.msg import TFMessage
 
-    launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
            "-p", "robot_namespaces:=['robot1','robot2']", "-p", "lockstep_timeout:=30.0",
            "-p", "duration:=0.0")
     latched = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
@@ -95,7 +95,7 @@ def test_lockstep_waits_for_every_robot(launch, ros_client):
     assert two.imus[-1].header.frame_id == "robot2/imu_link"
     ros_client.spin_until(lambda: statics, 10.0, "/tf_static")
     lanes = {t.child_frame_id: t.transform.translation.y for t in statics[-1].transforms}
-    assert lanes == {"robot1/odom": 0.0, "robot2/odom": SimConfig.from_file().robot_spacing}
+    assert lanes == {"robot1/odom": 0.0, "robot2/odom": SimConfig.from_files().robot_spacing}
 
     one.answer(np.zeros(6))
     _spin_for(ros_client, 1.0)
@@ -171,7 +171,7 @@ def test_a_second_clock_publisher_is_an_error(launch, ros_client):
     /clock): the simulator says so at ERROR on diagnostics, naming the node."""
     from rosgraph_msgs.msg import Clock
 
-    launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
            "-p", "duration:=0.0")
     client = SimClient(ros_client)
     ros_client.spin_until(lambda: client.states, 30.0, "the first joint_states")

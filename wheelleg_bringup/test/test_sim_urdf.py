@@ -9,10 +9,10 @@ import sys
 
 import pytest
 
-from sim_client import SimClient
+from wheelleg_testing.sim_client import SimClient
 
 from wheelleg_common.params import config_dir
-from wheelleg_testing.support import REPO
+from wheelleg_testing.support import REPO, project_params
 from wheelleg_description.files import urdf_path
 
 pytestmark = pytest.mark.dds
@@ -22,7 +22,7 @@ def test_robot_description_is_the_urdf_given(launch, ros_client, tmp_path):
     """-p urdf:=FILE: robot_description carries FILE's text, not the package's URDF."""
     mine = tmp_path / "my_robot.urdf"
     mine.write_text(urdf_path().read_text().replace("<robot", "<!-- my copy -->\n<robot", 1))
-    launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
            "-p", f"urdf:={mine}", "-p", "duration:=0.0")
     client = SimClient(ros_client)
     ros_client.spin_until(lambda: client.description, 30.0, "robot_description")
@@ -32,8 +32,7 @@ def test_robot_description_is_the_urdf_given(launch, ros_client, tmp_path):
 def test_a_missing_urdf_is_a_configuration_error(ros_domain, tmp_path):
     """A urdf that does not exist: exit 2, the parameter and the path named."""
     result = subprocess.run(
-        [sys.executable, "-m", "wheelleg_sim.ros.sim_node", "--ros-args", "--params-file",
-         str(config_dir() / "sim.yaml"), "-p", f"urdf:={tmp_path / 'none.urdf'}"],
+        [sys.executable, "-m", "wheelleg_sim.ros.sim_node", "--ros-args", *project_params("sim.yaml"), "-p", f"urdf:={tmp_path / 'none.urdf'}"],
         capture_output=True, text=True, timeout=60, cwd=REPO)
     assert result.returncode == 2, result.stdout + result.stderr
     assert "'urdf'" in result.stderr and "none.urdf" in result.stderr, result.stderr

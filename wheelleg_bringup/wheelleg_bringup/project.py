@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from wheelleg_common.params import NODE_PARAMS_FILES, config_dir, read_params_file
+from wheelleg_common.params import (NODE_PARAMS_FILES, SHARED_PARAMS_FILE, config_dir,
+                                    read_params_file)
 
 TRUE_WORDS = ("true", "1", "yes", "on")
 
@@ -18,6 +19,12 @@ TRUE_WORDS = ("true", "1", "yes", "on")
 def params_file(node_name: str) -> str:
     """The project's parameter file of the node ``node_name`` (absolute path)."""
     return str(config_dir() / NODE_PARAMS_FILES[node_name])
+
+
+def shared_params_file() -> str:
+    """The project's file of the settings every node shares (config/robot.yaml), which
+    every node gets before its own (absolute path)."""
+    return str(config_dir() / SHARED_PARAMS_FILE)
 
 
 def project_value(node_name: str, key: str) -> Any:

@@ -1,19 +1,28 @@
 """Read ROS 2 parameter YAML files into typed dataclasses, without rclpy.
 
 The files in ``config/`` are the single source of every parameter value: the nodes get
-them with ``--ros-args --params-file``, and the rclpy-free cores (tests, the in-process
-loop, benchmarks) read the same files through :func:`load_config`. Config dataclasses
-therefore carry no default values; a missing or unknown key is an error that names the
-key and the file. A node started without ``--params-file`` (``ros2 run wheelleg_sim
-sim_node``) gets its project file first (:func:`with_project_params`), so that ``-p``
-still overrides single values.
+them with ``--ros-args --params-file``, the shared one (:data:`SHARED_PARAMS_FILE`,
+``config/robot.yaml``: gravity, ground friction, frames, the clock guard, the motion
+envelope) before each node's own, and the rclpy-free cores (tests, the in-process loop,
+benchmarks) read the same files through :func:`read_params_files`, merged the way rcl
+merges them. Config dataclasses carry no default values; a missing or unknown key is an
+error that names the key and the file. Each field may describe itself (:func:`spec`: what
+it is, its unit and range), which the nodes turn into parameter descriptors. A node
+started without ``--params-file`` (``ros2 run wheelleg_sim sim_node``) gets the project's
+files first (:func:`with_project_params`), so that ``-p`` still overrides single values.
+
+Derived parameters: a size-dependent value given as 0 in a file is derived from the
+robot's URDF at start (:func:`unchecked` gives the shape of such a file, :func:`resolve`
+fills the zeros); :func:`rounded` keeps derived values to :data:`SIGNIFICANT_DIGITS`.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import typing
+from functools import lru_cache
 from pathlib import Path
 from typing import Any, Mapping, Sequence, TypeVar
 
@@ -47,6 +56,10 @@ def config_dir() -> Path:
             "cannot find the wheelleg config folder; set WHEELLEG_CONFIG_DIR"
         ) from exc
 
+
+#: The project's file of the settings every node shares (in :func:`config_dir`): passed to
+#: every node before its own file.
+SHARED_PARAMS_FILE = "robot.yaml"
 
 #: The project's parameter file (in :func:`config_dir`) of each node, by node name.
 NODE_PARAMS_FILES: dict[str, str] = {
@@ -85,26 +98,35 @@ def gives_params_file(argv: Sequence[str]) -> bool:
 
 def with_project_params(argv: Sequence[str], node_name: str,
                         has_program: bool = True) -> tuple[list[str], Path | None]:
-    """``argv`` (a node's command line) with the project's parameter file of ``node_name``
-    (:data:`NODE_PARAMS_FILES` in :func:`config_dir`) put first, if it gives no
-    ``--params-file``; and that file (None if ``argv`` is unchanged: it gave one, or
-    the node has no project file).
+    """``argv`` (a node's command line) with the project's parameter files of
+    ``node_name`` put first, if it gives no ``--params-file``: the shared
+    :data:`SHARED_PARAMS_FILE`, then the node's own (:data:`NODE_PARAMS_FILES`), in
+    :func:`config_dir`; and the node's own file (None if ``argv`` is unchanged: it gave
+    one, or the node has no project file).
 
-    The file goes in a ``--ros-args --params-file FILE --`` section right after the
-    program name (``has_program``) or at the front: rcl applies parameter overrides in
-    order, so every ``-p NAME:=VALUE`` of ``argv`` still wins over the file's value.
-    Raises ParameterError if the node's project file is not there."""
+    The files go in a ``--ros-args --params-file SHARED --params-file FILE --`` section
+    right after the program name (``has_program``) or at the front: rcl applies
+    parameter overrides in order, so every ``-p NAME:=VALUE`` of ``argv`` still wins over
+    the files' values. Raises ParameterError if a project file is not there."""
     argv = list(argv)
     stem = NODE_PARAMS_FILES.get(node_name)
     if stem is None or gives_params_file(argv):
         return argv, None
-    path = config_dir() / stem
-    if not path.is_file():
-        raise ParameterError(
-            f"no --params-file given and the project's {path} is missing "
-            "(set WHEELLEG_CONFIG_DIR or pass --ros-args --params-file FILE)")
+    paths = [config_dir() / SHARED_PARAMS_FILE, config_dir() / stem]
+    for path in paths:
+        if not path.is_file():
+            raise ParameterError(
+                f"no --params-file given and the project's {path} is missing "
+                "(set WHEELLEG_CONFIG_DIR or pass --ros-args --params-file FILE)")
+    files = [arg for path in paths for arg in ("--params-file", str(path))]
     cut = 1 if has_program and argv else 0
-    return [*argv[:cut], "--ros-args", "--params-file", str(path), "--", *argv[cut:]], path
+    return [*argv[:cut], "--ros-args", *files, "--", *argv[cut:]], paths[-1]
+
+
+def project_params_files(node_name: str) -> list[Path]:
+    """The project's parameter files of ``node_name``, in the order a node gets them:
+    the shared file, then the node's own (:data:`NODE_PARAMS_FILES`)."""
+    return [config_dir() / SHARED_PARAMS_FILE, config_dir() / NODE_PARAMS_FILES[node_name]]
 
 
 def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -146,6 +168,22 @@ def read_params_file(path: str | os.PathLike, node_name: str | None = None) -> d
     return merged
 
 
+def read_params_files(paths: Sequence[str | os.PathLike], node_name: str | None = None
+                      ) -> dict[str, Any]:
+    """The flat parameters of several params files for one node, merged in order (a
+    later file's value wins, as rcl applies ``--params-file`` after ``--params-file``)."""
+    merged: dict[str, Any] = {}
+    for path in paths:
+        merged.update(read_params_file(path, node_name))
+    return merged
+
+
+def read_project_params(node_name: str) -> dict[str, Any]:
+    """What the node ``node_name`` gets from the project's files: the shared file and its
+    own, merged (:func:`project_params_files`)."""
+    return read_params_files(project_params_files(node_name), node_name)
+
+
 def dataclass_from_params(
     cls: type[T], params: Mapping[str, Any], prefix: str = "", source: str = "parameters"
 ) -> T:
@@ -161,12 +199,6 @@ def dataclass_from_params(
     if unknown:
         raise ParameterError(f"{source}: unknown parameter(s) {', '.join(unknown)}")
     return value
-
-
-def load_config(cls: type[T], file_stem: str, node_name: str | None = None) -> T:
-    """``cls`` from ``config/<file_stem>.yaml`` (see :func:`config_dir`)."""
-    path = config_dir() / f"{file_stem}.yaml"
-    return dataclass_from_params(cls, read_params_file(path, node_name), source=str(path))
 
 
 def _build(cls: type, params: Mapping[str, Any], prefix: str, source: str, used: set[str]):
@@ -185,14 +217,16 @@ def _build(cls: type, params: Mapping[str, Any], prefix: str, source: str, used:
                 continue
             raise ParameterError(f"{source}: missing parameter '{name}'")
         used.add(name)
-        kwargs[field.name] = _convert(params[name], hint, name, source)
+        kwargs[field.name] = convert(params[name], hint, name, source)
     try:
         return cls(**kwargs)
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"{source}: {exc}") from exc
 
 
-def _convert(value: Any, hint: Any, name: str, source: str) -> Any:
+def convert(value: Any, hint: Any, name: str, source: str) -> Any:
+    """``value`` as the type ``hint`` (int -> float, list -> tuple); ParameterError naming
+    the parameter ``name`` if it is not of that type."""
     origin = typing.get_origin(hint)
     try:
         if hint is float:
@@ -216,7 +250,7 @@ def _convert(value: Any, hint: Any, name: str, source: str) -> Any:
             item = args[0]
             if not isinstance(value, (list, tuple)):
                 raise TypeError
-            return tuple(_convert(v, item, name, source) for v in value)
+            return tuple(convert(v, item, name, source) for v in value)
     except (TypeError, ValueError):
         raise ParameterError(
             f"{source}: parameter '{name}' = {value!r} is not of type {hint}"
@@ -224,18 +258,110 @@ def _convert(value: Any, hint: Any, name: str, source: str) -> Any:
     return value
 
 
-#: Parameters that rclpy declares on every node itself.
-RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
+# -- describing a parameter ------------------------------------------------------------
 
 
-def node_parameters(node: Any) -> dict[str, Any]:
-    """Flat values of every parameter an rclpy node holds, but rclpy's own.
+def spec(text: str, unit: str = "", *, low: float | None = None, high: float | None = None,
+         default: Any = dataclasses.MISSING) -> Any:
+    """A dataclass field that says what the parameter it holds is: ``text``, its
+    ``unit`` ('' for a name, a flag or a count without one) and its range (``low`` /
+    ``high``, inclusive; None = open), for the node's ParameterDescriptor
+    (wheelleg_ros.parameters) and ``ros2 param describe``. No default unless ``default``
+    is given (values come from the files)."""
+    metadata = {"text": text, "unit": unit, "low": low, "high": high}
+    if default is dataclasses.MISSING:
+        return dataclasses.field(metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
 
-    Meant for nodes made with ``automatically_declare_parameters_from_overrides=True``,
-    whose parameters are exactly those of the ``--params-file`` they were given.
-    """
-    return {
-        name: parameter.value
-        for name, parameter in node.get_parameters_by_prefix("").items()
-        if name not in RCLPY_PARAMETERS
-    }
+
+def describe(field: dataclasses.Field) -> str:
+    """One line for a parameter from its field's :func:`spec`: 'text [unit]; range'
+    ('' without a spec)."""
+    meta = field.metadata
+    if "text" not in meta:
+        return ""
+    line = meta["text"] + (f" [{meta['unit']}]" if meta["unit"] else "")
+    low, high = meta["low"], meta["high"]
+    if low is not None and high is not None:
+        line += f"; {low:g} to {high:g}"
+    elif low is not None:
+        line += f"; >= {low:g}"
+    elif high is not None:
+        line += f"; <= {high:g}"
+    return line
+
+
+# -- parameters with derived defaults ------------------------------------------------------
+
+#: Derived values are rounded to this many significant digits: the config's design numbers
+#: (given to 7 digits) then give the default robot's tuned figures exactly.
+SIGNIFICANT_DIGITS = 6
+
+
+def rounded(value: float, digits: int = SIGNIFICANT_DIGITS) -> float:
+    """``value`` to ``digits`` significant digits (0 and non-finite values unchanged)."""
+    if value == 0.0 or not math.isfinite(value):
+        return float(value)
+    return float(f"{value:.{digits - 1}e}")
+
+
+@lru_cache(maxsize=None)
+def unchecked(cls: type, name: str | None = None,
+              extra: tuple[tuple[str, type], ...] = (),
+              exclude: tuple[str, ...] = ()) -> type:
+    """A frozen dataclass with the fields of dataclass ``cls`` (nested dataclasses copied
+    the same way; each field's :func:`spec` kept) and none of its checks, without the
+    fields named in ``exclude`` (given from elsewhere, see :func:`resolve`), plus the
+    ``extra`` (name, type) fields: the shape of a params file in which a derived value
+    may be 0 (= derived). :func:`resolve` turns it into ``cls``."""
+    hints = typing.get_type_hints(cls)
+    fields = []
+    for field in dataclasses.fields(cls):
+        if field.name in exclude:
+            continue
+        hint = hints[field.name]
+        if dataclasses.is_dataclass(hint):
+            hint = unchecked(hint)
+        copy = (dataclasses.field(default=field.default, metadata=field.metadata)
+                if field.default is not dataclasses.MISSING
+                else dataclasses.field(metadata=field.metadata))
+        fields.append((field.name, hint, copy))
+    made = dataclasses.make_dataclass(name or cls.__name__ + "Parameters",
+                                      [*fields, *extra], frozen=True, kw_only=True)
+    made.__doc__ = (f"{cls.__name__}'s fields, unchecked (0 = derived)"
+                    + (f", and {', '.join(n for n, _ in extra)}" if extra else ""))
+    return made
+
+
+def flat_values(obj: Any, prefix: str = "") -> dict[str, Any]:
+    """The dotted field values of a (nested) dataclass instance."""
+    out: dict[str, Any] = {}
+    for field in dataclasses.fields(obj):
+        value = getattr(obj, field.name)
+        if dataclasses.is_dataclass(value):
+            out.update(flat_values(value, prefix + field.name + "."))
+        else:
+            out[prefix + field.name] = value
+    return out
+
+
+def resolve(params: Any, derived: Mapping[str, float], cls: type, skip: tuple[str, ...] = (),
+            source: str = "parameters", given: Mapping[str, Any] | None = None) -> Any:
+    """``cls`` from ``params`` (an :func:`unchecked` instance) with every key of
+    ``derived`` whose value in ``params`` is 0 replaced by the derived value (a value
+    other than 0 is an explicit override and stays), and the fields ``params`` leaves out
+    (:func:`unchecked`'s ``exclude``) from ``given``. Fields named in ``skip`` (e.g. the
+    design block) are left out. ParameterError (with the checks' message) if the result
+    is inconsistent."""
+    flat = {k: v for k, v in flat_values(params).items()
+            if not any(k == s or k.startswith(s + ".") for s in skip)}
+    for key, value in (given or {}).items():
+        if key in flat:
+            raise ParameterError(f"{source}: parameter '{key}' is given twice")
+        flat[key] = value
+    for key, value in derived.items():
+        if key not in flat:
+            raise ParameterError(f"{source}: derived parameter '{key}' is not a field")
+        if flat[key] == 0.0:
+            flat[key] = value
+    return dataclass_from_params(cls, flat, source=source)

@@ -24,10 +24,11 @@ import time
 import numpy as np
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir
 from wheelleg_description.files import urdf_path
+from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds
 
@@ -72,8 +73,8 @@ class Rig:
         node.create_subscription(JointState, "joint_commands", self.commands.append, many)
         node.create_subscription(WbcStatus, "wbc/status", self.status.append, many)
         node.create_subscription(DiagnosticArray, "diagnostics", self._on_diagnostics, many)
-        geometry = RobotGeometry.from_urdf(urdf_path().read_text())
-        hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+        robot_model = RobotModel.from_urdf(urdf_path().read_text())
+        hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
         self.q = [hip, knee, 0.0, hip, knee, 0.0]
         self.k = 0  # the last good tick sent
 
@@ -152,8 +153,7 @@ def _spin(ros, seconds: float) -> None:
 
 
 def _controller(launch, *params: str):
-    return launch("wheelleg_control.ros.controller_node", "--params-file",
-                  str(config_dir() / "controller.yaml"), "-p", "status_rate:=0.0",
+    return launch("wheelleg_control.ros.controller_node", *project_params("controller.yaml"), "-p", "status_rate:=0.0",
                   "-p", "diagnostics_period:=0.2", *params)
 
 
@@ -311,7 +311,7 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
     plan); the planner's next plan is tracked."""
     from wheelleg_ros.plan_message import plan_to_message
     from wheelleg_testing.support import RosClient
-    from wheelleg_planner.config import PlannerRobot, load_planner_config
+    from wheelleg_planner.parameters import load_planner_config
     from wheelleg_planner.planner import JumpPlanner
 
     node = _controller(launch, "-p", "planner_timeout:=0.0",
@@ -319,8 +319,8 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
     rig = Rig(ros_client)
     rig.wait_matched(node)
     assert ("attributed by content" in node.output()) != attribute
-    geometry = RobotGeometry.from_urdf(urdf_path().read_text())
-    planner = JumpPlanner(load_planner_config(), PlannerRobot.from_geometry(geometry))
+    robot_model = RobotModel.from_urdf(urdf_path().read_text())
+    planner = JumpPlanner(load_planner_config(), robot_model)
     rig.pub_plan.publish(plan_to_message(planner.reference, planner.revision, 0.0, 0, "base_footprint"))
     rig.good_tick("the planner's first plan")
     rogue = RosClient("rogue_planner")
@@ -356,7 +356,7 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
                                10.0, f"the refusal of '{reason}'")
             rig.good_tick(reason)
             assert any(reason in s.message for s in rig.status_after(rig.k))
-        other = JumpPlanner(load_planner_config(), PlannerRobot.from_geometry(geometry))
+        other = JumpPlanner(load_planner_config(), robot_model)
         other.set_velocity_command(2.5, 1.0, 0.0)  # plausible, not the planner's
         pub.publish(plan_to_message(other.reference, 7, 0.0, 0, "base_footprint"))
         rig.wait_count("refused body_plan publisher", 1)
@@ -412,11 +412,11 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
         depth=10, reliability=ReliabilityPolicy.RELIABLE))
     cfg = config_dir()
     sim_time = ("-p", "use_sim_time:=true")
-    planner_args = ("--params-file", str(cfg / "planner.yaml"), *sim_time)
+    planner_args = (*project_params("planner.yaml"), *sim_time)
     planner = launch("wheelleg_planner.ros.planner_node", *planner_args)
-    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(cfg / "sim.yaml"),
+    sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", f"duration:={duration}")
-    scenario = launch("wheelleg_planner.ros.scenario_node", "--params-file", str(scenario_file),
+    scenario = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario_file),
                       *sim_time)
     ros_client.spin_until(lambda: "ready: planner matched" in scenario.output(), 30.0,
                           "the scenario player to match the planner and /clock")

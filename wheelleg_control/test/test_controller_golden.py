@@ -129,8 +129,9 @@ def test_controller_reproduces_the_golden_record(golden, urdf):
     """Every tick's outputs equal the recorded ones (see the module docstring)."""
     from wheelleg_eval.in_process_loop import load_controller_config
     from wheelleg_control.whole_body_controller import WholeBodyController
+    from wheelleg_description.robot_model import RobotModel
 
-    ctl = WholeBodyController(load_controller_config(), urdf)
+    ctl = WholeBodyController(load_controller_config(), RobotModel.from_urdf(urdf))
     worst: dict[str, float] = {}
     for i, (m, ref) in enumerate(replay_inputs(golden)):
         row = _outputs(ctl.update(m, ref))

@@ -6,10 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir
 from wheelleg_description.files import urdf_path
+from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds
 
@@ -39,8 +40,8 @@ class Feeder:
         self.WbcStatus = WbcStatus
         node.create_subscription(JointState, "joint_commands", self.commands.append, reliable)
         node.create_subscription(WbcStatus, "wbc/status", self.status.append, reliable)
-        geometry = RobotGeometry.from_urdf(urdf_path().read_text())
-        hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+        robot_model = RobotModel.from_urdf(urdf_path().read_text())
+        hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
         self.q = [hip, knee, 0.0, hip, knee, 0.0]
 
     def send(self, k: int, velocity: list[float] | None = None) -> None:
@@ -70,7 +71,7 @@ class Feeder:
 def feeder(launch, ros_client):
     """A controller node (no planner: it balances in place) matched with the feeder."""
     node = launch("wheelleg_control.ros.controller_node",
-                  "--params-file", str(config_dir() / "controller.yaml"),
+                  *project_params("controller.yaml"),
                   "-p", f"stale_timeout:={STALE}", "-p", "require_reference:=false",
                   "-p", "status_rate:=0.0")  # a wbc/status every tick
     feeder = Feeder(ros_client)
@@ -142,7 +143,7 @@ def test_plans_it_cannot_track_are_refused(launch, ros_client):
     from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
 
     node = launch("wheelleg_control.ros.controller_node",
-                  "--params-file", str(config_dir() / "controller.yaml"),
+                  *project_params("controller.yaml"),
                   "-p", "status_rate:=0.0")
     f = Feeder(ros_client)
     pub = ros_client.node.create_publisher(
@@ -197,8 +198,7 @@ def test_only_the_newest_state_is_answered(feeder):
 def test_status_at_status_rate(launch, ros_client):
     """With status_rate 100 Hz, 25 states 2 ms apart get a joint command each but a
     wbc/status only on the first tick of each 10 ms (stamps 0, 10, 20, 30, 40 ms)."""
-    launch("wheelleg_control.ros.controller_node", "--params-file",
-           str(config_dir() / "controller.yaml"), "-p", "require_reference:=false",
+    launch("wheelleg_control.ros.controller_node", *project_params("controller.yaml"), "-p", "require_reference:=false",
            "-p", "status_rate:=100.0")
     f = Feeder(ros_client)
     ros_client.spin_until(

@@ -31,11 +31,11 @@ SENSOR_FILTERS_OFF = dict(gyro_bias_time=0.0, roll_ground_time=0.0, pitch_balanc
 
 
 @pytest.fixture
-def estimator(urdf, geometry) -> StateEstimator:
+def estimator(urdf, robot_model) -> StateEstimator:
     config = load_controller_config()
     return StateEstimator(dataclasses.replace(config.estimator, **SENSOR_FILTERS_OFF),
-                          TorsoFrameModel(urdf, geometry.wheel_radius), config.gravity,
-                          geometry.torso_mass)
+                          TorsoFrameModel(urdf, robot_model.wheel_radius), config.gravity,
+                          robot_model.torso_mass)
 
 
 def sample(t, q, dq=np.zeros(6), tau=np.zeros(6), orientation=LEVEL, gyro=np.zeros(3),
@@ -67,10 +67,10 @@ def loaded_torques(model: TorsoFrameModel, q, load, specific_force=np.array([0.0
     return tau
 
 
-def test_standing_height_from_leg_kinematics(estimator, geometry):
+def test_standing_height_from_leg_kinematics(estimator, robot_model):
     """The simulator's start pose (0.85 m, axle 0.032 m ahead of the hip), level and still:
     height 0.85 m (axle 0.85 - 0.15 = 0.70 m below the CoM), zero speeds, both in contact."""
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
     tau = loaded_torques(TorsoFrameModel(urdf_path().read_text(), 0.15), q, (250.0, 250.0))
     for k in range(3):
@@ -123,11 +123,11 @@ def test_forward_speed_from_wheel_rolling(estimator):
     assert est.pitch_rate == pytest.approx(0.5, abs=1e-12)
 
 
-def test_straight_legs_cannot_sense_wheel_load(estimator, urdf, geometry):
+def test_straight_legs_cannot_sense_wheel_load(estimator, urdf, robot_model):
     """With the knees straight (all joints 0) a vertical ground force makes no joint torque
     (the contact Jacobian's z row is zero), so the load estimate is 0 N and contact is lost
     whatever the real load: a documented blind spot of the joint-torque load estimate."""
-    model = TorsoFrameModel(urdf, geometry.wheel_radius)
+    model = TorsoFrameModel(urdf, robot_model.wheel_radius)
     model.update(np.zeros(6), np.zeros(6), np.array([0.0, 0.0, G]))
     np.testing.assert_allclose(model.contact_jacobian(0)[2], np.zeros(6), atol=1e-12)
     est = estimator.update(sample(0.0, np.zeros(6), tau=model.bias_torques()))
@@ -135,14 +135,14 @@ def test_straight_legs_cannot_sense_wheel_load(estimator, urdf, geometry):
     assert est.contact == (False, False)
 
 
-def test_wheel_load_and_contact_hysteresis(estimator, urdf, geometry):
+def test_wheel_load_and_contact_hysteresis(estimator, urdf, robot_model):
     """Loads (both wheels) 250 -> 30 -> 10 -> 50 N with contact_on 60 / contact_off 20:
     contact stays on at 30 N, goes off at 10, stays off at 50. Then 100 N while the flight
     estimate climbs faster than contact_rise_speed 0.05 m/s (IMU specific force
     g + 40 m/s^2: moving up, not a landing): still off; once it slows down (g - 40 m/s^2)
     contact returns within 4 ticks and the height is the leg kinematics' 0.85 m again."""
-    model = TorsoFrameModel(urdf, geometry.wheel_radius)
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    model = TorsoFrameModel(urdf, robot_model.wheel_radius)
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
     t = 0.0
     seen = []
@@ -172,12 +172,12 @@ def test_wheel_load_and_contact_hysteresis(estimator, urdf, geometry):
     assert est.height == pytest.approx(0.85, abs=1e-9)  # back to the leg kinematics
 
 
-def test_landed_still_wheel_regains_contact(estimator, urdf, geometry):
+def test_landed_still_wheel_regains_contact(estimator, urdf, robot_model):
     """After a flight (both wheels off: 10 N), a wheel standing still on the ground (lowest
     point estimated at 0 m < contact_height 0.03 m, not moving) with a 300 N load is in
     contact again on that tick."""
-    model = TorsoFrameModel(urdf, geometry.wheel_radius)
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    model = TorsoFrameModel(urdf, robot_model.wheel_radius)
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
     est = estimator.update(sample(0.0, q, tau=loaded_torques(model, q, (250.0, 250.0))))
     assert est.contact == (True, True) and est.height == pytest.approx(0.85, abs=1e-9)
@@ -189,7 +189,7 @@ def test_landed_still_wheel_regains_contact(estimator, urdf, geometry):
 
 
 def test_sustained_load_regains_contact_whatever_the_flight_estimate(estimator, urdf,
-                                                                     geometry):
+                                                                     robot_model):
     """A contact declared too early (a mode switch's torque step) can leave the flight
     estimate wrong: here it climbs at +0.4 m/s (IMU g + 40 m/s^2 for 5 ticks), so the
     wheel reads as rising and its height test fails. A 300 N load on both wheels is then
@@ -197,8 +197,8 @@ def test_sustained_load_regains_contact_whatever_the_flight_estimate(estimator, 
     contact (the height back to the leg kinematics' 0.85 m) once it has lasted that long.
     Measured before this rule in a free-running run (commands 1-5 periods late): the
     estimate stayed in flight for 150 ms with 450 N on the wheels and the robot fell."""
-    model = TorsoFrameModel(urdf, geometry.wheel_radius)
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    model = TorsoFrameModel(urdf, robot_model.wheel_radius)
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
     est = estimator.update(sample(0.0, q, tau=loaded_torques(model, q, (250.0, 250.0))))
     climbing = np.array([0.0, 0.0, G + 40.0])
@@ -227,10 +227,10 @@ def test_sustained_load_regains_contact_whatever_the_flight_estimate(estimator, 
     assert est.height == pytest.approx(0.85, abs=1e-9)
 
 
-def test_one_wheel_load(estimator, urdf, geometry):
+def test_one_wheel_load(estimator, urdf, robot_model):
     """Different loads per side are told apart: left 300 N, right 15 N -> (True, False)."""
-    model = TorsoFrameModel(urdf, geometry.wheel_radius)
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+    model = TorsoFrameModel(urdf, robot_model.wheel_radius)
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     q = [hip, knee, 0.0, hip, knee, 0.0]
     est = estimator.update(sample(0.0, q, tau=loaded_torques(model, q, (300.0, 15.0))))
     np.testing.assert_allclose(est.wheel_load, [300.0, 15.0], atol=1e-6)

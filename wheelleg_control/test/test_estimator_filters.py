@@ -30,16 +30,16 @@ def config() -> EstimatorConfig:
 
 
 @pytest.fixture
-def make(urdf, geometry):
+def make(urdf, robot_model):
     def make(config: EstimatorConfig) -> StateEstimator:
-        return StateEstimator(config, TorsoFrameModel(urdf, geometry.wheel_radius), G,
-                              geometry.torso_mass)
+        return StateEstimator(config, TorsoFrameModel(urdf, robot_model.wheel_radius), G,
+                              robot_model.torso_mass)
     return make
 
 
 @pytest.fixture
-def pose(geometry) -> list[float]:
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+def pose(robot_model) -> list[float]:
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     return [hip, knee, 0.0, hip, knee, 0.0]
 
 
@@ -88,7 +88,7 @@ def test_gyro_bias_is_learnt_on_all_three_axes(make, config, urdf, pose) -> None
     assert est.contact == (True, True) and est.slip == (False, False)
 
 
-def test_roll_from_the_axle_line(make, config, urdf, pose, geometry) -> None:
+def test_roll_from_the_axle_line(make, config, urdf, pose, robot_model) -> None:
     """Both wheels on flat ground with symmetric legs: the torso is level whatever the IMU
     says. An AHRS roll error of 0.03 rad (an accelerometer bias of 30 mg) decays with
     roll_ground_time (1 s): below 5e-4 rad after 5 s. Legs whose axles differ in height

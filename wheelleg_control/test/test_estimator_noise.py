@@ -34,7 +34,7 @@ def run(model: str = "ideal", seed: int = 0, friction: float | None = None) -> d
         finally:
             loop.close()
         a = trace.arrays()
-        g = loop.geometry
+        g = loop.robot
         metrics = compute_metrics(series_from_trace(a, g.torso_mass, 9.81, g.wheel_radius),
                                   list(scenario.jump_heights), np.array(g.effort_limits))
         _cache[key] = dict(

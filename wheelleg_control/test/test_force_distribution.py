@@ -8,7 +8,7 @@ import multiprocessing
 import numpy as np
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_control.force_distribution import ForceDistributionQP, wrench_map
 from wheelleg_eval.in_process_loop import load_controller_config
 from wheelleg_control.whole_body_controller import WholeBodyController
@@ -51,9 +51,9 @@ def test_wrench_map_is_papers_a_with_rep103_sides():
 def test_controller_uses_the_urdf_hips_in_w1_right_w2_left_order():
     """The controller's QP uses that same A, built from the URDF hip offsets."""
     urdf = urdf_path().read_text()
-    geometry = RobotGeometry.from_urdf(urdf)
-    assert geometry.hip_offsets == ((0.0, 0.15, -0.1), (0.0, -0.15, -0.1))  # left, right
-    controller = WholeBodyController(load_controller_config(), urdf)
+    robot_model = RobotModel.from_urdf(urdf)
+    assert robot_model.hip_offsets == ((0.0, 0.15, -0.1), (0.0, -0.15, -0.1))  # left, right
+    controller = WholeBodyController(load_controller_config(), RobotModel.from_urdf(urdf))
     np.testing.assert_allclose(controller.qp.a, A_EXPECTED, atol=1e-15)
 
 

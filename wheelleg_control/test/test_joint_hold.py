@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from wheelleg_common.joints import JOINT_NAMES
-from wheelleg_common.params import load_config
+from wheelleg_common.settings import load_node_config
 from wheelleg_control.joint_hold import JointHold, JointHoldConfig
 
 
@@ -19,5 +19,5 @@ def test_pd_on_legs_damping_on_wheels():
 
 def test_config_file_loads():
     """config/joint_hold.yaml holds exactly the JointHoldConfig parameters."""
-    config = load_config(JointHoldConfig, "joint_hold")
+    config = load_node_config(JointHoldConfig, "joint_hold")
     assert config.kp > 0 and config.kd > 0

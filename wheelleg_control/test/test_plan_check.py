@@ -11,7 +11,8 @@ from wheelleg_common.params import config_dir, dataclass_from_params, read_param
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
 from wheelleg_common.reference import Phase
 from wheelleg_control.plan_check import PlanLimits, jump_problem, phase_problem, plan_problem
-from wheelleg_planner.config import PlannerRobot, load_planner_config
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.parameters import load_planner_config
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
 
@@ -21,11 +22,11 @@ def limits() -> PlanLimits:
     from wheelleg_control.controller_parameters import load_derived_controller
     from wheelleg_description.files import urdf_path
 
-    return load_derived_controller(urdf_path().read_text()).plan_limits
+    return load_derived_controller(RobotModel.from_file(urdf_path())).plan_limits
 
 
-def _jump_plan(geometry, speed: float, height: float) -> ReferencePlan:
-    planner = JumpPlanner(load_planner_config(), PlannerRobot.from_geometry(geometry))
+def _jump_plan(robot_model, speed: float, height: float) -> ReferencePlan:
+    planner = JumpPlanner(load_planner_config(), robot_model)
     planner.set_velocity_command(speed, 0.0, 0.0)
     decision = planner.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=height),
                                     4.0)
@@ -34,15 +35,15 @@ def _jump_plan(geometry, speed: float, height: float) -> ReferencePlan:
 
 
 @pytest.mark.parametrize("speed, height", [(0.0, 0.25), (2.0, 0.45), (2.5, 0.515)])
-def test_the_planners_jumps_pass(geometry, limits, speed, height):
+def test_the_planners_jumps_pass(robot_model, limits, speed, height):
     """The planner's own plans (the extremes of its jumps and speeds) are trackable."""
-    assert plan_problem(_jump_plan(geometry, speed, height), geometry, limits) is None
+    assert plan_problem(_jump_plan(robot_model, speed, height), robot_model, limits) is None
 
 
-def test_turning_plans_pass(geometry, limits):
-    planner = JumpPlanner(load_planner_config(), PlannerRobot.from_geometry(geometry))
+def test_turning_plans_pass(robot_model, limits):
+    planner = JumpPlanner(load_planner_config(), robot_model)
     assert planner.set_velocity_command(1.0, 1.0, 0.0).accepted
-    assert plan_problem(planner.reference, geometry, limits) is None
+    assert plan_problem(planner.reference, robot_model, limits) is None
 
 
 def _standing() -> ReferencePlan:
@@ -76,8 +77,8 @@ S, T, F, B = Phase.STANCE, Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER
                                                      0.0, 0.0, 0.0, 0.0))), "forward_speed"),
     (dict(forward_speed=PiecewiseCubic((1e12,), (0.0, 0.0, 0.0, 0.0))), "beyond"),
 ])
-def test_absurd_fields_are_refused(geometry, limits, change, reason):
-    problem = plan_problem(dataclasses.replace(_standing(), **change), geometry, limits)
+def test_absurd_fields_are_refused(robot_model, limits, change, reason):
+    problem = plan_problem(dataclasses.replace(_standing(), **change), robot_model, limits)
     assert problem is not None and reason in problem, problem
 
 

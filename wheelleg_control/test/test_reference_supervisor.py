@@ -15,7 +15,8 @@ from wheelleg_control.plan_check import PlanLimits
 from wheelleg_control.reference_supervisor import (ERROR, OK, WARN, Endpoint, Mode,
                                                    ReferenceSupervisor)
 from wheelleg_control.stop_plan import StopConfig
-from wheelleg_planner.config import PlannerRobot, load_planner_config
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.parameters import load_planner_config
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
 PERIOD_NS = 2_000_000
@@ -29,7 +30,7 @@ def _derived():
     from wheelleg_control.controller_parameters import load_derived_controller
     from wheelleg_description.files import urdf_path
 
-    return load_derived_controller(urdf_path().read_text())
+    return load_derived_controller(RobotModel.from_file(urdf_path()))
 
 
 class Run:
@@ -38,11 +39,11 @@ class Run:
     every 10 ms of sim time) while ``alive``; ``graph``: the body_plan publishers the
     graph shows (checked every 0.5 s of sim time)."""
 
-    def __init__(self, geometry, rtf: float = 1.0) -> None:
+    def __init__(self, robot_model, rtf: float = 1.0) -> None:
         derived = _derived()
         self.limits, self.stop = derived.plan_limits, derived.stop
-        self.geometry, self.rtf = geometry, rtf
-        self.sup = ReferenceSupervisor(self.limits, self.stop, 0.5, geometry)
+        self.robot_model, self.rtf = robot_model, rtf
+        self.sup = ReferenceSupervisor(self.limits, self.stop, 0.5, robot_model)
         self.planner = self.new_planner(0.0)
         self.endpoint = PLANNER
         self.alive = True
@@ -62,7 +63,7 @@ class Run:
         return self.t / self.rtf
 
     def new_planner(self, t: float) -> JumpPlanner:
-        return JumpPlanner(load_planner_config(), PlannerRobot.from_geometry(self.geometry),
+        return JumpPlanner(load_planner_config(), self.robot_model,
                            start_time=t)
 
     def publish(self, planner: JumpPlanner | None = None, publishers=None):
@@ -102,11 +103,11 @@ def assert_no_step(run: Run, since: float = 0.0) -> None:
             f"{field} steps by {np.max(steps):.3g} in one tick"
 
 
-def test_a_silent_planner_brings_the_robot_to_a_controlled_stop(geometry):
+def test_a_silent_planner_brings_the_robot_to_a_controlled_stop(robot_model):
     """At 2 m/s the planner stops speaking: 0.5 s later (wall and sim) the controller
     ramps the speed to 0 with the planner's bounds (3.0 s from 2 m/s), says so at ERROR,
     and stays stopped."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.planner.set_velocity_command(2.0, 0.3, 0.0)
     assert run.publish().accepted
     run.run(4.0)
@@ -129,24 +130,24 @@ def test_a_silent_planner_brings_the_robot_to_a_controlled_stop(geometry):
     assert_no_step(run)
 
 
-def test_a_paused_simulation_or_a_fast_one_is_no_dead_planner(geometry):
+def test_a_paused_simulation_or_a_fast_one_is_no_dead_planner(robot_model):
     """No body_reference for 0.5 s of sim time but 0.1 s of wall (RTF 5), or for 2 s of
     wall while sim time stood still: not silent."""
-    run = Run(geometry, rtf=5.0)
+    run = Run(robot_model, rtf=5.0)
     run.run(1.0)
     run.alive = False
     run.run(0.5)
     assert run.sup.mode == Mode.TRACKING
-    run2 = Run(geometry)
+    run2 = Run(robot_model)
     run2.run(0.2)
     # the simulation pauses: no tick, no reference for 2 s of wall
     assert run2.sup.silence(run2.k * PERIOD_NS, run2.wall + 2.0) is None
 
 
-def test_silent_mid_flight_the_jump_is_flown_before_the_stop(geometry):
+def test_silent_mid_flight_the_jump_is_flown_before_the_stop(robot_model):
     """Killed just before a 0.45 m jump at 2 m/s: the jump is flown as planned, the stop
     begins at its end."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.planner.set_velocity_command(2.0, 0.0, 0.0)
     run.publish()
     run.run(3.0)
@@ -166,11 +167,11 @@ def test_silent_mid_flight_the_jump_is_flown_before_the_stop(geometry):
     assert_no_step(run)
 
 
-def test_the_planner_back_with_its_plan_resumes_without_a_step(geometry):
+def test_the_planner_back_with_its_plan_resumes_without_a_step(robot_model):
     """A planner stalled for 1 s (its plan unchanged, 2 m/s): the controller has begun to
     stop; when the references come again and match the plan it has, it blends back up to
     the plan's 2 m/s within the same bounds and tracks the plan again."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.planner.set_velocity_command(2.0, 0.5, 0.0)
     run.publish()
     run.run(4.0)
@@ -187,11 +188,11 @@ def test_the_planner_back_with_its_plan_resumes_without_a_step(geometry):
     assert_no_step(run)
 
 
-def test_a_restarted_planner_is_followed_once_its_plan_is_in(geometry):
+def test_a_restarted_planner_is_followed_once_its_plan_is_in(robot_model):
     """Killed, then restarted (same node name, new endpoint, revision 1 at rest): its
     references do not match the old plan, so the stop goes on until its plan comes; then
     the controller blends into it and follows its next command, all without a step."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.planner.set_velocity_command(1.5, 0.0, 0.0)
     run.publish()
     run.run(3.0)
@@ -217,12 +218,12 @@ def test_a_restarted_planner_is_followed_once_its_plan_is_in(geometry):
     assert_no_step(run)
 
 
-def test_a_second_publisher_cannot_drive_the_robot(geometry):
+def test_a_second_publisher_cannot_drive_the_robot(robot_model):
     """With a rogue on body_plan: absurd plans are refused by physics (speed 1e6, FLIGHT on
     the ground, vertical acceleration 1e6), a plausible plan that does not continue the
     planner's is refused as not the planner's; the planner's own next plan is accepted;
     status ERROR naming both nodes."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.planner.set_velocity_command(1.0, 0.0, 0.0)
     run.publish()
     run.run(1.0)
@@ -253,10 +254,10 @@ def test_a_second_publisher_cannot_drive_the_robot(geometry):
     assert_no_step(run)
 
 
-def test_plans_of_another_node_are_refused_even_alone(geometry):
+def test_plans_of_another_node_are_refused_even_alone(robot_model):
     """The planner gone, a node of another name alone on body_plan: its plans are not the
     planner's (a restart keeps the node's name)."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.run(0.5)
     other = run.new_planner(run.t)
     other.set_velocity_command(1.0, 0.0, run.t)
@@ -264,10 +265,10 @@ def test_plans_of_another_node_are_refused_even_alone(geometry):
     assert not verdict.accepted and verdict.kind == "publisher"
 
 
-def test_flight_now_while_the_robot_stands_is_refused(geometry):
+def test_flight_now_while_the_robot_stands_is_refused(robot_model):
     """A plan whose jump is under way at the controller's time while it tracked stance:
     nothing took off (the planner's plans take effect ahead of the controller's clock)."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.run(2.0)
     late = run.new_planner(0.0)
     late.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=0.3), 1.7)
@@ -275,10 +276,10 @@ def test_flight_now_while_the_robot_stands_is_refused(geometry):
     assert not verdict.accepted and verdict.kind == "phase" and "nothing took off" in verdict.reason
 
 
-def test_a_planner_that_leaves_the_graph_is_silent(geometry):
+def test_a_planner_that_leaves_the_graph_is_silent(robot_model):
     """A body_reference from someone else goes on, but the planner's body_plan endpoint is
     gone from the graph: silent 0.5 s after the graph check that missed it."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.run(1.0)
     run.graph = []
     run.run(1.1)
@@ -296,10 +297,10 @@ def _offer(run: Run, planner: JumpPlanner, sender: Endpoint, revision: int | Non
                          gid=sender.gid)
 
 
-def test_by_gid_a_strangers_copy_of_the_plan_is_refused(geometry):
+def test_by_gid_a_strangers_copy_of_the_plan_is_refused(robot_model):
     """With GIDs a stranger cannot drive even with the planner's own plan and a higher
     revision; the planner's plans from its GID are taken."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.graph = [PLANNER, ROGUE]
     run.run(0.6)
     run.planner.set_velocity_command(1.0, 0.0, run.t + 0.03)
@@ -311,10 +312,10 @@ def test_by_gid_a_strangers_copy_of_the_plan_is_refused(geometry):
     assert run.series("forward_speed")[-1] == 1.0
 
 
-def test_by_gid_a_restarted_planner_waits_until_the_old_one_is_silent(geometry):
+def test_by_gid_a_restarted_planner_waits_until_the_old_one_is_silent(robot_model):
     """A second endpoint of the planner's node name while the first still speaks: kept,
     judged again at the graph checks; taken once the first is silent (the stop began)."""
-    run = Run(geometry)
+    run = Run(robot_model)
     run.planner.set_velocity_command(1.0, 0.0, 0.0)
     run.publish()
     run.run(2.0)
@@ -334,8 +335,8 @@ def test_by_gid_a_restarted_planner_waits_until_the_old_one_is_silent(geometry):
     assert_no_step(run)
 
 
-def test_by_gid_a_nameless_publisher_is_judged_once_named(geometry):
-    run = Run(geometry)
+def test_by_gid_a_nameless_publisher_is_judged_once_named(robot_model):
+    run = Run(robot_model)
     nameless = Endpoint("", ROGUE.gid)
     run.graph = [PLANNER, nameless]
     other = run.new_planner(0.0)

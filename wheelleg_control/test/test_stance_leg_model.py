@@ -10,14 +10,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_control.stance_leg_model import StanceLegModel
 from wheelleg_description.files import urdf_path
 
 G = 9.81
 M_SHANK, M_THIGH = 1.5, 2.0  # URDF [kg]
 
-_STANCE = RobotGeometry.from_urdf(urdf_path().read_text()).stance_joint_angles(0.85, 0.032)
+_STANCE = RobotModel.from_urdf(urdf_path().read_text()).stance_joint_angles(0.85, 0.032)
 
 #: (pitch, hip, knee) configurations: the simulator's start (level, 0.85 m, axle 0.032 m
 #: ahead of the hip), bent and pitched ones.
@@ -60,7 +60,7 @@ def fd_jacobian(leg, pitch, hip, knee, eps=1e-6):
 
 
 def test_hip_position_hand_geometry(leg):
-    """Axle-rooted geometry: hip = 0.5 (sin th_c + sin(th_c - knee), cos th_c + cos(th_c - knee))
+    """Axle-rooted robot_model: hip = 0.5 (sin th_c + sin(th_c - knee), cos th_c + cos(th_c - knee))
     with th_c = pitch + hip + knee; at pitch 0, hip = -knee/2 it is straight above the axle at
     height 0.5 * 2 cos(knee/2) (knee 1.0: 0.5 * 2 * 0.8775826 = 0.8775826 m)."""
     np.testing.assert_allclose(leg.hip_position(0.0, -0.5, 1.0), [0.0, 0.8775826], atol=1e-7)

@@ -11,7 +11,8 @@ from wheelleg_common.reference import Phase
 from wheelleg_control.plan_check import PlanLimits, plan_problem
 from wheelleg_control.reference_blend import ReferenceBlend
 from wheelleg_control.stop_plan import StopConfig, height_move, speed_ramp, stop_plan
-from wheelleg_planner.config import PlannerRobot, load_planner_config
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.parameters import load_planner_config
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
 DT = 0.002  # control period [s]
@@ -21,7 +22,7 @@ def _derived():
     from wheelleg_control.controller_parameters import load_derived_controller
     from wheelleg_description.files import urdf_path
 
-    return load_derived_controller(urdf_path().read_text())
+    return load_derived_controller(RobotModel.from_file(urdf_path()))
 
 
 @pytest.fixture(scope="module")
@@ -79,14 +80,14 @@ def test_height_move_within_its_bounds(stop):
         assert np.max(np.abs(z[:, 2])) <= stop.max_height_acceleration + 1e-9
 
 
-def _planner(geometry):
-    return JumpPlanner(load_planner_config(), PlannerRobot.from_geometry(geometry))
+def _planner(robot_model):
+    return JumpPlanner(load_planner_config(), robot_model)
 
 
-def test_the_stop_never_cuts_a_jump(geometry, stop, limits):
+def test_the_stop_never_cuts_a_jump(robot_model, stop, limits):
     """Silent mid-flight: the jump is flown to its end as planned, then speed and yaw rate
     ramp to 0 and the torso stays at H0; the result is a plan the controller accepts."""
-    planner = _planner(geometry)
+    planner = _planner(robot_model)
     planner.set_velocity_command(2.0, 0.3, 0.0)
     assert planner.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=0.45),
                                 4.0).accepted
@@ -100,7 +101,7 @@ def test_the_stop_never_cuts_a_jump(geometry, stop, limits):
         a, b = plan.sample(x), stopped.sample(x)
         assert a == b
     assert stopped.phases[-1] == Phase.STANCE and stopped.phase_starts[-1] == end
-    assert plan_problem(stopped, geometry, limits) is None
+    assert plan_problem(stopped, robot_model, limits) is None
     later = np.arange(end, end + 5.0, DT)
     v = np.array([stopped.sample(x).forward_speed for x in later])
     assert v[0] == pytest.approx(plan.sample(end).forward_speed)
@@ -113,8 +114,8 @@ def test_the_stop_never_cuts_a_jump(geometry, stop, limits):
     assert stopped.sample(end + 5.0).wheel_z == -stop.stand_height
 
 
-def test_the_stop_outside_a_jump_begins_now(geometry, stop):
-    planner = _planner(geometry)
+def test_the_stop_outside_a_jump_begins_now(robot_model, stop):
+    planner = _planner(robot_model)
     planner.set_velocity_command(1.0, 0.0, 0.0)
     planner.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=0.3), 4.0)
     stopped, start = stop_plan(planner.reference, 2.0, stop)  # the jump is still to come
@@ -134,12 +135,12 @@ def _blend_run(stop, start_plan: ReferencePlan, target: ReferencePlan, t0: float
     return blend, out, k
 
 
-def test_blend_reaches_a_driving_plan_without_a_step(geometry, stop):
+def test_blend_reaches_a_driving_plan_without_a_step(robot_model, stop):
     """From standing still to a plan at 1.5 m/s turning at 0.5 rad/s: the blend ramps
     speed and yaw rate within the stop's bounds, then tracks the plan itself (the last
     step within the blend's tolerance)."""
     standing = ReferencePlan.standing(0.0, 0.85, 0.0, 0.0)
-    planner = _planner(geometry)
+    planner = _planner(robot_model)
     planner.set_velocity_command(1.5, 0.5, 0.0)
     target = planner.reference
     blend, out, k = _blend_run(stop, standing, target, 5.0, 20.0)
@@ -157,12 +158,12 @@ def test_blend_reaches_a_driving_plan_without_a_step(geometry, stop):
     assert v[-1] == pytest.approx(1.5) and w[-1] == pytest.approx(0.5)
 
 
-def test_blend_from_another_height_and_a_jump_of_the_target_is_not_flown(geometry, stop):
+def test_blend_from_another_height_and_a_jump_of_the_target_is_not_flown(robot_model, stop):
     """Balancing at 0.80 m, then a plan at H0 that jumps 0.3 s later: the height blends
     within its bounds (the wheels stay below the torso) and the blend stays in stance
     through the target's jump, then reaches it."""
     hold = ReferencePlan.standing(0.0, 0.80, 0.0, 0.0)
-    planner = _planner(geometry)
+    planner = _planner(robot_model)
     planner.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=0.3), 0.3)
     target = planner.reference
     blend, out, _ = _blend_run(stop, hold, target, 0.0, 10.0)

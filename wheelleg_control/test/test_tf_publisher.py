@@ -13,7 +13,7 @@ import pytest
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir, read_params_file
-from wheelleg_testing.support import NO_ROS2_CLI, REPO, ros2_cli, ros2_run, ros2_until
+from wheelleg_testing.support import NO_ROS2_CLI, REPO, ros2_cli, ros2_run, ros2_until, project_params
 from wheelleg_description.tf_tree import TfTree
 from wheelleg_description.files import urdf_path
 
@@ -58,16 +58,15 @@ def test_messages_at_tf_rate_with_odometry():
     assert msg is not None and msg.transforms[0].transform.translation.x == 0.0
 
 
-def test_frame_names_are_the_simulators():
-    """controller.yaml odom_frame is sim.yaml's odom_frame (its source), sim.yaml's
-    base_frame is the URDF's root link (the child of odom -> base_link), and its
-    imu_frame is a fixed child of it (on /tf_static): one tree for tf2, RViz, Foxglove."""
+def test_frame_names_are_the_urdfs():
+    """The shared base_frame (config/robot.yaml: the simulator's and the controller's) is
+    the URDF's root link (the child of odom -> base_link) and its imu_frame a fixed child
+    of it (on /tf_static): one tree for tf2, RViz, Foxglove."""
+    shared = read_params_file(config_dir() / "robot.yaml")
     controller = read_params_file(config_dir() / "controller.yaml", "controller")
-    sim = read_params_file(config_dir() / "sim.yaml", "simulator")
     tree = TfTree(urdf_path().read_text())
-    assert controller["odom_frame"] == sim["odom_frame"]
-    assert tree.root_link == sim["base_frame"]
-    assert (sim["base_frame"], sim["imu_frame"]) in [
+    assert tree.root_link == shared["base_frame"]
+    assert (shared["base_frame"], shared["imu_frame"]) in [
         (t.parent, t.child) for t in tree.fixed_transforms()]
     assert controller["frame_prefix"] == ""
 
@@ -150,11 +149,10 @@ def test_live_graph_publishes_tf_and_latched_tf_static(launch, ros_client, ros_d
         TFMessage, "/tf", tf_msgs.append,
         QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
     cfg = config_dir()
-    controller = launch("wheelleg_control.ros.controller_node", "--params-file",
-                        str(cfg / "controller.yaml"), "-p", "require_reference:=false")
+    controller = launch("wheelleg_control.ros.controller_node", *project_params("controller.yaml"), "-p", "require_reference:=false")
     # sim time starts with the controller's first answer: match /tf before it
     ros_client.spin_until(lambda: sub.get_publisher_count() > 0, 30.0, "the /tf publisher")
-    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(cfg / "sim.yaml"),
+    sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", "duration:=1.0")
     rate = read_params_file(cfg / "controller.yaml", "controller")["tf_rate"]
     ros_client.spin_until(lambda: sim.proc.poll() is not None, 60.0, "the simulator's 1 s")

@@ -10,7 +10,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 
 G = 9.81
@@ -165,7 +165,7 @@ def test_com_matches_free_flyer_pinocchio(body, urdf, q):
     """com_position_velocity equals pinocchio.centerOfMass of the URDF with a free flyer
     (base at the origin, at rest; joint rates dq), all masses included. With the torso mass
     of that model (base_link 40 kg + imu_link 0.001 kg lumped = 40.001 kg) it is exact; with
-    the controller's RobotGeometry.torso_mass (40.0 kg, the imu's 1 g left out) it is within
+    the controller's RobotModel.torso_mass (40.0 kg, the imu's 1 g left out) it is within
     1e-5 m (the 1 g at the origin moves the CoM by at most 0.5 m * 1.8e-5)."""
     ff = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer())
     data = ff.createData()
@@ -182,7 +182,7 @@ def test_com_matches_free_flyer_pinocchio(body, urdf, q):
     com, vcom = body.com_position_velocity(base_mass)
     np.testing.assert_allclose(com, data.com[0], atol=1e-12)
     np.testing.assert_allclose(vcom, data.vcom[0], atol=1e-12)
-    geometry_mass = RobotGeometry.from_urdf(urdf).torso_mass
+    geometry_mass = RobotModel.from_urdf(urdf).torso_mass
     com, _ = body.com_position_velocity(geometry_mass)
     np.testing.assert_allclose(com, data.com[0], atol=1e-5)
 

@@ -14,6 +14,7 @@ from wheelleg_control.estimator import Measurements
 from wheelleg_eval.in_process_loop import load_controller_config
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 from wheelleg_control.whole_body_controller import WholeBodyController
+from wheelleg_description.robot_model import RobotModel
 
 G = 9.81
 DT = 0.002
@@ -24,8 +25,8 @@ BENT = np.array([-0.5, 1.0, 0.0, -0.5, 1.0, 0.0])  # axle straight below each hi
 
 
 @pytest.fixture(scope="module")
-def stance_q(geometry) -> np.ndarray:
-    hip, knee, _ = geometry.stance_joint_angles(0.85, 0.032)
+def stance_q(robot_model) -> np.ndarray:
+    hip, knee, _ = robot_model.stance_joint_angles(0.85, 0.032)
     return np.array([hip, knee, 0.0, hip, knee, 0.0])
 
 
@@ -34,7 +35,7 @@ def make_controller(urdf, **flight_changes) -> WholeBodyController:
     if flight_changes:
         config = dataclasses.replace(config,
                                      flight=dataclasses.replace(config.flight, **flight_changes))
-    return WholeBodyController(config, urdf)
+    return WholeBodyController(config, RobotModel.from_urdf(urdf))
 
 
 def reference(phase=Phase.STANCE, height=0.85, vz=0.0, wheel_x=0.0, wheel_z=-0.85, speed=0.0):
@@ -63,14 +64,14 @@ def whole_body_static_torques(urdf, q, wheel_load, specific_force=REST):
     return tau
 
 
-def test_standing_torques_match_whole_body_statics(urdf, geometry, stance_q):
+def test_standing_torques_match_whole_body_statics(urdf, robot_model, stance_q):
     """Standing still at the simulator's start pose (balanced: whole CoM over the axles), the
     controller's stance torques (QP + axle-rooted Eq. 15) equal the torques of the independent
     torso-rooted statics with half the weight on each wheel, 51.001 * 9.81 / 2 = 250.16 N:
     knee -85.504 N m, hip 0.015, wheel 0 (within 0.1 N m); the legs carry the torso's
     40 * 9.81 = 392.4 N (f_1z + f_2z), with no F_x, the two sides alike."""
     controller = make_controller(urdf)
-    static = whole_body_static_torques(urdf, stance_q, geometry.total_mass * G / 2)
+    static = whole_body_static_torques(urdf, stance_q, robot_model.total_mass * G / 2)
     assert static[1] == pytest.approx(-85.504, abs=1e-3)
     for k in range(3):
         out = controller.update(sample(k * DT, stance_q, tau=static), reference())
@@ -99,7 +100,7 @@ def test_roll_loads_the_right_leg_w1(urdf, stance_q):
                             reference())
     x = out.leg_wrenches
     gravity_share = out.virtual_wrench[3] + 15.0
-    mass = controller.geometry.total_mass
+    mass = controller.robot.total_mass
     assert -mass * G * 0.7 * s < gravity_share < -mass * G * 0.5 * s
     assert x[1] - x[4] == pytest.approx(-out.virtual_wrench[3] / 0.15, rel=0.01)
     assert abs(out.torques[4]) > abs(out.torques[1]) + 10.0
@@ -216,13 +217,13 @@ def test_takeoff_phase_is_stance_control(urdf, stance_q):
         assert out.mode == phase and out.qp is not None and out.qp.ok
 
 
-def test_torques_are_clamped_to_urdf_limits(urdf, geometry, stance_q):
+def test_torques_are_clamped_to_urdf_limits(urdf, robot_model, stance_q):
     """A 0.25 m height error asks F_z = 8000 * 0.25 = 2000 N on top of the 392.4 N weight, a
     knee torque of ~ -85.5 * 2392 / 392 = -522 N m: the command is clamped to the knee's
     400 N m and flagged as saturated."""
     controller = make_controller(urdf)
     out = controller.update(sample(0.0, stance_q), reference(height=1.1))
-    limits = np.asarray(geometry.effort_limits)
+    limits = np.asarray(robot_model.effort_limits)
     assert limits.tolist() == [250.0, 400.0, 60.0, 250.0, 400.0, 60.0]
     assert out.saturated
     assert np.all(np.abs(out.torques) <= limits)

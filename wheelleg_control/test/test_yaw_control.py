@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_control.yaw_control import YawControl, YawGains, yaw_inertias
 from wheelleg_description.files import urdf_path
 
@@ -41,8 +41,8 @@ def test_yaw_inertias_from_the_urdf():
     the two legs' masses at the hips' 0.15 m; the torso's share is its own box, moved
     (parallel axes) to the common CoM, which the bent legs put a few cm off the torso's."""
     urdf = urdf_path().read_text()
-    g = RobotGeometry.from_urdf(urdf)
-    whole, torso = yaw_inertias(urdf, g, 0.85, 0.0)
+    g = RobotModel.from_urdf(urdf)
+    whole, torso = yaw_inertias(g, 0.85, 0.0)
     a, b = g.torso_size[0], g.torso_size[1]
     torso_box = g.torso_mass * (a * a + b * b) / 12.0
     legs = (g.total_mass - g.torso_mass) * 0.15 ** 2

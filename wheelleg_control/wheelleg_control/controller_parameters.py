@@ -9,7 +9,7 @@ height_kp``, ...) are 0 = derived; another value overrides the derivation.
 :func:`controller_configs_for` turns the file's parameters and a URDF into the
 ControllerConfig, PlanLimits and StopConfig the cores take.
 
-The masses and inertias (URDF, Pinocchio; ``wheelleg_description.robot_parameters``):
+The masses and inertias (URDF, Pinocchio; ``wheelleg_description.robot_model``):
 
 - height: the torso mass m_b, kp = m_b w^2, kd = 2 zeta m_b w;
 - roll, pitch: the torso's I_xx, I_yy about its CoM;
@@ -24,9 +24,10 @@ The masses and inertias (URDF, Pinocchio; ``wheelleg_description.robot_parameter
 - traction allowance: the torque that spins a wheel up at g / R;
 - f_z_max: a multiple of the vertical leg force the knee's torque limit holds at H0.
 
-The planner's values the controller needs (H0, its ramps and limits: stop.*, plan_limits'
-speeds, the yaw inertia's pose) come from the planner's own derivation for the same URDF
-(config/planner.yaml): one source.
+H0 and the speed, acceleration, jerk and yaw limits the controller needs (stop.*,
+plan_limits' speeds, the yaw inertia's pose) are the robot's motion envelope
+(``RobotModel.envelope``, from the shared settings of config/robot.yaml), as the
+planner's: one source. Gravity and the ground friction are the shared settings'.
 """
 
 from __future__ import annotations
@@ -34,17 +35,16 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
-from wheelleg_description.robot_model import RobotGeometry
-from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
-from wheelleg_description.robot_parameters import (RobotScales, knee_lever, resolve, rounded,
-                                              unchecked, world_gravity)
+from wheelleg_common.params import (dataclass_from_params, read_project_params, resolve,
+                                    rounded, unchecked)
+from wheelleg_common.settings import SharedSettings, shared_settings
 from wheelleg_control.plan_check import PlanLimits
 from wheelleg_control.stop_plan import StopConfig
 from wheelleg_control.whole_body_controller import ControllerConfig
 from wheelleg_control.yaw_control import yaw_inertias
-from wheelleg_planner.config import PlannerConfig, load_planner_parameters, planner_config_for
+from wheelleg_description.envelope import RobotEnvelope
+from wheelleg_description.robot_model import NaturalUnits, RobotModel
 
 
 @dataclass(frozen=True)
@@ -96,10 +96,13 @@ class ControllerDesign:
                 f"load) violated: {self.contact_off_load}, {self.contact_on_load}")
 
 
-#: ``controller.*`` of the params file: ControllerConfig's fields unchecked (a
+#: ControllerConfig fields that are the shared settings' (config/robot.yaml).
+GIVEN_FIELDS: tuple[str, ...] = ("gravity", "ground_friction")
+
+#: ``controller.*`` of the params file: ControllerConfig's own fields unchecked (a
 #: size-dependent one may be 0 = derived) and the design block.
 ControllerParameters = unchecked(ControllerConfig, "ControllerParameters",
-                                 (("design", ControllerDesign),))
+                                 (("design", ControllerDesign),), GIVEN_FIELDS)
 #: ``plan_limits.*`` and ``stop.*``, unchecked (0 = derived).
 PlanLimitsParameters = unchecked(PlanLimits, "PlanLimitsParameters")
 StopParameters = unchecked(StopConfig, "StopParameters")
@@ -112,47 +115,45 @@ class DerivedController:
     controller: ControllerConfig
     plan_limits: PlanLimits
     stop: StopConfig
-    planner: PlannerConfig  # the planner's derivation for the same robot
-    scales: RobotScales
+    envelope: RobotEnvelope  # the robot's envelope they were derived within
+    units: NaturalUnits
     knee_force_at_stand: float  # vertical leg force the knee limit holds at H0 [N]
 
 
 def _pd(mass: float, frequency: float, damping: float) -> tuple[float, float]:
     """(kp, kd) of a PD with natural frequency ``frequency`` [rad/s] and damping ratio
-    ``damping`` on ``mass`` [kg or kg m^2], rounded (robot_parameters.rounded)."""
+    ``damping`` on ``mass`` [kg or kg m^2], rounded (wheelleg_common.params.rounded)."""
     return rounded(mass * frequency ** 2), rounded(2.0 * damping * mass * frequency)
 
 
-def derived_controller_values(design: ControllerDesign, geometry: RobotGeometry,
-                              urdf_xml: str, planner: PlannerConfig
+def derived_controller_values(design: ControllerDesign, robot: RobotModel,
+                              envelope: RobotEnvelope
                               ) -> tuple[dict[str, float], dict[str, float], dict[str, float],
-                                         RobotScales, float]:
-    """(controller, plan_limits, stop) derived values by dotted key, the robot's scales and
-    the knee-held leg force at H0 [N], for the robot of ``urdf_xml`` and the planner's
-    derivation ``planner`` of it."""
-    d, g = design, planner.gravity
-    s = RobotScales.of(geometry, urdf_xml, g)
+                                         NaturalUnits, float]:
+    """(controller, plan_limits, stop) derived values by dotted key, the robot's natural
+    units and the knee-held leg force at H0 [N], for ``robot`` within ``envelope``."""
+    d, g = design, envelope.gravity
+    s = robot.units(g)
     w0 = s.rate
-    ixx, iyy, _ = s.torso_inertia
-    whole_zz, torso_zz = yaw_inertias(urdf_xml, geometry, planner.stand_height, 0.0)
-    track = geometry.track_width
-    reach = geometry.leg_length_for_torso_height(planner.stand_height)
-    knee_force = geometry.effort_limit("knee") / knee_lever(geometry, reach)
-    height_kp, height_kd = _pd(s.torso_mass, d.height_frequency * w0, d.height_damping)
+    ixx, iyy, _ = robot.torso_inertia
+    whole_zz, torso_zz = yaw_inertias(robot, envelope.stand_height, 0.0)
+    track = robot.track_width
+    reach = robot.leg_length_for_torso_height(envelope.stand_height)
+    knee_force = robot.effort_limit("knee") / robot.knee_lever(reach)
+    height_kp, height_kd = _pd(robot.torso_mass, d.height_frequency * w0, d.height_damping)
     roll_kp, roll_kd = _pd(ixx, d.roll_frequency * w0, d.roll_damping)
     pitch_kp, pitch_kd = _pd(iyy, d.pitch_frequency * w0, d.pitch_damping)
-    foot_kp_x, foot_kd_x = _pd(s.leg_mass, d.foot_frequency_x * w0, d.foot_damping_x)
-    foot_kp_z, foot_kd_z = _pd(s.leg_mass, d.foot_frequency_z * w0, d.foot_damping_z)
+    foot_kp_x, foot_kd_x = _pd(robot.leg_mass, d.foot_frequency_x * w0, d.foot_damping_x)
+    foot_kp_z, foot_kd_z = _pd(robot.leg_mass, d.foot_frequency_z * w0, d.foot_damping_z)
     lever = 0.5 * track * track  # axle spring force -> torso yaw moment, per m of scissor
     legs_k, legs_c = _pd(torso_zz / lever, d.legs_frequency * w0, d.legs_damping)
     controller = {
-        "gravity": g,
         "estimator.contact_on": rounded(d.contact_on_load * s.static_wheel_load),
         "estimator.contact_off": rounded(d.contact_off_load * s.static_wheel_load),
         "estimator.contact_height": rounded(d.contact_height * s.length),
         "estimator.contact_rise_speed": rounded(d.contact_rise_speed * s.speed),
         "wrench.speed_lambda": rounded(d.speed_lambda * w0),
-        "wrench.speed_gain": rounded(d.speed_gain * s.torso_mass),
+        "wrench.speed_gain": rounded(d.speed_gain * robot.torso_mass),
         "wrench.switching_gain": rounded(d.switching_gain * s.weight),
         "wrench.switching_gain_max": rounded(d.switching_gain_max * s.weight),
         "wrench.switching_rate": rounded(d.switching_rate * s.total_mass * w0),
@@ -166,78 +167,74 @@ def derived_controller_values(design: ControllerDesign, geometry: RobotGeometry,
         "yaw.rate_gain": rounded(d.yaw_bandwidth * w0 * whole_zz),
         "yaw.integral_gain": rounded(d.yaw_integral * w0 * w0 * whole_zz),
         "yaw.moment_max": rounded(d.yaw_moment_max * s.weight * 0.5 * track),
-        "yaw.inertia_pose_height": planner.stand_height,
+        "yaw.inertia_pose_height": envelope.stand_height,
         "legs.stiffness": legs_k, "legs.damping": legs_c,
         "traction.torque_allowance": rounded(
-            d.torque_allowance * s.wheel_inertia * g / geometry.wheel_radius),
+            d.torque_allowance * robot.wheel_inertia * g / robot.wheel_radius),
         "lean.kp": rounded(d.lean_kp * w0 * w0),
         "lean.kd": rounded(d.lean_kd * w0),
     }
     plan_limits = {
-        "max_forward_speed": planner.max_forward_speed,
-        "max_yaw_rate": planner.max_yaw_rate,
+        "max_forward_speed": envelope.max_forward_speed,
+        "max_yaw_rate": envelope.max_yaw_rate,
         "max_yaw_acceleration": rounded(d.plan_max_yaw_acceleration * g / s.length),
         "max_flight_time": rounded(d.plan_max_flight_time * s.time),
     }
     stop = {
-        "stand_height": planner.stand_height,
-        "max_forward_acceleration": planner.max_forward_acceleration,
-        "max_forward_jerk": planner.max_forward_jerk,
-        "max_yaw_acceleration": planner.max_yaw_acceleration,
+        "stand_height": envelope.stand_height,
+        "max_forward_acceleration": envelope.max_forward_acceleration,
+        "max_forward_jerk": envelope.max_forward_jerk,
+        "max_yaw_acceleration": envelope.max_yaw_acceleration,
         "max_height_speed": rounded(d.stop_max_height_speed * s.speed),
     }
     return controller, plan_limits, stop, s, knee_force
 
 
 def controller_configs_for(controller: ControllerParameters, plan_limits: PlanLimitsParameters,
-                           stop: StopParameters, urdf_xml: str,
-                           planner: PlannerConfig | None = None,
-                           source: str = "controller parameters") -> DerivedController:
-    """The controller's configs for the robot ``urdf_xml``: each 0 of the parameters
-    replaced by its derived value. ``planner``: the planner's config for this robot
-    (default: config/planner.yaml derived for it); the controller's gravity 0 is the
-    planner's (config/sim.yaml world.gravity). ValueError (ParameterError) with the reason
-    if the URDF cannot be controlled or a value is inconsistent."""
-    geometry = RobotGeometry.from_urdf(urdf_xml)
-    if planner is None:
-        gravity = controller.gravity if controller.gravity != 0.0 else None
-        planner = planner_config_for(load_planner_parameters(), geometry, gravity)
-    if controller.gravity not in (0.0, planner.gravity):
-        planner = dataclasses.replace(planner, gravity=controller.gravity)
-    values, limits, stops, scales, knee_force = derived_controller_values(
-        controller.design, geometry, urdf_xml, planner)
+                           stop: StopParameters, robot: RobotModel, envelope: RobotEnvelope,
+                           ground_friction: float, source: str = "controller parameters"
+                           ) -> DerivedController:
+    """The controller's configs for ``robot`` within its ``envelope`` (gravity: the
+    envelope's) on ground of friction ``ground_friction``: each 0 of the parameters
+    replaced by its derived value. ValueError (ParameterError) with the reason if the
+    robot cannot be controlled or a value is inconsistent."""
+    values, limits, stops, units, knee_force = derived_controller_values(
+        controller.design, robot, envelope)
+    given = {"gravity": envelope.gravity, "ground_friction": ground_friction}
     return DerivedController(
         controller=resolve(controller, values, ControllerConfig, skip=("design",),
-                           source=source),
+                           source=source, given=given),
         plan_limits=resolve(plan_limits, limits, PlanLimits, source=source + " plan_limits"),
         stop=resolve(stop, stops, StopConfig, source=source + " stop"),
-        planner=planner, scales=scales, knee_force_at_stand=knee_force)
+        envelope=envelope, units=units, knee_force_at_stand=knee_force)
 
 
-def load_controller_parameters(path: Path | None = None
-                               ) -> tuple[ControllerParameters, PlanLimitsParameters,
-                                          StopParameters]:
-    """``controller.*``, ``plan_limits.*`` and ``stop.*`` of config/controller.yaml (or
-    ``path``), before derivation."""
-    path = path or config_dir() / "controller.yaml"
-    params = read_params_file(path, "controller")
+def controller_parameters(params: dict, source: str = "controller parameters"
+                          ) -> tuple[ControllerParameters, PlanLimitsParameters,
+                                     StopParameters]:
+    """``controller.*``, ``plan_limits.*`` and ``stop.*`` of flat parameters, before
+    derivation."""
     return (
         dataclass_from_params(ControllerParameters, params, prefix="controller.",
-                              source=str(path)),
+                              source=source),
         dataclass_from_params(PlanLimitsParameters, params, prefix="plan_limits.",
-                              source=str(path)),
-        dataclass_from_params(StopParameters, params, prefix="stop.", source=str(path)),
+                              source=source),
+        dataclass_from_params(StopParameters, params, prefix="stop.", source=source),
     )
 
 
-def load_derived_controller(urdf_xml: str, path: Path | None = None,
-                            planner: PlannerConfig | None = None) -> DerivedController:
-    """config/controller.yaml (or ``path``) derived for the robot ``urdf_xml``."""
-    return controller_configs_for(*load_controller_parameters(path), urdf_xml, planner,
-                                  source=str(path or config_dir() / "controller.yaml"))
+def load_derived_controller(robot: RobotModel, settings: SharedSettings | None = None
+                            ) -> DerivedController:
+    """The project's files (config/robot.yaml, controller.yaml) derived for ``robot``,
+    with ``settings`` in place of the shared file's if given."""
+    params = read_project_params("controller")
+    settings = settings or shared_settings(params, source="config/robot.yaml")
+    envelope = robot.envelope(settings.envelope, settings.gravity)
+    return controller_configs_for(*controller_parameters(params, "config/controller.yaml"),
+                                  robot, envelope, settings.ground_friction,
+                                  source="config/controller.yaml")
 
 
 __all__ = ["ControllerDesign", "ControllerParameters", "DerivedController",
            "PlanLimitsParameters", "StopParameters", "controller_configs_for",
-           "derived_controller_values", "load_controller_parameters",
-           "load_derived_controller", "world_gravity"]
+           "controller_parameters", "derived_controller_values", "load_derived_controller"]

@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import Phase
 
@@ -54,11 +54,11 @@ class PlanLimits:
                 raise ValueError(f"plan_limits.{name} must be > 0, got {value}")
 
 
-def reach(geometry: RobotGeometry) -> tuple[float, float]:
+def reach(robot: RobotModel) -> tuple[float, float]:
     """(lowest, highest) torso CoM height [m] the legs can hold on the ground: from a
     deep crouch (hip to axle 20 % of the leg length) to straight legs."""
-    legs = geometry.thigh_length + geometry.shank_length
-    base = geometry.wheel_radius + geometry.torso_size[2] / 2
+    legs = robot.thigh_length + robot.shank_length
+    base = robot.wheel_radius + robot.torso_size[2] / 2
     return base + 0.2 * legs, base + legs
 
 
@@ -126,7 +126,7 @@ def jump_problem(plan: ReferencePlan, limits: PlanLimits) -> str | None:
     return None
 
 
-def plan_problem(plan: ReferencePlan, geometry: RobotGeometry, limits: PlanLimits) -> str | None:
+def plan_problem(plan: ReferencePlan, robot: RobotModel, limits: PlanLimits) -> str | None:
     """Why ``plan`` cannot be tracked, if so: a time too far from the origin, phases that
     do not make jumps (:func:`jump_problem`), a torso height out of the legs' reach on the
     ground, a wheel out of the legs' reach, a vertical or forward acceleration, yaw
@@ -134,7 +134,7 @@ def plan_problem(plan: ReferencePlan, geometry: RobotGeometry, limits: PlanLimit
     problem = _time_problem(plan) or jump_problem(plan, limits)
     if problem is not None:
         return problem
-    low, high = reach(geometry)
+    low, high = reach(robot)
     for start, end, c in plan.torso_height.segments():
         lo, hi, accel = cubic_extremes(c, end - start)
         if not accel <= limits.max_vertical_acceleration:
@@ -152,7 +152,7 @@ def plan_problem(plan: ReferencePlan, geometry: RobotGeometry, limits: PlanLimit
             return (f"wheel_z {lo:.3f} to {hi:.3f} m at t = {start:.3f} s: the wheel "
                     f"{-hi:.3f}-{-lo:.3f} m below the torso CoM is outside the legs' reach "
                     f"[{low:.2f}, {high:.2f}] m")
-    legs = geometry.thigh_length + geometry.shank_length
+    legs = robot.thigh_length + robot.shank_length
     problem = _value_problem("wheel_x", plan.wheel_x, legs, "m")
     if problem is not None:
         return problem

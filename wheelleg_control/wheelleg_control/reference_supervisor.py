@@ -43,7 +43,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.plan import ReferencePlan
 from wheelleg_common.publisher_id import gid_bytes
 from wheelleg_common.reference import BodyReferenceSample, Phase
@@ -51,7 +51,7 @@ from wheelleg_control.plan_check import PlanLimits, phase_problem, plan_problem
 from wheelleg_control.reference_blend import ReferenceBlend
 from wheelleg_control.stop_plan import StopConfig, stop_plan, stop_tail
 
-OK, WARN, ERROR = 0, 1, 2  # WbcStatus / DiagnosticStatus levels
+from wheelleg_common.levels import ERROR, OK, WARN  # noqa: F401 (re-exported)
 #: Two samples agree when every value is within this (and each rate within 100 x it).
 AGREE = 1e-6
 #: A plan refused only for a publisher the ROS graph cannot name yet (its node's
@@ -138,8 +138,8 @@ class ReferenceSupervisor:
     (sim time in the graph), ``wall`` seconds of a monotonic clock."""
 
     def __init__(self, limits: PlanLimits, stop: StopConfig, planner_timeout: float,
-                 geometry: RobotGeometry) -> None:
-        self.limits, self.stop, self.geometry = limits, stop, geometry
+                 robot: RobotModel) -> None:
+        self.limits, self.stop, self.robot = limits, stop, robot
         self.timeout = planner_timeout
         self.planner: TimedPlan | None = None  # the planner's newest accepted plan
         self.planner_id: Endpoint | None = None
@@ -185,7 +185,7 @@ class ReferenceSupervisor:
         the graph yet; a second node of the planner's name while the first still
         speaks) is kept for :meth:`graph` to judge again (``final``: no more waiting):
         neither accepted nor refused (kind '')."""
-        problem = plan_problem(plan, self.geometry, self.limits)
+        problem = plan_problem(plan, self.robot, self.limits)
         if problem is not None:
             return Verdict(False, "limits", problem)
         new = TimedPlan(plan, origin_ns, revision)

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurements, StateEstimator
 from wheelleg_control.lean_balance import LeanGains, lean_balance_torque
@@ -86,12 +86,14 @@ class ControlOutput:
 class WholeBodyController:
     """Estimator + Eq. 12-19; call :meth:`update` once per control period."""
 
-    def __init__(self, config: ControllerConfig, urdf_xml: str) -> None:
+    def __init__(self, config: ControllerConfig, robot: RobotModel) -> None:
+        """The controller of ``robot`` (read from its URDF: its Pinocchio models are built
+        from ``robot.urdf_xml``)."""
         self.config = config
-        self.geometry = RobotGeometry.from_urdf(urdf_xml)
-        g = self.geometry
-        self.body_model = TorsoFrameModel(urdf_xml, g.wheel_radius)
-        self.leg_model = StanceLegModel(urdf_xml)
+        self.robot = robot
+        g = robot
+        self.body_model = TorsoFrameModel(robot.urdf_xml, g.wheel_radius)
+        self.leg_model = StanceLegModel(robot.urdf_xml)
         self.estimator = StateEstimator(config.estimator, self.body_model, config.gravity,
                                         g.torso_mass)
         self.wrench_law = VirtualWrenchLaw(config.wrench, g.torso_mass)
@@ -99,7 +101,7 @@ class WholeBodyController:
         self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip),
                                       config.ground_friction)
         # the wheels stand below the hips (URDF): the track is the hips' spacing
-        whole_zz, torso_zz = yaw_inertias(urdf_xml, g, config.yaw.inertia_pose_height, 0.0)
+        whole_zz, torso_zz = yaw_inertias(robot, config.yaw.inertia_pose_height, 0.0)
         self.yaw = YawControl(config.yaw, whole_zz, torso_zz, left_hip[1] - right_hip[1],
                               g.wheel_radius)
         self.effort_limits = np.asarray(g.effort_limits)
@@ -184,7 +186,7 @@ class WholeBodyController:
 
     def _lateral_moment(self, est: EstimatedState, lateral_acceleration: float) -> float:
         """roll_balance.lateral_moment of the present pose: N_x_ff [N m]."""
-        g = self.geometry
+        g = self.robot
         model = self.body_model
         com, _ = model.com_position_velocity(g.torso_mass)
         left, right = model.leg_kinematics(LEFT).axle, model.leg_kinematics(RIGHT).axle
@@ -201,13 +203,13 @@ class WholeBodyController:
         measured one: fed back through the wheel torque, the measured axle acceleration
         closes an algebraic loop that is unstable (a +-33 m/s^2 limit cycle with the
         wheel torque saturating, measured in the in-process loop)."""
-        b = torso_frame_b(wrench, est.pitch, self.geometry.torso_mass, self.config.gravity)
+        b = torso_frame_b(wrench, est.pitch, self.robot.torso_mass, self.config.gravity)
         n_z = float(b[5])
         b[5] = 0.0  # the legs carry the torso along (leg_symmetry): no differential f_x
         result = self.qp.solve(b)
         x = result.x
         c, s = math.cos(est.pitch), math.sin(est.pitch)
-        g = self.geometry
+        g = self.robot
         balance = lean_balance_torque(
             self.config.lean, est.lean, est.lean_rate, est.com_height, axle_acceleration,
             g.total_mass, g.wheel_radius, self.config.gravity)

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 
 
 @dataclass(frozen=True)
@@ -49,15 +49,15 @@ class YawGains:
                 raise ValueError(f"yaw gain {name} must be >= 0, got {value}")
 
 
-def yaw_inertias(urdf_xml: str, geometry: RobotGeometry, torso_height: float,
-                 wheel_x: float) -> tuple[float, float]:
+def yaw_inertias(robot: RobotModel, torso_height: float, wheel_x: float
+                 ) -> tuple[float, float]:
     """(whole robot, torso) yaw inertia about the whole robot's CoM [kg m^2], at the stance
     pose with the torso CoM ``torso_height`` [m] above the ground and the axles
     ``wheel_x`` [m] ahead of the hips (Pinocchio's centroidal composite inertia)."""
-    model = pin.buildModelFromXML(urdf_xml, pin.JointModelFreeFlyer())
+    model = pin.buildModelFromXML(robot.urdf_xml, pin.JointModelFreeFlyer())
     data = model.createData()
     q = pin.neutral(model)
-    hip, knee, _ = geometry.stance_joint_angles(torso_height, wheel_x)
+    hip, knee, _ = robot.stance_joint_angles(torso_height, wheel_x)
     for side in ("left", "right"):
         q[model.joints[model.getJointId(f"{side}_hip")].idx_q] = hip
         q[model.joints[model.getJointId(f"{side}_knee")].idx_q] = knee

@@ -10,7 +10,7 @@ import pinocchio
 import pybullet as pb
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
 from wheelleg_description.files import urdf_path
 
@@ -40,53 +40,53 @@ def test_urdf_path_is_the_source_tree_copy() -> None:
     assert path.parent.name == "urdf" and path.parent.parent.name == "wheelleg_description"
 
 
-def test_torso_mass_and_box(geometry: RobotGeometry, model: pinocchio.Model) -> None:
+def test_torso_mass_and_box(robot_model: RobotModel, model: pinocchio.Model) -> None:
     """Torso: 40 kg box 0.20 x 0.30 x 0.20 m with its CoM at the base_link origin."""
-    assert geometry.torso_mass == pytest.approx(40.0)
-    assert geometry.torso_size == pytest.approx((0.20, 0.30, 0.20))
+    assert robot_model.torso_mass == pytest.approx(40.0)
+    assert robot_model.torso_size == pytest.approx((0.20, 0.30, 0.20))
     base = model.inertias[model.getJointId("root_joint")]
     # The IMU link (1 g) is fixed to the torso: Pinocchio lumps it into the base body.
     assert base.mass == pytest.approx(40.0, abs=2e-3)
     assert np.allclose(base.lever, 0.0)
 
 
-def test_link_masses_and_total(geometry: RobotGeometry, model: pinocchio.Model) -> None:
+def test_link_masses_and_total(robot_model: RobotModel, model: pinocchio.Model) -> None:
     """Thigh 2 kg, shank 1.5 kg, wheel 2 kg; the total agrees with Pinocchio's."""
-    assert (geometry.thigh_mass, geometry.shank_mass, geometry.wheel_mass) == pytest.approx(
+    assert (robot_model.thigh_mass, robot_model.shank_mass, robot_model.wheel_mass) == pytest.approx(
         (2.0, 1.5, 2.0)
     )
-    assert geometry.total_mass == pytest.approx(pinocchio.computeTotalMass(model))
-    assert geometry.total_mass == pytest.approx(40.0 + 2 * (2.0 + 1.5 + 2.0), abs=2e-3)
-    assert geometry.wheel_inertia == pytest.approx(0.5 * 2.0 * 0.15**2)
+    assert robot_model.total_mass == pytest.approx(pinocchio.computeTotalMass(model))
+    assert robot_model.total_mass == pytest.approx(40.0 + 2 * (2.0 + 1.5 + 2.0), abs=2e-3)
+    assert robot_model.wheel_inertia == pytest.approx(0.5 * 2.0 * 0.15**2)
 
 
-def test_leg_lengths_and_wheel_radius(geometry: RobotGeometry, model: pinocchio.Model) -> None:
+def test_leg_lengths_and_wheel_radius(robot_model: RobotModel, model: pinocchio.Model) -> None:
     """L1 = L2 = 0.5 m along -z of the parent link (Pinocchio joint placements), R = 0.15 m."""
-    assert geometry.thigh_length == pytest.approx(0.5)
-    assert geometry.shank_length == pytest.approx(0.5)
-    assert geometry.wheel_radius == pytest.approx(0.15)
+    assert robot_model.thigh_length == pytest.approx(0.5)
+    assert robot_model.shank_length == pytest.approx(0.5)
+    assert robot_model.wheel_radius == pytest.approx(0.15)
     for side in LEG_SIDES:
         knee = model.jointPlacements[model.getJointId(f"{side}_knee")].translation
         axle = model.jointPlacements[model.getJointId(f"{side}_wheel")].translation
         assert np.allclose(knee, (0.0, 0.0, -0.5)) and np.allclose(axle, (0.0, 0.0, -0.5))
 
 
-def test_hips_at_the_torso_bottom_edges(geometry: RobotGeometry, model: pinocchio.Model) -> None:
+def test_hips_at_the_torso_bottom_edges(robot_model: RobotModel, model: pinocchio.Model) -> None:
     """Hips at (0, +-w/2, -h/2) from the torso CoM, left at y > 0 (forward kinematics)."""
     data = model.createData()
     pinocchio.forwardKinematics(model, data, pinocchio.neutral(model))
-    _, w, h = geometry.torso_size
+    _, w, h = robot_model.torso_size
     for side, sign in zip(LEG_SIDES, (1.0, -1.0)):
         hip = data.oMi[model.getJointId(f"{side}_hip")].translation
         assert np.allclose(hip, (0.0, sign * w / 2, -h / 2))
-    assert geometry.hip_offsets == (
+    assert robot_model.hip_offsets == (
         pytest.approx((0.0, w / 2, -h / 2)),
         pytest.approx((0.0, -w / 2, -h / 2)),
     )
 
 
 def test_fully_extended_torso_top_at_1_35_m(
-    geometry: RobotGeometry, model: pinocchio.Model
+    robot_model: RobotModel, model: pinocchio.Model
 ) -> None:
     """All joints at 0, wheels on the ground: the top of the torso is 1.35 m high.
 
@@ -97,27 +97,27 @@ def test_fully_extended_torso_top_at_1_35_m(
     pinocchio.framesForwardKinematics(model, data, pinocchio.neutral(model))
     axles = [data.oMf[_frame(model, f"{s}_wheel_link")].translation for s in LEG_SIDES]
     base = data.oMf[_frame(model, "base_link")].translation
-    ground = min(axle[2] for axle in axles) - geometry.wheel_radius
-    top = base[2] + geometry.torso_size[2] / 2
+    ground = min(axle[2] for axle in axles) - robot_model.wheel_radius
+    top = base[2] + robot_model.torso_size[2] / 2
     assert top - ground == pytest.approx(1.35)
     assert all(abs(axle[0]) < 1e-12 for axle in axles)  # straight down
 
 
-def test_limits_present_and_positive(geometry: RobotGeometry, urdf_xml: str) -> None:
+def test_limits_present_and_positive(robot_model: RobotModel, urdf_xml: str) -> None:
     """Every joint has positive effort and speed limits; hip/knee ranges hold the crouch."""
-    assert geometry.effort_limits == (250.0, 400.0, 60.0, 250.0, 400.0, 60.0)
-    assert geometry.velocity_limits == (20.0, 20.0, 60.0, 20.0, 20.0, 60.0)
+    assert robot_model.effort_limits == (250.0, 400.0, 60.0, 250.0, 400.0, 60.0)
+    assert robot_model.velocity_limits == (20.0, 20.0, 60.0, 20.0, 20.0, 60.0)
     for i, name in enumerate(JOINT_NAMES):
-        assert geometry.effort_limits[i] > 0 and geometry.velocity_limits[i] > 0
-        assert geometry.position_lower[i] < geometry.position_upper[i]
+        assert robot_model.effort_limits[i] > 0 and robot_model.velocity_limits[i] > 0
+        assert robot_model.position_lower[i] < robot_model.position_upper[i]
         if name.endswith("wheel"):
-            assert math.isinf(geometry.position_lower[i]) and math.isinf(geometry.position_upper[i])
+            assert math.isinf(robot_model.position_lower[i]) and math.isinf(robot_model.position_upper[i])
         else:
-            assert geometry.position_lower[i] <= 0.0 <= geometry.position_upper[i]
+            assert robot_model.position_lower[i] <= 0.0 <= robot_model.position_upper[i]
     knee = JOINT_NAMES.index("left_knee")
-    assert geometry.position_upper[knee] >= 2.6  # the crouch bends the knee to ~2.6 rad
+    assert robot_model.position_upper[knee] >= 2.6  # the crouch bends the knee to ~2.6 rad
     crouch_hip = -2.6 / 2  # wheel under the hip, L1 = L2
-    assert geometry.position_lower[JOINT_NAMES.index("left_hip")] <= crouch_hip
+    assert robot_model.position_lower[JOINT_NAMES.index("left_hip")] <= crouch_hip
     root = ET.fromstring(urdf_xml)
     links = {e.get("name") for e in root.iter("link")}
     joints = {e.get("name") for e in root.iter("joint")}
@@ -127,11 +127,11 @@ def test_limits_present_and_positive(geometry: RobotGeometry, urdf_xml: str) -> 
 @pytest.mark.parametrize("height", [0.85, 1.0, 0.70])
 @pytest.mark.parametrize("wheel_x", [0.0, 0.05, -0.04])
 def test_stance_ik_places_the_axle(
-    geometry: RobotGeometry, model: pinocchio.Model, height: float, wheel_x: float
+    robot_model: RobotModel, model: pinocchio.Model, height: float, wheel_x: float
 ) -> None:
     """stance_joint_angles puts the axle wheel_x ahead of the hip and the torso CoM at the
     requested height above the ground, with the knee forward of the hip-axle line."""
-    hip, knee, wheel = geometry.stance_joint_angles(height, wheel_x)
+    hip, knee, wheel = robot_model.stance_joint_angles(height, wheel_x)
     assert wheel == 0.0 and hip < 0.0 < knee
     angles = {f"{s}_{j}": a for s in LEG_SIDES for j, a in (("hip", hip), ("knee", knee))}
     data = model.createData()
@@ -141,26 +141,26 @@ def test_stance_ik_places_the_axle(
         knee_pos = data.oMi[model.getJointId(f"{side}_knee")].translation
         axle = data.oMf[_frame(model, f"{side}_wheel_link")].translation
         assert axle[0] - hip_pos[0] == pytest.approx(wheel_x, abs=1e-9)
-        assert 0.0 - (axle[2] - geometry.wheel_radius) == pytest.approx(height, abs=1e-9)
+        assert 0.0 - (axle[2] - robot_model.wheel_radius) == pytest.approx(height, abs=1e-9)
         # The knee lies ahead (+x) of the hip-axle line, at the knee's height.
         line_x = hip_pos[0] + (axle[0] - hip_pos[0]) * (knee_pos[2] - hip_pos[2]) / (
             axle[2] - hip_pos[2]
         )
         assert knee_pos[0] > line_x + 0.1
-    assert geometry.leg_length_for_torso_height(height, wheel_x) == pytest.approx(
+    assert robot_model.leg_length_for_torso_height(height, wheel_x) == pytest.approx(
         np.linalg.norm(axle - hip_pos)
     )
 
 
-def test_stance_ik_rejects_unreachable_heights(geometry: RobotGeometry) -> None:
+def test_stance_ik_rejects_unreachable_heights(robot_model: RobotModel) -> None:
     """A torso higher than the extended leg, or below the crouch limit, is a ValueError."""
     with pytest.raises(ValueError, match="reaches"):
-        geometry.stance_joint_angles(1.30)
+        robot_model.stance_joint_angles(1.30)
     with pytest.raises(ValueError, match="limits"):
-        geometry.stance_joint_angles(0.26)
+        robot_model.stance_joint_angles(0.26)
 
 
-def test_pybullet_reads_the_same_inertials(geometry: RobotGeometry) -> None:
+def test_pybullet_reads_the_same_inertials(robot_model: RobotModel) -> None:
     """PyBullet (URDF_USE_INERTIA_FROM_FILE) sees the URDF masses; the IMU link is light."""
     client = pb.connect(pb.DIRECT)
     try:
@@ -175,10 +175,10 @@ def test_pybullet_reads_the_same_inertials(geometry: RobotGeometry) -> None:
         masses["base_link"] = pb.getDynamicsInfo(robot, -1, physicsClientId=client)[0]
     finally:
         pb.disconnect(physicsClientId=client)
-    assert masses["base_link"] == pytest.approx(geometry.torso_mass)
+    assert masses["base_link"] == pytest.approx(robot_model.torso_mass)
     assert masses["imu_link"] < 0.01
     for side in LEG_SIDES:
-        assert masses[f"{side}_thigh"] == pytest.approx(geometry.thigh_mass)
-        assert masses[f"{side}_shank"] == pytest.approx(geometry.shank_mass)
-        assert masses[f"{side}_wheel_link"] == pytest.approx(geometry.wheel_mass)
-    assert sum(masses.values()) == pytest.approx(geometry.total_mass)
+        assert masses[f"{side}_thigh"] == pytest.approx(robot_model.thigh_mass)
+        assert masses[f"{side}_shank"] == pytest.approx(robot_model.shank_mass)
+        assert masses[f"{side}_wheel_link"] == pytest.approx(robot_model.wheel_mass)
+    assert sum(masses.values()) == pytest.approx(robot_model.total_mass)

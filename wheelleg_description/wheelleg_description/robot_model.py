@@ -1,33 +1,84 @@
-"""Robot geometry, masses and joint limits read from the wheelleg URDF.
+"""The robot model: one description of the wheeled biped, read from its URDF (no rclpy).
 
-The URDF (``wheelleg_description/urdf/wheelleg.urdf``) is the single source of these numbers;
-:class:`RobotGeometry` reads shape sizes, joint origins and limits with ``xml.etree`` and
-the link masses through Pinocchio, so that the simulator, the planner and the controller
-all use the same values.
+The URDF (``wheelleg_description/urdf/wheelleg.urdf`` by default) is the single source
+of the robot's numbers; :class:`RobotModel` holds them (read by
+:func:`~wheelleg_description.urdf_reader.read_urdf`) and what follows from them: the
+legs' kinematics and reach, the leg-momentum factor kappa of the whole-body jump, the
+robot's natural units (:class:`NaturalUnits`) and its motion envelope
+(:meth:`RobotModel.envelope`). The simulator, the planner, the controller and the
+evaluation tools all use this one model.
 
 Frames (REP-103): torso frame ``base_link`` at the torso CoM, x forward, y left, z up.
 Joint angles: every joint turns about +y; the knee bends forward (knee >= 0) and, with the
 wheel below the hip, the hip angle is negative. A positive wheel rotation rolls forward.
+
+Natural units (dimensional analysis, gravity g): length L = L1 + L2 (thigh + shank: hip
+to axle with the leg straight), time sqrt(L / g), rate sqrt(g / L), speed sqrt(g L),
+acceleration g, force M g (M the whole robot's mass), torque M g L, static wheel load
+M g / 2. Size-dependent parameters are given in these units and derived for each robot,
+rounded to 6 significant digits (``wheelleg_common.params.rounded``) so that the default
+robot (L = 1 m, M = 51 kg) gets the project's tuned figures exactly.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-import xml.etree.ElementTree as ET
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
 
+import numpy as np
 import pinocchio
 
-from wheelleg_common.joints import JOINT_NAMES, LEG_JOINTS, LEG_SIDES
+from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.params import rounded
+from wheelleg_common.settings import EnvelopeSettings
+from wheelleg_description.envelope import RobotEnvelope
+from wheelleg_description.urdf_reader import read_urdf
 
 Vec3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
-class RobotGeometry:
-    """Dimensions [m], masses [kg] and limits of the robot, as the URDF states them.
+class NaturalUnits:
+    """The natural units of a robot under gravity (see the module docstring)."""
 
-    torso_mass: torso (``base_link``) mass [kg].
+    gravity: float  # g [m/s^2]
+    length: float  # L = L1 + L2 [m]
+    total_mass: float  # M [kg]
+
+    @property
+    def time(self) -> float:
+        """sqrt(L / g) [s]."""
+        return math.sqrt(self.length / self.gravity)
+
+    @property
+    def rate(self) -> float:
+        """sqrt(g / L) [1/s]: the pendulum rate of the leg length."""
+        return math.sqrt(self.gravity / self.length)
+
+    @property
+    def speed(self) -> float:
+        """sqrt(g L) [m/s] (a speed over this is a Froude number)."""
+        return math.sqrt(self.gravity * self.length)
+
+    @property
+    def weight(self) -> float:
+        """M g [N]."""
+        return self.total_mass * self.gravity
+
+    @property
+    def static_wheel_load(self) -> float:
+        """M g / 2 [N]: what each wheel carries standing still."""
+        return 0.5 * self.weight
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """Dimensions [m], masses [kg], inertias [kg m^2] and limits of the robot.
+
+    torso_mass: torso (``base_link``) mass, the link alone [kg].
     torso_size: torso collision box (L, w, h) along x, y, z [m] (zeros if not a box).
     thigh_length: L1, hip axis to knee axis [m].
     shank_length: L2, knee axis to wheel axle [m].
@@ -36,11 +87,15 @@ class RobotGeometry:
         ``LEG_SIDES`` order (left, right).
     thigh_mass, shank_mass, wheel_mass: mass of one thigh / shank / wheel [kg].
     wheel_inertia: inertia of one wheel about its axle [kg m^2].
-    total_mass: mass of the whole robot [kg].
+    total_mass: mass of the whole robot, every link (sensor links too) [kg].
+    torso_inertia: (Ixx, Iyy, Izz) of the torso and what is fixed to it, about its CoM,
+        the torso frame's axes [kg m^2].
     effort_limits: |torque| limits [N m], ``JOINT_NAMES`` order.
     velocity_limits: |speed| limits [rad/s], ``JOINT_NAMES`` order.
     position_lower, position_upper: angle limits [rad], ``JOINT_NAMES`` order
         (-inf / inf for the continuous wheel joints).
+    urdf_xml: the URDF text it was read from ('' for a model made by hand), for the
+        Pinocchio models of the cores.
     """
 
     torso_mass: float
@@ -54,116 +109,25 @@ class RobotGeometry:
     wheel_mass: float
     wheel_inertia: float
     total_mass: float
+    torso_inertia: Vec3
     effort_limits: tuple[float, ...]
     velocity_limits: tuple[float, ...]
     position_lower: tuple[float, ...]
     position_upper: tuple[float, ...]
+    urdf_xml: str = field(default="", repr=False, compare=False)
 
     @classmethod
-    def from_urdf(cls, urdf_xml: str) -> RobotGeometry:
-        """Parse a wheeled-biped URDF text.
+    def from_urdf(cls, urdf_xml: str) -> RobotModel:
+        """The model of the URDF text ``urdf_xml``; ValueError with the reason for a robot
+        the planner and the controller cannot control (urdf_reader.read_urdf)."""
+        return cls(**read_urdf(urdf_xml), urdf_xml=urdf_xml)
 
-        ValueError, with the reason, for a robot the planner and the controller cannot
-        control: not XML, a joint or link of :data:`JOINT_NAMES` missing (or not the
-        chain base_link -> thigh -> shank -> wheel link), a joint type other than
-        revolute hip/knee and continuous wheel, an axis other than +y, a knee or wheel
-        joint not straight below its parent joint, a wheel without a round collision
-        shape, or legs that are not mirror images of each other.
-        """
-        try:
-            root = ET.fromstring(urdf_xml)
-        except ET.ParseError as exc:
-            raise ValueError(f"the URDF is not XML: {exc}") from exc
-        links = {link.get("name"): link for link in root.iter("link")}
-        joints = {joint.get("name"): joint for joint in root.iter("joint")}
-        _check_structure(links, joints)
-        model = pinocchio.buildModelFromXML(urdf_xml, pinocchio.JointModelFreeFlyer())
+    @classmethod
+    def from_file(cls, path: str | Path) -> RobotModel:
+        """The model of the URDF file ``path``."""
+        return cls.from_urdf(Path(path).read_text())
 
-        def joint(name: str) -> ET.Element:
-            return joints[name]
-
-        def link(name: str) -> ET.Element:
-            if name not in links:
-                raise ValueError(f"URDF has no link '{name}'")
-            return links[name]
-
-        def body_mass(name: str) -> float:
-            """Mass of the link ``name`` moved by a joint: Pinocchio lumps the links fixed
-            to it into that joint's inertia and keeps their own on the fixed-joint frames."""
-            frame_id = model.getFrameId(name, pinocchio.FrameType.BODY)
-            if frame_id == len(model.frames):
-                raise ValueError(f"Pinocchio model has no body '{name}'")
-            parent = model.frames[frame_id].parentJoint
-            lumped = sum(
-                f.inertia.mass
-                for f in model.frames
-                if f.type == pinocchio.FrameType.FIXED_JOINT and f.parentJoint == parent
-            )
-            return float(model.inertias[parent].mass - lumped)
-
-        limits = [(joint(name), _element(joint(name), "limit")) for name in JOINT_NAMES]
-
-        def position_limit(bound: str, infinite: float) -> tuple[float, ...]:
-            return tuple(
-                infinite if j.get("type") == "continuous" else _number(lim, bound)
-                for j, lim in limits
-            )
-
-        def wheel_radius(side: str) -> float:
-            # The collision shape (sphere or cylinder) carries the rolling radius.
-            shape = link(f"{side}_wheel_link").find("collision/geometry/*[@radius]")
-            if shape is None:
-                raise ValueError(f"wheel link '{side}_wheel_link' has no collision sphere or "
-                                 "cylinder (its radius is the rolling radius)")
-            return _number(shape, "radius")
-
-        per_side = {
-            side: {
-                "thigh_length": -_origin(joint(f"{side}_knee"))[2],
-                "shank_length": -_origin(joint(f"{side}_wheel"))[2],
-                "wheel_radius": wheel_radius(side),
-                "thigh_mass": body_mass(f"{side}_thigh"),
-                "shank_mass": body_mass(f"{side}_shank"),
-                "wheel_mass": body_mass(f"{side}_wheel_link"),
-                # The wheel axle is the wheel link's y axis (all joints are pitch joints).
-                "wheel_inertia": _number(_element(link(f"{side}_wheel_link"),
-                                                  "inertial/inertia"), "iyy"),
-            }
-            for side in LEG_SIDES
-        }
-        hip_offsets = tuple(_origin(joint(f"{side}_hip")) for side in LEG_SIDES)
-        effort = tuple(_number(lim, "effort") for _, lim in limits)
-        velocity = tuple(_number(lim, "velocity") for _, lim in limits)
-        lower, upper = position_limit("lower", -math.inf), position_limit("upper", math.inf)
-        _check_symmetry(per_side, hip_offsets, (effort, velocity, lower, upper))
-        left = per_side[LEG_SIDES[0]]
-        for name in ("thigh_length", "shank_length", "wheel_radius"):
-            if not left[name] > 0.0:
-                raise ValueError(f"{name} must be > 0 m (the joint origins along -z of the "
-                                 f"parent link), got {left[name]}")
-        if not hip_offsets[0][1] > 0.0:
-            raise ValueError(f"the left hip must be on the left (+y) of the torso CoM, got "
-                             f"y = {hip_offsets[0][1]} m")
-        for name, value in zip(JOINT_NAMES, effort):
-            if not value > 0.0:
-                raise ValueError(f"joint '{name}': effort limit must be > 0 N m, got {value}")
-        return cls(
-            torso_mass=body_mass("base_link"),
-            torso_size=_torso_box(link("base_link")),
-            thigh_length=left["thigh_length"],
-            shank_length=left["shank_length"],
-            wheel_radius=left["wheel_radius"],
-            hip_offsets=hip_offsets,
-            thigh_mass=left["thigh_mass"],
-            shank_mass=left["shank_mass"],
-            wheel_mass=left["wheel_mass"],
-            wheel_inertia=left["wheel_inertia"],
-            total_mass=float(sum(inertia.mass for inertia in model.inertias)),
-            effort_limits=effort,
-            velocity_limits=velocity,
-            position_lower=lower,
-            position_upper=upper,
-        )
+    # -- geometry ------------------------------------------------------------------------
 
     @property
     def hip_drop(self) -> float:
@@ -182,35 +146,98 @@ class RobotGeometry:
         wheels stand below the hips)."""
         return self.hip_offsets[0][1] - self.hip_offsets[1][1]
 
+    def effort_limit(self, joint: str) -> float:
+        """The weaker side's |torque| limit of ``joint`` ('hip', 'knee' or 'wheel') [N m]."""
+        return min(lim for name, lim in zip(JOINT_NAMES, self.effort_limits)
+                   if name.endswith("_" + joint))
+
+    @property
+    def knee_torque_limit(self) -> float:
+        """The weaker knee's |torque| limit [N m]."""
+        return self.effort_limit("knee")
+
+    # -- masses --------------------------------------------------------------------------
+
     @property
     def leg_mass(self) -> float:
         """One leg: thigh + shank + wheel [kg]."""
         return self.thigh_mass + self.shank_mass + self.wheel_mass
 
+    @property
+    def torso_and_legs_mass(self) -> float:
+        """The torso and both legs [kg]: the mass of the planner's jump model (the sensor
+        links, 1 g on the default robot, left out)."""
+        return self.torso_mass + 2.0 * self.leg_mass
+
+    @property
+    def leg_momentum_factor(self) -> float:
+        """kappa = m_legs rho / M: the whole CoM moves by kappa times the wheel's vertical
+        motion relative to the torso (0: massless legs, the paper's Eq. 8).
+
+        Folding the leg with the wheel under the hip (L1 = L2, CoMs mid-link), the knee is
+        half-way down, so the thigh's CoM moves 1/4, the shank's 3/4 and the wheel's all of
+        the wheel's vertical motion relative to the torso; two legs: kappa =
+        2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M (exact for L1 = L2; the planner's
+        whole_body.com_offset gives the general case). On the ground (wheel still, torso
+        moving) the whole CoM moves by 1 - kappa times the torso's motion."""
+        return 2.0 * (self.thigh_mass / 4 + 3 * self.shank_mass / 4
+                      + self.wheel_mass) / self.torso_and_legs_mass
+
+    def units(self, gravity: float) -> NaturalUnits:
+        """The robot's natural units under ``gravity`` [m/s^2]."""
+        return NaturalUnits(gravity=gravity, length=self.leg_length,
+                            total_mass=self.total_mass)
+
+    # -- leg kinematics ------------------------------------------------------------------
+
     def axle_in_torso(self, side: int, hip: float, knee: float) -> Vec3:
         """The wheel axle of leg ``side`` (index in ``LEG_SIDES``) in the torso frame [m]
         at hip and knee angles [rad]: the URDF's hip origin plus the planar chain (every
-        joint about +y, thigh and shank along -z at zero angle, as from_urdf checks)."""
+        joint about +y, thigh and shank along -z at zero angle, as read_urdf checks)."""
         x, y, z = self.hip_offsets[side]
         l1, l2 = self.thigh_length, self.shank_length
         return (x - l1 * math.sin(hip) - l2 * math.sin(hip + knee), y,
                 z - l1 * math.cos(hip) - l2 * math.cos(hip + knee))
 
-    def effort_limit(self, joint: str) -> float:
-        """The weaker side's |torque| limit of ``joint`` ('hip', 'knee' or 'wheel') [N m]."""
-        return min(lim for name, lim in zip(JOINT_NAMES, self.effort_limits)
-                   if name.endswith("_" + joint))
+    def wheel_bottom_height(self, torso_height: float, roll: float, pitch: float,
+                            hip: float, knee: float, side: int) -> float:
+        """Height above flat ground [m] of the lowest point of one wheel (side 0 left,
+        1 right): the torso CoM height plus the axle's height relative to it (torso frame
+        rotated by roll about x, then pitch about y, REP-103) minus R."""
+        x, y, z = self.axle_in_torso(side, hip, knee)
+        # world z of a torso-frame vector: the third row of Ry(pitch) Rx(roll)
+        up = (-math.sin(pitch), math.cos(pitch) * math.sin(roll),
+              math.cos(pitch) * math.cos(roll))
+        return torso_height + up[0] * x + up[1] * y + up[2] * z - self.wheel_radius
 
     def torso_height_for_leg_length(self, leg_length: float) -> float:
         """Torso CoM height [m] above flat ground with the torso level, the wheel touching
         the ground and the axle ``leg_length`` [m] straight below the hip."""
         return self.hip_drop + leg_length + self.wheel_radius
 
+    def height_at_extension(self, extension: float) -> float:
+        """Torso CoM height [m] with the hip-to-axle distance ``extension`` x L (wheel on
+        flat ground straight below the hip, torso level)."""
+        return self.torso_height_for_leg_length(extension * self.leg_length)
+
     def leg_length_for_torso_height(self, torso_height: float, wheel_x: float = 0.0) -> float:
         """Hip-to-axle distance [m] with the torso CoM at ``torso_height`` [m] above flat
         ground, the torso level and the axle ``wheel_x`` [m] ahead of the hip."""
         drop = torso_height + self.hip_offsets[0][2] - self.wheel_radius
         return math.hypot(wheel_x, drop)
+
+    def knee_angle(self, reach: float) -> float:
+        """Knee angle [rad] (0 = straight) that makes the hip-to-axle distance ``reach``."""
+        l1, l2 = self.thigh_length, self.shank_length
+        cos_knee = (reach * reach - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+        return math.acos(max(-1.0, min(1.0, cos_knee)))
+
+    def knee_lever(self, reach: float) -> float:
+        """Knee torque per newton of vertical leg force [m] at hip-to-axle distance
+        ``reach`` [m], the axle under the hip: L1 L2 sin(q) / d (the planner's torque
+        rule)."""
+        q = self.knee_angle(reach)
+        return self.thigh_length * self.shank_length * math.sin(q) / reach
 
     def stance_joint_angles(
         self, torso_height: float, wheel_x: float = 0.0
@@ -245,115 +272,108 @@ class RobotGeometry:
                 )
         return hip, knee, 0.0
 
+    def reach_problem(self, name: str, extension: float) -> str | None:
+        """Why the hip-to-axle distance ``extension`` x L cannot be held (the leg's range
+        and the knee's and hip's angle limits), None if it can; ``name`` says whose."""
+        l1, l2 = self.thigh_length, self.shank_length
+        reach = extension * self.leg_length
+        if not abs(l1 - l2) < reach <= l1 + l2:
+            return (f"{name}: hip-to-axle {reach:.4f} m ({extension:g} L) is outside the "
+                    f"leg's reach ({abs(l1 - l2):.4f}, {l1 + l2:.4f}] m")
+        try:
+            self.stance_joint_angles(self.torso_height_for_leg_length(reach))
+        except ValueError as exc:
+            return f"{name} ({extension:g} L = {reach:.4f} m hip to axle): {exc}"
+        return None
 
-#: What each joint of JOINT_NAMES must be: (type, parent link, child link) per side.
-def _expected_chain(side: str) -> dict[str, tuple[str, str, str]]:
-    return {
-        f"{side}_hip": ("revolute", "base_link", f"{side}_thigh"),
-        f"{side}_knee": ("revolute", f"{side}_thigh", f"{side}_shank"),
-        f"{side}_wheel": ("continuous", f"{side}_shank", f"{side}_wheel_link"),
-    }
+    # -- whole-body stance (Pinocchio) -----------------------------------------------------
 
+    def whole_com(self, torso_height: float, wheel_x: float) -> np.ndarray:
+        """Whole-robot CoM (x, y, z) [m] in the torso frame (torso level) with both legs in
+        the stance that puts the axles ``wheel_x`` [m] ahead of the hips at
+        ``torso_height``."""
+        model = _pinocchio_model(self.urdf_xml)
+        data = model.createData()
+        hip, knee, _ = self.stance_joint_angles(torso_height, wheel_x)
+        q = pinocchio.neutral(model)
+        for name, angle in zip(JOINT_NAMES, (hip, knee, 0.0) * 2):
+            joint = model.joints[model.getJointId(name)]
+            if joint.nq == 2:  # continuous: (cos, sin)
+                q[joint.idx_q:joint.idx_q + 2] = (math.cos(angle), math.sin(angle))
+            else:
+                q[joint.idx_q] = angle
+        return np.asarray(pinocchio.centerOfMass(model, data, q), dtype=float)
 
-def _check_structure(links: dict, joints: dict) -> None:
-    """ValueError with the reason if the URDF is not the wheeled biped the cores model."""
-    if "base_link" not in links:
-        raise ValueError("URDF has no link 'base_link' (the torso, its frame at the torso CoM)")
-    missing = [name for name in JOINT_NAMES if name not in joints]
-    if missing:
-        wheels = [name for name in missing if name.endswith("_wheel")]
-        what = "no wheel joint" if wheels and len(wheels) == len(missing) else "missing joints"
-        raise ValueError(
-            f"URDF has {what}: {', '.join(missing)} (a wheeled biped needs the joints "
-            f"{', '.join(JOINT_NAMES)})")
-    for side in LEG_SIDES:
-        for name, (kind, parent, child) in _expected_chain(side).items():
-            j = joints[name]
-            got_parent = j.find("parent").get("link") if j.find("parent") is not None else None
-            got_child = j.find("child").get("link") if j.find("child") is not None else None
-            if (got_parent, got_child) != (parent, child):
-                raise ValueError(f"joint '{name}' must join '{parent}' to '{child}', joins "
-                                 f"'{got_parent}' to '{got_child}'")
-            if child not in links:
-                raise ValueError(f"URDF has no link '{child}' (child of joint '{name}')")
-            if j.get("type") != kind:
-                raise ValueError(f"joint '{name}' must be {kind}, is {j.get('type')}")
-            axis_element = j.find("axis")
-            axis = (1.0, 0.0, 0.0) if axis_element is None else _floats(
-                axis_element.get("xyz", "1 0 0"))
-            if max(abs(a - b) for a, b in zip(axis, (0.0, 1.0, 0.0))) > 1e-9:
-                raise ValueError(f"joint '{name}' must turn about +y (axis 0 1 0: every joint "
-                                 f"is a pitch joint), has axis {axis}")
-            origin_element = j.find("origin")
-            rpy = (0.0, 0.0, 0.0) if origin_element is None else _floats(
-                origin_element.get("rpy", "0 0 0"))
-            if max(abs(a) for a in rpy) > 1e-9:
-                raise ValueError(f"joint '{name}' must not rotate its child's frame (rpy 0 0 "
-                                 f"0), has rpy {rpy}")
-            if name.endswith(("_knee", "_wheel")):
-                x, y, z = _origin(j)
-                if abs(x) > 1e-9 or abs(y) > 1e-9 or not z < 0.0:
-                    raise ValueError(f"joint '{name}' must sit straight below its parent joint "
-                                     f"(origin 0 0 -L), has origin {(x, y, z)}")
-            if j.find("limit") is None:
-                raise ValueError(f"joint '{name}' has no <limit> (effort and velocity needed)")
+    def balanced_wheel_x(self, torso_height: float) -> float:
+        """Axle x ahead of the hip [m] (torso frame, level) that puts the whole robot's CoM
+        over the axles at ``torso_height`` (Pinocchio), so that the robot starts balanced.
 
+        Rounded to 1e-3 L (the CoM then within ~0.1 mm of the axle on the default robot).
+        ValueError if no such stance is within the leg's reach and joint limits."""
+        hip_x = self.hip_offsets[0][0]
 
-def _check_symmetry(per_side: dict[str, dict[str, float]], hips: tuple[Vec3, ...],
-                    limits: tuple[tuple[float, ...], ...]) -> None:
-    """ValueError naming the first difference between the left and the right leg."""
-    left, right = (per_side[side] for side in LEG_SIDES)
+        def ahead(x: float) -> float:  # CoM x minus axle x, torso frame
+            return float(self.whole_com(torso_height, x)[0]) - (hip_x + x)
 
-    def same(a: float, b: float) -> bool:
-        return a == b or abs(a - b) <= 1e-6 * max(abs(a), abs(b), 1e-3)
+        # the legs' mass moves with the axle (partly): the CoM follows it by less than 1
+        low, high = -0.5 * self.leg_length, 0.5 * self.leg_length
+        try:
+            f_low, f_high = ahead(low), ahead(high)
+        except ValueError:
+            low, high = -0.2 * self.leg_length, 0.2 * self.leg_length
+            f_low, f_high = ahead(low), ahead(high)
+        if f_low * f_high > 0.0:
+            raise ValueError(f"no axle position within +-{high:.3f} m of the hip puts the CoM "
+                             f"over the axles at torso height {torso_height:.4f} m")
+        for _ in range(60):
+            mid = 0.5 * (low + high)
+            f_mid = ahead(mid)
+            if f_mid * f_low > 0.0:
+                low, f_low = mid, f_mid
+            else:
+                high = mid
+        x = 0.5 * (low + high)
+        step = 1e-3 * self.leg_length
+        return round(round(x / step) * step, 9)
 
-    for name in left:
-        if not same(left[name], right[name]):
-            raise ValueError(f"asymmetric legs: {name} is {left[name]} (left) and "
-                             f"{right[name]} (right); the controller needs mirror-image legs")
-    (lx, ly, lz), (rx, ry, rz) = hips
-    if not (same(lx, rx) and same(lz, rz) and same(ly, -ry)):
-        raise ValueError(f"asymmetric legs: the hips at {hips[0]} (left) and {hips[1]} "
-                         "(right) are not mirror images about the torso's x-z plane")
-    n = len(LEG_JOINTS)
-    for values, what in zip(limits, ("effort", "velocity", "lower", "upper")):
-        for i in range(n):
-            a, b = values[i], values[n + i]
-            if not (same(a, b) or (math.isinf(a) and a == b)):
-                raise ValueError(f"asymmetric legs: {LEG_JOINTS[i]} {what} limit is {a} "
-                                 f"(left) and {b} (right)")
+    # -- the motion envelope -------------------------------------------------------------
 
+    def envelope(self, settings: EnvelopeSettings, gravity: float) -> RobotEnvelope:
+        """The robot's motion envelope under ``gravity`` [m/s^2]: each value of
+        ``settings`` that is 0 derived from its design number in the robot's units
+        (rounded), another value kept. ValueError if the stand height is beyond the leg's
+        reach or its joint limits."""
+        design = settings.design
+        problem = self.reach_problem("stand_leg_extension", design.stand_leg_extension)
+        if problem is not None:
+            raise ValueError(problem)
+        u = self.units(gravity)
+        derived = {
+            "stand_height": rounded(self.height_at_extension(design.stand_leg_extension)),
+            "max_forward_speed": rounded(design.max_forward_speed * u.speed),
+            "max_forward_acceleration": rounded(design.max_forward_acceleration * gravity),
+            "max_forward_jerk": rounded(design.max_forward_jerk * (gravity * u.rate)),
+            "max_yaw_rate": rounded(design.max_yaw_rate * u.rate),
+            "max_yaw_acceleration": rounded(design.max_yaw_acceleration * (gravity / u.length)),
+        }
+        values = {name: getattr(settings, name) or value for name, value in derived.items()}
+        return RobotEnvelope(gravity=gravity, **values)
 
-def _torso_box(base: ET.Element) -> Vec3:
-    """The torso's collision box (L, w, h) [m]; zeros if its collision shape is not a box
-    (only drawings use it)."""
-    box = base.find("collision/geometry/box")
-    return (0.0, 0.0, 0.0) if box is None else _floats(box.get("size"))
+    def with_effort_limit(self, joint: str, limit: float) -> RobotModel:
+        """The same robot with ``joint``'s ('hip', 'knee' or 'wheel') |torque| limit
+        ``limit`` [N m] on both sides."""
+        limits = tuple(limit if name.endswith("_" + joint) else value
+                       for name, value in zip(JOINT_NAMES, self.effort_limits))
+        return dataclasses.replace(self, effort_limits=limits)
 
-
-def _element(parent: ET.Element, path: str) -> ET.Element:
-    found = parent.find(path)
-    if found is None:
-        raise ValueError(f"URDF element '{parent.get('name')}' has no '{path}'")
-    return found
-
-
-def _number(element: ET.Element, attribute: str) -> float:
-    text = element.get(attribute)
-    if text is None:
-        raise ValueError(f"URDF <{element.tag}> has no attribute '{attribute}'")
-    return float(text)
-
-
-def _floats(text: str | None) -> Vec3:
-    if text is None:
-        raise ValueError("URDF element lacks a numeric attribute")
-    values = tuple(float(v) for v in text.split())
-    if len(values) != 3:
-        raise ValueError(f"expected 3 numbers, got '{text}'")
-    return values  # type: ignore[return-value]
+    def with_legs(self, thigh_mass: float, shank_mass: float, wheel_mass: float) -> RobotModel:
+        """The same robot with other leg masses [kg] (0: the paper's massless legs)."""
+        return dataclasses.replace(self, thigh_mass=thigh_mass, shank_mass=shank_mass,
+                                   wheel_mass=wheel_mass)
 
 
-def _origin(joint: ET.Element) -> Vec3:
-    origin = joint.find("origin")
-    return (0.0, 0.0, 0.0) if origin is None else _floats(origin.get("xyz", "0 0 0"))
+@lru_cache(maxsize=8)
+def _pinocchio_model(urdf_xml: str) -> pinocchio.Model:
+    if not urdf_xml:
+        raise ValueError("this RobotModel was not read from a URDF: no Pinocchio model")
+    return pinocchio.buildModelFromXML(urdf_xml, pinocchio.JointModelFreeFlyer())

@@ -9,7 +9,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.reference import Phase
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_scenario
@@ -202,7 +202,7 @@ def test_torques_within_urdf_limits(name):
     """No commanded torque ever exceeds the URDF effort limits (hip 250, knee 400, wheel
     60 N m), and the simulator applies exactly the commanded torques."""
     a, _ = run(name)
-    limits = np.asarray(RobotGeometry.from_urdf(urdf_path().read_text()).effort_limits)
+    limits = np.asarray(RobotModel.from_urdf(urdf_path().read_text()).effort_limits)
     assert np.all(np.abs(a["torques"]) <= limits + 1e-9)
     np.testing.assert_allclose(a["applied"][1:], a["torques"][:-1], atol=1e-12)
 

@@ -10,6 +10,7 @@ import pytest
 from wheelleg_common.params import config_dir
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
+from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds
 
@@ -41,17 +42,17 @@ def test_graph_balances_and_matches_the_in_process_loop(launch, ros_client, scen
     sub = ros_client.node.create_subscription(Odometry, "ground_truth/odom", odom.append, qos)
     sim_time = ("-p", "use_sim_time:=true")
     cfg = config_dir()
-    launch("wheelleg_planner.ros.planner_node", "--params-file", str(cfg / "planner.yaml"), *sim_time)
-    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(cfg / "sim.yaml"),
+    launch("wheelleg_planner.ros.planner_node", *project_params("planner.yaml"), *sim_time)
+    sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", f"duration:={DURATION}")
-    scenario = launch("wheelleg_planner.ros.scenario_node", "--params-file", str(scenario_file),
+    scenario = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario_file),
                       *sim_time)
     # Sim time starts with the controller's first command: before that, everyone else
     # must be matched (the scenario player says so once it sees the planner and /clock).
     ros_client.spin_until(lambda: sub.get_publisher_count() > 0, 30.0, "the odometry publisher")
     ros_client.spin_until(lambda: "ready: planner matched" in scenario.output(), 30.0,
                           "the scenario player to match the planner and /clock")
-    launch("wheelleg_control.ros.controller_node", "--params-file", str(cfg / "controller.yaml"),
+    launch("wheelleg_control.ros.controller_node", *project_params("controller.yaml"),
            *sim_time)
     ros_client.spin_until(lambda: sim.proc.poll() is not None, 120.0, "the simulator to finish")
     try:

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from synthetic_bags import LATCHED, stamp, write_bag
+from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
 from wheelleg_eval import series
 from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_eval.plot import plot_bag
 from wheelleg_bag.reader import Bag
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_description.files import urdf_path
 
@@ -26,7 +26,7 @@ WHEEL_X = 0.032  # axle ahead of the hip [m]
 def _run(folder: Path, with_controller: bool) -> None:
     """200 steps of a robot standing still, level, at HEIGHT, wheels on the ground."""
     urdf = urdf_path().read_text()
-    hip, knee, _ = RobotGeometry.from_urdf(urdf).stance_joint_angles(HEIGHT, WHEEL_X)
+    hip, knee, _ = RobotModel.from_urdf(urdf).stance_joint_angles(HEIGHT, WHEEL_X)
     rows = [("/robot_description", "std_msgs/msg/String", 1, {"data": urdf})]
     for k in range(200):
         t, header = 10 + k, {"header": {"stamp": stamp(k * 2_000_000)}}
@@ -76,8 +76,8 @@ def test_wheel_heights_from_kinematics(tmp_path: Path):
     _run(tmp_path / "stand", with_controller=False)
     with Bag(tmp_path / "stand") as bag:
         odom, joints = series.odometry(bag), series.joint_states(bag)
-        geometry = RobotGeometry.from_urdf(series.robot_description(bag))
-    wheels = series.wheel_heights(odom, joints, geometry)
+        robot_model = RobotModel.from_urdf(series.robot_description(bag))
+    wheels = series.wheel_heights(odom, joints, robot_model)
     assert len(wheels.t) == 200
     for side in ("left", "right"):
         assert wheels[side] == pytest.approx(0.0, abs=1e-9)

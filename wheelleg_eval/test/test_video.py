@@ -12,11 +12,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robot_bags import Robot, write_robots
-from synthetic_bags import LATCHED, stamp, write_bag
+from wheelleg_testing.robot_bags import Robot, write_robots
+from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
 from wheelleg_eval import video
 from wheelleg_eval.bag_cli import main as bag_main
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_description.files import urdf_path
 
@@ -30,7 +30,7 @@ WIDTH, HEIGHT_PX = 320, 180
 def _bag(folder: Path) -> Path:
     """1 s of a robot driving at SPEED along x, standing at HEIGHT, phase flight in FLIGHT."""
     urdf = urdf_path().read_text()
-    hip, knee, _ = RobotGeometry.from_urdf(urdf).stance_joint_angles(HEIGHT, 0.032)
+    hip, knee, _ = RobotModel.from_urdf(urdf).stance_joint_angles(HEIGHT, 0.032)
     angles = {"left_hip": hip, "right_hip": hip, "left_knee": knee, "right_knee": knee}
     rows = [("/robot_description", "std_msgs/msg/String", 1, {"data": urdf})]
     for k in range(TICKS):

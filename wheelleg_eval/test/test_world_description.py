@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from synthetic_bags import LATCHED, write_bag
+from wheelleg_testing.synthetic_bags import LATCHED, write_bag
 
 from wheelleg_eval.video import Box, VideoError, bag_boxes
 from wheelleg_common.params import config_dir, read_params_file
@@ -28,7 +28,7 @@ def _bag(folder: Path, text: str | None) -> Path:
 def test_the_simulators_world_comes_back_from_the_bag(tmp_path):
     """world_description of a world with two boxes, through a bag: the same two boxes
     (near edge, depth, width, height [m]), and the lanes of the robots."""
-    config = SimConfig.from_file()
+    config = SimConfig.from_files()
     config = type(config)(**{**config.__dict__, "obstacle_x": (6.0, 11.0),
                              "obstacle_depth": (0.3, 0.2), "obstacle_width": (1.0, 1.0),
                              "obstacle_height": (0.3, 0.25)})

@@ -22,51 +22,40 @@ from typing import Callable
 
 import numpy as np
 
-from wheelleg_description.robot_model import RobotGeometry
-from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
-from wheelleg_description.robot_parameters import balanced_wheel_x
+from wheelleg_common.params import dataclass_from_params, read_params_file, read_project_params
 from wheelleg_common.reference import BodyReferenceSample
 from wheelleg_common.rotations import quat_to_rpy
 from wheelleg_common.scenario import Scenario
+from wheelleg_common.settings import SharedSettings, shared_settings
 from wheelleg_control.controller_parameters import load_derived_controller
 from wheelleg_control.estimator import Measurements
 from wheelleg_control.whole_body_controller import ControlOutput, ControllerConfig, WholeBodyController
-from wheelleg_planner.config import PlannerConfig, PlannerRobot, load_planner_config
-from wheelleg_planner.planner import JumpPlanner, JumpRequest
 from wheelleg_description.files import urdf_path
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.config import PlannerConfig
+from wheelleg_planner.parameters import load_planner_config
+from wheelleg_planner.planner import JumpPlanner, JumpRequest
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
 
 
-def load_controller_config(path: Path | None = None, urdf: str | os.PathLike | None = None
-                           ) -> ControllerConfig:
-    """``controller.*`` of config/controller.yaml (or ``path``), derived for the robot of
-    the URDF file ``urdf`` (default: the package's wheelleg.urdf)."""
-    urdf = Path(urdf) if urdf is not None else urdf_path()
-    return load_derived_controller(urdf.read_text(), path).controller
-
-
-def start_pose(sim: SimConfig, urdf_xml: str, stand_height: float) -> SimConfig:
-    """``sim`` with the start pose derived for the robot ``urdf_xml``: the torso CoM at
-    the planner's stand height H0 [m], the axles where the whole robot's CoM is over them
-    (robot_parameters.balanced_wheel_x). config/sim.yaml's world.initial_* are these values
-    for the default robot."""
-    geometry = RobotGeometry.from_urdf(urdf_xml)
-    return dataclasses.replace(sim, initial_torso_height=stand_height,
-                               initial_wheel_x=balanced_wheel_x(geometry, urdf_xml,
-                                                                stand_height))
+def load_controller_config(urdf: str | os.PathLike | None = None) -> ControllerConfig:
+    """``controller.*`` of the project's files (config/robot.yaml, controller.yaml),
+    derived for the robot of the URDF file ``urdf`` (default: the package's
+    wheelleg.urdf)."""
+    robot = RobotModel.from_file(Path(urdf) if urdf is not None else urdf_path())
+    return load_derived_controller(robot).controller
 
 
 def load_scenario(path: Path | None = None) -> Scenario:
     """``scenario.*`` of config/scenario.yaml (or ``path``)."""
-    path = path or config_dir() / "scenario.yaml"
-    return dataclass_from_params(Scenario, read_params_file(path, "scenario"),
-                                 prefix="scenario.", source=str(path))
+    params = read_params_file(path, "scenario") if path else read_project_params("scenario")
+    return dataclass_from_params(Scenario, params, prefix="scenario.",
+                                 source=str(path or "config/scenario.yaml"))
 
 
-def control_rate_from_sim_yaml(path: Path | None = None) -> float:
+def control_rate_from_sim_yaml() -> float:
     """The control rate [Hz] of config/sim.yaml (the simulator node's ``control_rate``)."""
-    path = path or config_dir() / "sim.yaml"
-    return float(read_params_file(path, "simulator")["control_rate"])
+    return float(read_project_params("simulator")["control_rate"])
 
 
 @dataclass
@@ -96,18 +85,27 @@ class LoopConfig:
     urdf: Path
 
     @classmethod
-    def from_files(cls, urdf: str | os.PathLike | None = None) -> LoopConfig:
-        """config/sim.yaml, planner.yaml, controller.yaml derived for the robot of the URDF
-        file ``urdf`` (default: the package's wheelleg.urdf): its planner and controller
-        parameters and its start pose (:func:`start_pose`); gravity from sim.yaml."""
+    def from_files(cls, urdf: str | os.PathLike | None = None,
+                   settings: SharedSettings | None = None) -> LoopConfig:
+        """The project's files (config/robot.yaml, sim.yaml, planner.yaml,
+        controller.yaml) derived for the robot of the URDF file ``urdf`` (default: the
+        package's wheelleg.urdf): its planner and controller parameters and its start pose
+        (the envelope's stand height, the axles under the CoM); ``settings`` in place of
+        the shared file's if given."""
         urdf = Path(urdf) if urdf is not None else urdf_path()
-        text = urdf.read_text()
-        sim = SimConfig.from_file()
-        planner = load_planner_config(urdf=urdf, gravity=sim.gravity)
-        derived = load_derived_controller(text, planner=planner)
-        return cls(sim=start_pose(sim, text, planner.stand_height), planner=planner,
-                   controller=derived.controller, control_rate=control_rate_from_sim_yaml(),
-                   urdf=urdf)
+        sim_params = read_project_params("simulator")
+        settings = settings or shared_settings(sim_params, source="config/robot.yaml")
+        robot = RobotModel.from_file(urdf)
+        envelope = robot.envelope(settings.envelope, settings.gravity)
+        sim = SimConfig.from_params({**sim_params, "gravity": settings.gravity,
+                                     "ground_friction": settings.ground_friction},
+                                    source="config/sim.yaml")
+        sim = dataclasses.replace(sim, initial_torso_height=envelope.stand_height,
+                                  initial_wheel_x=robot.balanced_wheel_x(envelope.stand_height))
+        planner = load_planner_config(urdf, settings)
+        derived = load_derived_controller(robot, settings)
+        return cls(sim=sim, planner=planner, controller=derived.controller,
+                   control_rate=float(sim_params["control_rate"]), urdf=urdf)
 
 
 class InProcessLoop:
@@ -115,11 +113,10 @@ class InProcessLoop:
 
     def __init__(self, config: LoopConfig) -> None:
         self.config = config
-        urdf_xml = config.urdf.read_text()
-        self.geometry = RobotGeometry.from_urdf(urdf_xml)
         self.world = SimWorld(config.sim, str(config.urdf))
-        self.planner = JumpPlanner(config.planner, PlannerRobot.from_geometry(self.geometry))
-        self.controller = WholeBodyController(config.controller, urdf_xml)
+        self.robot = self.world.model
+        self.planner = JumpPlanner(config.planner, self.robot)
+        self.controller = WholeBodyController(config.controller, self.robot)
         ratio = config.sim.physics_rate / config.control_rate
         if abs(ratio - round(ratio)) > 1e-9:
             raise ValueError("physics_rate must be a whole multiple of control_rate")

@@ -27,12 +27,12 @@ FALL_HEIGHT = 0.45
 FALL_PITCH = 0.8
 
 
-def fall_height(geometry) -> float:
-    """The torso CoM height [m] below which the robot of ``geometry`` (a
-    wheelleg_description.robot_model.RobotGeometry) has fallen (see FALL_LEG_EXTENSION)."""
-    from wheelleg_description.robot_parameters import leg_height, rounded
+def fall_height(robot) -> float:
+    """The torso CoM height [m] below which ``robot`` (a
+    wheelleg_description.robot_model.RobotModel) has fallen (see FALL_LEG_EXTENSION)."""
+    from wheelleg_common.params import rounded
 
-    return rounded(leg_height(geometry, FALL_LEG_EXTENSION))
+    return rounded(robot.height_at_extension(FALL_LEG_EXTENSION))
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ from wheelleg_bag import robots
 from wheelleg_eval import series
 from wheelleg_bag.gaps import GapReport, bag_gaps
 from wheelleg_bag.reader import Bag, BagError
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_eval.metrics import Metrics, RunSeries, compute_metrics, fall_height, format_table
 
@@ -143,7 +143,7 @@ def bag_metrics(path: Path, ns: str | None = None) -> Metrics:
         heights = accepted_jump_heights(bag, ns)
         rejected = rejected_jumps(bag, ns)
         deadline = deadline_totals(bag, ns)
-    geometry = RobotGeometry.from_urdf(urdf)
+    geometry = RobotModel.from_urdf(urdf)
     wheels = series.wheel_heights(odom, joints, geometry)
     t = np.unique(wheels.t)  # stamps with odometry and a joint state: one per tick
     qp_time = _on(t, wbc, "qp_solve_time")

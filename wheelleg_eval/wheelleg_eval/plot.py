@@ -31,7 +31,7 @@ import numpy as np  # noqa: E402
 
 from wheelleg_eval import series  # noqa: E402
 from wheelleg_bag.reader import Bag  # noqa: E402
-from wheelleg_description.robot_model import RobotGeometry  # noqa: E402
+from wheelleg_description.robot_model import RobotModel  # noqa: E402
 from wheelleg_common.joints import LEG_JOINTS, LEG_SIDES  # noqa: E402
 
 FLIGHT = 2  # BodyReference.PHASE_FLIGHT
@@ -98,7 +98,7 @@ def _load(bag: Bag, ns: str) -> _Data:
         if urdf is None:
             note = "no robot_description in the bag: wheel heights not drawn"
         else:
-            wheels = series.wheel_heights(odom, joints, RobotGeometry.from_urdf(urdf))
+            wheels = series.wheel_heights(odom, joints, RobotModel.from_urdf(urdf))
     return _Data(odom, joints, series.body_reference(bag, ns), series.wbc_status(bag, ns),
                  wheels, note)
 

@@ -34,23 +34,22 @@ class JumpRange:
 
 
 def jump_range(planner_config, robot) -> JumpRange:
-    """The jump range of the planner core for ``robot`` (a PlannerRobot)."""
-    from wheelleg_planner.planner import JumpPlanner
+    """The jump range of the planner core for ``robot`` (a RobotModel)."""
+    from wheelleg_planner.flyable import build_jump, highest_flyable_jump
     from wheelleg_planner.validation import leg_loads
 
-    planner = JumpPlanner(planner_config, robot)
     low = planner_config.min_jump_height
     allowed = robot.knee_torque_limit * planner_config.torque_safety_factor
-    first = planner._build(low, 0.0)
+    first = build_jump(planner_config, robot, low, 0.0)
     if isinstance(first, str):
         return JumpRange(low, math.nan, planner_config.max_jump_height,
                          f"no jump: the lowest, H_pt {low:g} m: {first}", math.nan, math.nan,
                          allowed)
     # up to the design's H_pt (the config's max may already be the torque rule's)
-    high = planner._highest_flyable()
-    above = planner._build(high + 0.002, 0.0)
+    high = highest_flyable_jump(planner_config, robot)
+    above = build_jump(planner_config, robot, high + 0.002, 0.0)
     reason = above if isinstance(above, str) else ""
-    loads = leg_loads(planner._build(high, 0.0), robot)
+    loads = leg_loads(build_jump(planner_config, robot, high, 0.0), robot)
     return JumpRange(low, high, planner_config.max_jump_height, reason,
                      loads.takeoff_knee_torque, loads.buffer_knee_torque, allowed)
 
@@ -58,20 +57,23 @@ def jump_range(planner_config, robot) -> JumpRange:
 def describe(urdf_xml: str, name: str = "URDF") -> str:
     """The derived values of the robot ``urdf_xml`` as text; ValueError with the reason if
     the planner or the controller cannot work with it."""
-    from wheelleg_description.robot_model import RobotGeometry
-    from wheelleg_description.robot_parameters import balanced_wheel_x, world_gravity
+    from wheelleg_common.params import read_project_params
+    from wheelleg_common.settings import shared_settings
     from wheelleg_control.controller_parameters import load_derived_controller
-    from wheelleg_planner.config import (PlannerRobot, load_planner_parameters,
-                                         planner_config_for)
+    from wheelleg_description.robot_model import RobotModel
+    from wheelleg_planner.parameters import planner_config_for, planner_parameters
 
-    geometry = RobotGeometry.from_urdf(urdf_xml)
-    gravity = world_gravity()
-    planner = planner_config_for(load_planner_parameters(), geometry, gravity)
-    robot = PlannerRobot.from_geometry(geometry)
-    derived = load_derived_controller(urdf_xml, planner=planner)
-    s = derived.scales
-    g = geometry
-    wheel_x = balanced_wheel_x(g, urdf_xml, planner.stand_height)
+    robot = RobotModel.from_urdf(urdf_xml)
+    params = read_project_params("planner")
+    settings = shared_settings(params, source="config/robot.yaml")
+    gravity = settings.gravity
+    envelope = robot.envelope(settings.envelope, gravity)
+    planner = planner_config_for(planner_parameters(params, "config/planner.yaml"), robot,
+                                 envelope, settings.ground_friction)
+    derived = load_derived_controller(robot, settings)
+    s = derived.units
+    g = robot
+    wheel_x = robot.balanced_wheel_x(planner.stand_height)
     jumps = jump_range(planner, robot)
     c, lim, stop = derived.controller, derived.plan_limits, derived.stop
     lines = [

@@ -36,14 +36,13 @@ from typing import Any, Callable, Sequence, Union
 
 import numpy as np
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.reference import Phase
 from wheelleg_common.rotations import quat_to_matrix, quat_to_rpy
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_scenario
 from wheelleg_eval.metrics import FALL_HEIGHT, FALL_PITCH, fall_height
 from wheelleg_control.whole_body_controller import WholeBodyController
-from wheelleg_planner.config import PlannerRobot
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 from wheelleg_description.files import urdf_path
 
@@ -550,8 +549,7 @@ class Case:
 
 def _planner(config: LoopConfig) -> JumpPlanner:
     """A planner as the in-process loop makes it, for asking it things beforehand."""
-    geometry = RobotGeometry.from_urdf(config.urdf.read_text())
-    return JumpPlanner(config.planner, PlannerRobot.from_geometry(geometry))
+    return JumpPlanner(config.planner, RobotModel.from_file(config.urdf))
 
 
 def _ramp_time(speed: float, config: LoopConfig) -> float:
@@ -626,7 +624,7 @@ def _prepare_box(case: Case, config: LoopConfig, height: float, depth: float) ->
 def all_cases() -> tuple[Case, ...]:
     """The battery, in table order (built from the project's config files and URDF)."""
     config = LoopConfig.from_files()
-    geometry = RobotGeometry.from_urdf(urdf_path().read_text())
+    geometry = RobotModel.from_urdf(urdf_path().read_text())
     paper, paper_duration = _paper_script()
     cases: list[Case] = []
 
@@ -990,7 +988,7 @@ class _Player:
         self.jumps: list[JumpRecord] = []
         self.k = 0
         self.fall_at: float | None = None
-        self.fall_height = fall_height(loop.geometry)
+        self.fall_height = fall_height(loop.robot)
         self.stopped = ""
 
     def time(self, k: int) -> float:
@@ -1117,7 +1115,7 @@ class _Player:
             box_contacts_other=a["box_contacts_other"], ref_speed=a["ref_speed"],
             ref_yaw_rate=a["ref_yaw_rate"], ref_height=a["ref_height"],
             ref_phase=a["ref_phase"], velocity=self.velocity, jumps=self.jumps,
-            boxes=self.boxes, wheel_radius=self.loop.geometry.wheel_radius,
+            boxes=self.boxes, wheel_radius=self.loop.robot.wheel_radius,
             duration=self.case.duration, world_friction=self.loop.config.sim.ground_friction,
             controller_friction=friction, stopped=self.stopped, fall_height=self.fall_height)
 
@@ -1132,7 +1130,7 @@ def play(case: Case, base: LoopConfig | None = None) -> Run:
     try:
         used = getattr(loop.controller, "config", config.controller)
         if used != config.controller:
-            loop.controller = WholeBodyController(config.controller, config.urdf.read_text())
+            loop.controller = WholeBodyController(config.controller, loop.robot)
             setup.append("the loop configured its controller otherwise: made again with "
                          "the case's ControllerConfig")
         if case.latency_ticks:

@@ -82,7 +82,7 @@ def run_urdf(path: Path, scenario: Scenario | None = None) -> ScaledResult:
         trace = loop.run(scenario)
     finally:
         loop.close()
-    g = loop.geometry
+    g = loop.robot
     a = trace.arrays()
     low = fall_height(g)
     jumps = [(t, text_) for t, kind, text_ in trace.events if kind == "jump"]

@@ -16,7 +16,7 @@ import numpy as np
 
 from wheelleg_bag import robots
 from wheelleg_bag.reader import Bag
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import LEG_SIDES
 from wheelleg_common.rotations import quat_to_matrix, quat_to_rpy
 
@@ -166,7 +166,7 @@ def robot_description(bag: Bag, ns: str | None = None) -> str | None:
     return next((msg.data for _, _, msg in bag.decoded([topic])), None)
 
 
-def wheel_heights(odom: Series, joints: Series, geometry: RobotGeometry) -> Series:
+def wheel_heights(odom: Series, joints: Series, geometry: RobotModel) -> Series:
     """Height of the lowest point of each wheel above z = 0 [m] (``left``, ``right``) at
     the odometry stamps that also have a joint state: torso pose + planar leg chain
     (every joint a pitch joint about the link's y axis, links along -z at zero angle)."""

@@ -38,7 +38,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from wheelleg_eval import series
 from wheelleg_bag.reader import Bag
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.params import read_params_file
 
 CAMERAS = ("follow", "side", "fixed")
@@ -116,7 +116,7 @@ def load_track(path: Path, ns: str | None = None) -> Track:
                          "a video needs the ground truth, the joint states and the URDF")
     positions = {name[: -len(".position")]: values for name, values in joints.columns.items()
                  if name.endswith(".position")}
-    wheels = series.wheel_heights(odom, joints, RobotGeometry.from_urdf(urdf))
+    wheels = series.wheel_heights(odom, joints, RobotModel.from_urdf(urdf))
     clearance = (np.minimum(*(wheels[side] for side in wheels.columns))
                  if len(wheels.t) else np.array([]))
     return Track(

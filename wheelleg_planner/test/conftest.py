@@ -1,4 +1,4 @@
-"""Shared fixtures: the project's planner.yaml and the robot of DESIGN.md §2."""
+"""Shared fixtures: the project's planner configuration and the robots it plans for."""
 
 from __future__ import annotations
 
@@ -6,7 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from wheelleg_planner.config import PlannerConfig, PlannerRobot, load_planner_config
+from wheelleg_description.files import urdf_path
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.config import PlannerConfig
+from wheelleg_planner.parameters import load_planner_config
 
 REPO = Path(__file__).resolve().parents[2]
 PLANNER_YAML = REPO / "config" / "planner.yaml"
@@ -26,33 +29,19 @@ def planner_yaml() -> Path:
 
 @pytest.fixture
 def config() -> PlannerConfig:
-    """The planner parameters of config/planner.yaml."""
-    return load_planner_config(PLANNER_YAML)
+    """The planner parameters of the project's files (config/robot.yaml, planner.yaml)
+    for the package URDF."""
+    return load_planner_config()
 
 
 @pytest.fixture
-def robot() -> PlannerRobot:
-    """DESIGN.md §2: 40 kg torso 0.2 m high, 0.5 m links, 0.15 m wheels; 400 N·m knee;
-    massless legs (the paper's model: kappa = 0, the whole CoM is the torso's); wheels
-    0.3 m apart."""
-    return PlannerRobot(
-        torso_mass=40.0,
-        thigh_length=0.5,
-        shank_length=0.5,
-        wheel_radius=0.15,
-        hip_drop=0.1,
-        knee_torque_limit=400.0,
-        thigh_mass=0.0,
-        shank_mass=0.0,
-        wheel_mass=0.0,
-        track_width=0.3,
-    )
-
-
-@pytest.fixture
-def urdf_robot() -> PlannerRobot:
+def urdf_robot() -> RobotModel:
     """The robot of the package URDF (legs of mass: 2 + 1.5 + 2 kg per leg, kappa 0.142)."""
-    from wheelleg_description.robot_model import RobotGeometry
-    from wheelleg_description.files import urdf_path
+    return RobotModel.from_file(urdf_path())
 
-    return PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf_path().read_text()))
+
+@pytest.fixture
+def robot(urdf_robot: RobotModel) -> RobotModel:
+    """The paper's model of it: 40 kg torso 0.2 m high, 0.5 m links, 0.15 m wheels, 400 N·m
+    knee, wheels 0.3 m apart, massless legs (kappa = 0: the whole CoM is the torso's)."""
+    return urdf_robot.with_legs(0.0, 0.0, 0.0)

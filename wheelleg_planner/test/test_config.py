@@ -9,11 +9,13 @@ import pytest
 import yaml
 
 from wheelleg_common.params import ParameterError
-from wheelleg_planner.config import PlannerConfig, load_planner_config
+from wheelleg_planner.config import GIVEN_FIELDS, PlannerConfig
+from wheelleg_planner.parameters import planner_config_for, planner_parameters
 
 
 def test_yaml_loads_every_field(config):
-    """config/planner.yaml gives every PlannerConfig field, with the DESIGN.md §3 constants."""
+    """The project's files give every PlannerConfig field, with the paper's constants
+    (H0 0.85, H1 1.0, H_s 0.8 m; jumps 0.25-0.515 m)."""
     assert (config.stand_height, config.liftoff_height, config.retracted_height) == (0.85, 1.0, 0.8)
     assert (config.min_jump_height, config.max_jump_height) == (0.25, 0.515)
     assert (config.buffer_dip, config.min_wheel_load_fraction) == (0.17, 0.3)
@@ -23,33 +25,45 @@ def test_every_key_has_a_comment(planner_yaml):
     """Each planner key line of the YAML carries a comment (unit and source)."""
     keys = [line for line in planner_yaml.read_text().splitlines()
             if re.match(r"^\s{6}\w+:\s*\S", line)]
-    assert len(keys) == len(dataclasses.fields(PlannerConfig))
+    assert len(keys) == len(dataclasses.fields(PlannerConfig)) - len(GIVEN_FIELDS)
     assert all("#" in line and "[" in line for line in keys)
 
 
-def test_node_level_keys_are_ignored(tmp_path, planner_yaml):
+def _config_of(planner_yaml, urdf_robot, edit=None) -> PlannerConfig:
+    """The PlannerConfig of the planner.yaml ``planner_yaml`` (its ``planner:`` block
+    edited by ``edit``) for the package URDF, with the project's shared settings."""
+    from wheelleg_common.params import flatten
+    from wheelleg_common.settings import load_shared_settings
+
+    document = yaml.safe_load(planner_yaml.read_text())
+    if edit is not None:
+        edit(document["/**"]["ros__parameters"])
+    shared = load_shared_settings()
+    envelope = urdf_robot.envelope(shared.envelope, shared.gravity)
+    params = flatten(document["/**"]["ros__parameters"])
+    return planner_config_for(planner_parameters(params, "planner.yaml"), urdf_robot,
+                              envelope, shared.ground_friction)
+
+
+def test_node_level_keys_are_ignored(planner_yaml, urdf_robot):
     """Keys outside `planner:` (e.g. a node's `rate`) do not disturb the planner's config."""
-    document = yaml.safe_load(planner_yaml.read_text())
-    document["/**"]["ros__parameters"]["rate"] = 500.0
-    path = tmp_path / "planner.yaml"
-    path.write_text(yaml.safe_dump(document))
-    assert load_planner_config(path).stand_height == 0.85
+    config = _config_of(planner_yaml, urdf_robot,
+                        lambda params: params.update(rate=500.0))
+    assert config.stand_height == 0.85
 
 
-@pytest.mark.parametrize("change, error", [("drop", "missing parameter 'planner.gravity'"),
-                                           ("typo", "unknown parameter(s) planner.gravty")])
-def test_missing_and_unknown_keys(tmp_path, planner_yaml, change, error):
+@pytest.mark.parametrize("change, error", [("drop", "missing parameter 'planner.buffer_dip'"),
+                                           ("typo", "unknown parameter(s) planner.bufer_dip")])
+def test_missing_and_unknown_keys(planner_yaml, urdf_robot, change, error):
     """A missing or misspelt key is an error naming it."""
-    document = yaml.safe_load(planner_yaml.read_text())
-    planner = document["/**"]["ros__parameters"]["planner"]
-    value = planner.pop("gravity")
-    if change == "typo":
-        planner["gravity"] = value
-        planner["gravty"] = value
-    path = tmp_path / "planner.yaml"
-    path.write_text(yaml.safe_dump(document))
+    def edit(params):
+        value = params["planner"].pop("buffer_dip")
+        if change == "typo":
+            params["planner"]["buffer_dip"] = value
+            params["planner"]["bufer_dip"] = value
+
     with pytest.raises(ParameterError, match=re.escape(error)):
-        load_planner_config(path)
+        _config_of(planner_yaml, urdf_robot, edit)
 
 
 @pytest.mark.parametrize(
@@ -80,21 +94,11 @@ def test_config_validation(config, changes, message):
         dataclasses.replace(config, **changes)
 
 
-def test_robot_validation(robot):
-    """Robot data must be finite and > 0."""
-    with pytest.raises(ValueError, match="knee_torque_limit > 0 violated"):
-        dataclasses.replace(robot, knee_torque_limit=0.0)
-    with pytest.raises(ValueError, match="torso_mass must be finite"):
-        dataclasses.replace(robot, torso_mass=float("inf"))
-    with pytest.raises(ValueError, match="wheel_mass >= 0 violated"):
-        dataclasses.replace(robot, wheel_mass=-1.0)
-    with pytest.raises(ValueError, match="track_width > 0 violated"):
-        dataclasses.replace(robot, track_width=0.0)
-
-
 def test_robot_from_the_urdf(urdf_robot):
-    """The URDF's robot: masses per leg, M = 40 + 2 (2 + 1.5 + 2) = 51 kg, the track from
-    the hips' y offsets (+-0.15 m, wheels under the hips)."""
+    """The URDF's robot as the planner models it: masses per leg, torso and legs 40 + 2 (2
+    + 1.5 + 2) = 51 kg, the track from the hips' y offsets (+-0.15 m, wheels under the
+    hips), the knee limit 400 N m."""
     r = urdf_robot
     assert (r.torso_mass, r.thigh_mass, r.shank_mass, r.wheel_mass) == (40.0, 2.0, 1.5, 2.0)
-    assert r.total_mass == pytest.approx(51.0) and r.track_width == pytest.approx(0.3)
+    assert r.torso_and_legs_mass == 51.0 and r.track_width == pytest.approx(0.3)
+    assert r.knee_torque_limit == 400.0

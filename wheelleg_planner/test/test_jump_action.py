@@ -10,10 +10,10 @@ import math
 import pybullet
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.jump_action import (
-    GOAL_FIELDS, STATUS_GRACE, JumpActionConfig, JumpTimes, JumpTracker, LegGeometry,
-    StatusSample, command_fields)
+    GOAL_FIELDS, STATUS_GRACE, JumpActionConfig, JumpTimes, JumpTracker, StatusSample,
+    command_fields, wheel_clearance)
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_description.files import urdf_path
 
@@ -22,8 +22,8 @@ CONFIG = JumpActionConfig(landing_window=1.0, upright_tilt=0.5, feedback_period=
 TIMES = JumpTimes(takeoff=1.0, liftoff=1.3, touchdown=1.9, end=2.4)
 
 
-def legs() -> LegGeometry:
-    return LegGeometry(RobotGeometry.from_urdf(urdf_path().read_text()))
+def legs() -> RobotModel:
+    return RobotModel.from_urdf(urdf_path().read_text())
 
 
 def test_goal_is_jump_command_without_header() -> None:
@@ -50,7 +50,7 @@ def test_wheel_bottom_matches_pybullet(roll, pitch, hip, knee) -> None:
     """The lowest point of each wheel, from the torso CoM height, roll, pitch and the hip
     and knee angles, is PyBullet's wheel link position minus R (the URDF, base at a
     given height and attitude) within 1e-6 m (PyBullet computes in float32)."""
-    geometry = legs()
+    robot_model = legs()
     client = pybullet.connect(pybullet.DIRECT)
     try:
         body = pybullet.loadURDF(str(urdf_path()), physicsClientId=client)
@@ -68,8 +68,8 @@ def test_wheel_bottom_matches_pybullet(roll, pitch, hip, knee) -> None:
                                          computeForwardKinematics=True,
                                          physicsClientId=client)[4]
             # the base's frame is its CoM (inertial origin 0): height is the torso CoM's
-            want = axle[2] - geometry.geometry.wheel_radius
-            got = geometry.wheel_bottom(height, roll, pitch, hip, knee, index)
+            want = axle[2] - robot_model.wheel_radius
+            got = robot_model.wheel_bottom_height(height, roll, pitch, hip, knee, index)
             assert got == pytest.approx(want, abs=1e-6), side  # PyBullet: float32
     finally:
         pybullet.disconnect(client)
@@ -80,7 +80,7 @@ def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01) -> None:
     (wheel lowest point up to 0.45 m at 1.6 s, legs straight), speed 2.0 vs reference
     2.0 + 0.05 after touchdown, pitch `tilt` at 1.5 s."""
     g = tracker.legs
-    stand = g.geometry.torso_height_for_leg_length(g.geometry.leg_length)  # torso height, wheels on the ground
+    stand = g.torso_height_for_leg_length(g.leg_length)  # torso height, wheels on the ground
     for k in range(90, 361):
         t = k * dt
         airborne = 1.305 < t < 1.895
@@ -150,7 +150,7 @@ def test_feedback_before_takeoff_carries_the_newest_estimate() -> None:
     the status and the joint state of the same stamp); the result still counts only the
     statuses from takeoff on."""
     tracker = JumpTracker(4, TIMES, CONFIG, legs())
-    g = tracker.legs.geometry
+    g = tracker.legs
     stand = g.torso_height_for_leg_length(g.leg_length)
     tracker.on_joints(0.5, {"left_hip": 0.0, "left_knee": 0.0, "right_hip": 0.0,
                             "right_knee": 0.0})
@@ -205,7 +205,7 @@ def test_next_jump_cuts_the_landing_window() -> None:
     flight(tracker)
     tracker.on_next_jump(2.5)
     g = tracker.legs
-    stand = g.geometry.torso_height_for_leg_length(g.geometry.leg_length)
+    stand = g.torso_height_for_leg_length(g.leg_length)
     for k in range(300, 330):  # the other jump: higher, in the air, with a speed error
         tracker.on_status(StatusSample(k * 0.01, stand + 0.6, 0.0, 0.3, False, False, 1.0, 2.0))
     out = tracker.outcome()

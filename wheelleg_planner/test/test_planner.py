@@ -152,7 +152,7 @@ def test_max_jump_height_is_where_the_knee_binds(config, robot, urdf_robot):
 
 def test_rejects_above_torque_limits(config, robot):
     """With a 300 N·m knee the 0.45 m jump is refused by the torque rule."""
-    planner = cruising(config, dataclasses.replace(robot, knee_torque_limit=300.0))
+    planner = cruising(config, robot.with_effort_limit("knee", 300.0))
     decision = planner.request_jump(jump(0.45), 4.0)
     assert not decision.accepted and "above what the torque limits allow" in decision.reason
 

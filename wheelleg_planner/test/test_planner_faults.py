@@ -13,6 +13,7 @@ import time
 import pytest
 
 from wheelleg_common.params import config_dir
+from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds
 
@@ -165,7 +166,7 @@ FAST = ("-p", "diagnostics_period:=0.2")  # diagnostics at 5 Hz: the tests wait 
 
 def start_planner(launch, *extra: str):
     return launch("wheelleg_planner.ros.planner_node",
-                  "--params-file", str(config_dir() / "planner.yaml"),
+                  *project_params("planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "command_lead:=0.0", *FAST, *extra)
 
 
@@ -405,7 +406,7 @@ def test_scenario_player_survives_bad_clocks_and_keeps_its_schedule(launch, ros_
         "    scenario:\n      duration: 1.0\n      speed_command_times: [0.1]\n"
         "      speed_commands: [0.5]\n      jump_times: [0.6]\n      jump_clearances: [0.3]\n")
     planner = start_planner(launch)
-    player = launch("wheelleg_planner.ros.scenario_node", "--params-file", str(scenario))
+    player = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario))
     graph = Graph(ros_client)
     graph.connect()
     graph.ros.spin_until(lambda: "ready: planner matched" in player.output()

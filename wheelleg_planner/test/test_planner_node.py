@@ -16,8 +16,8 @@ import time
 import pytest
 
 from wheelleg_common.params import config_dir
-from wheelleg_testing.support import REPO
-from wheelleg_planner.config import load_planner_config
+from wheelleg_testing.support import REPO, project_params
+from wheelleg_planner.parameters import load_planner_config
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
@@ -25,7 +25,7 @@ pytestmark = pytest.mark.dds
 
 PERIOD_NS = 2_000_000  # /clock step: one control period at 500 Hz
 # the node runs with whole_body_ballistics off (see start_planner): so does the core here
-CONFIG = dataclasses.replace(load_planner_config(config_dir() / "planner.yaml"),
+CONFIG = dataclasses.replace(load_planner_config(),
                              whole_body_ballistics=False)
 JUMP_TICKS = 650  # > 1.213 s (the longest jump, 0.515 m, massless legs) in ticks
 
@@ -177,7 +177,7 @@ def start_planner(launch, *extra: str):
     body_reference per 2 ms /clock tick of this harness and commands planned at the
     latest tick (command_lead 0; test_body_plan_* cover the lead)."""
     return launch("wheelleg_planner.ros.planner_node",
-                  "--params-file", str(config_dir() / "planner.yaml"),
+                  *project_params("planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "planner.whole_body_ballistics:=false",
                   "-p", "reference_rate:=500.0", "-p", "command_lead:=0.0", *extra)
 
@@ -199,10 +199,9 @@ def planner(launch, ros_client):
 
 
 def robot_from_urdf(urdf: str):
-    from wheelleg_description.robot_model import RobotGeometry
-    from wheelleg_planner.config import PlannerRobot
+    from wheelleg_description.robot_model import RobotModel
 
-    return PlannerRobot.from_geometry(RobotGeometry.from_urdf(urdf))
+    return RobotModel.from_urdf(urdf)
 
 
 def test_jump_accepted_with_eq8_times_and_phase_sequence(planner):
@@ -478,7 +477,7 @@ def test_body_plan_is_published_on_change_and_takes_effect_after_the_lead(launch
     from wheelleg_ros.plan_message import plan_from_message
 
     node = launch("wheelleg_planner.ros.planner_node",
-                  "--params-file", str(config_dir() / "planner.yaml"),
+                  *project_params("planner.yaml"),
                   "-p", "use_sim_time:=true", "-p", "reference_rate:=500.0")
     harness = PlannerHarness(ros_client)
     harness.connect()

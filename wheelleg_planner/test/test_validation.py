@@ -151,12 +151,12 @@ def test_all_heights_fit_400_nm(H_pt, config, robot):
 
 def test_torque_limit_rejects(config, robot):
     """A 300 N·m knee (270 allowed) refuses the 0.45 m buffer (316.0 N·m), allows 0.25 m (188.3)."""
-    weak = dataclasses.replace(robot, knee_torque_limit=300.0)
+    weak = robot.with_effort_limit("knee", 300.0)
     problem = load_problem(plan_for(0.45), config, weak)
     assert problem is not None and "buffer needs 316.0 N·m" in problem
     assert "above what the torque limits allow" in problem
     assert load_problem(plan_for(0.25), config, weak) is None
-    weaker = dataclasses.replace(robot, knee_torque_limit=200.0)  # 180 allowed < 209.3
+    weaker = robot.with_effort_limit("knee", 200.0)  # 180 allowed < 209.3
     assert "takeoff needs 209.3 N·m" in load_problem(plan_for(0.45), config, weaker)
 
 

@@ -1,29 +1,26 @@
-"""Planner parameters (``config/planner.yaml``, keys under ``planner.``) and robot limits.
+"""The planner's parameters (no rclpy): :class:`PlannerConfig` and what a file holds.
 
-No field has a default: every value comes from the params file (or, for
-:class:`PlannerRobot`, from the URDF the node reads), and ``__post_init__`` rejects
-inconsistent values with a ValueError naming the violated inequality.
+No field has a default: every value comes from the params files, the robot's URDF or
+its motion envelope, and ``__post_init__`` rejects inconsistent values with a
+ValueError naming the violated inequality.
 
-The file holds :class:`PlannerParameters`: the design choices (``planner.design.*``,
-:class:`PlannerDesign`: heights as fractions of the leg length, speeds as Froude numbers,
-...), the size-independent values, and every size-dependent value of
-:class:`PlannerConfig` as 0 = derived from the URDF (another value overrides it).
-:func:`planner_config_for` derives them for a robot (``wheelleg_description.robot_parameters``
-has the units); :func:`load_planner_config` does it for the package URDF by default.
+``config/planner.yaml`` (keys under ``planner.``) holds :data:`PlannerParameters`: the
+design choices (``planner.design.*``, :class:`PlannerDesign`: heights as fractions of the
+leg length, speeds as Froude numbers, ...), the size-independent values, and every
+size-dependent value as 0 = derived from the URDF (another value overrides it).
+Gravity, the ground friction, the stand height H0 and the speed, acceleration, jerk and
+yaw limits are not the planner's own: they come from the shared settings
+(``config/robot.yaml``) and the robot's envelope (:data:`GIVEN_FIELDS`).
+``wheelleg_planner.parameters`` derives the PlannerConfig of a robot.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import os
 from dataclasses import dataclass
-from pathlib import Path
 
-from wheelleg_description.robot_model import RobotGeometry
-from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
-from wheelleg_description.robot_parameters import (leg_height, leg_reach_problem, resolve,
-                                              rounded, unchecked, world_gravity)
+from wheelleg_common.params import unchecked
 
 #: Parameter prefix of the planner's keys in its params file.
 PARAM_PREFIX = "planner."
@@ -138,80 +135,11 @@ class PlannerConfig:
 
 
 @dataclass(frozen=True)
-class PlannerRobot:
-    """Robot data the jump checks need; the node takes them from the URDF.
-
-    Each leg is a planar two-link chain in the sagittal plane: hip joint ``hip_drop`` below
-    the torso CoM (and under it in x), thigh L1 to the knee, shank L2 to the wheel axle, the
-    wheel of radius R on it; the thigh's and the shank's CoM at mid-link (as in the URDF).
-    Leg masses are per leg; zero masses are the paper's massless legs.
-    """
-
-    torso_mass: float  # [kg]
-    thigh_length: float  # hip to knee, L1 [m]
-    shank_length: float  # knee to wheel axle, L2 [m]
-    wheel_radius: float  # R [m]
-    hip_drop: float  # the hip joints sit this far below the torso CoM [m] (URDF)
-    knee_torque_limit: float  # actuator limit [N·m]
-    thigh_mass: float  # one thigh [kg]
-    shank_mass: float  # one shank [kg]
-    wheel_mass: float  # one wheel [kg]
-    track_width: float  # lateral distance between the two wheels' contact points [m]
-
-    def __post_init__(self) -> None:
-        _require_finite(self)
-        for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            if field.name in ("thigh_mass", "shank_mass", "wheel_mass"):
-                _require(value >= 0.0, f"{field.name} >= 0 violated: {value}")
-            else:
-                _require(value > 0.0, f"{field.name} > 0 violated: {value}")
-
-    @property
-    def total_mass(self) -> float:
-        """M, torso and both legs [kg]."""
-        return self.torso_mass + 2.0 * (self.thigh_mass + self.shank_mass + self.wheel_mass)
-
-    @property
-    def leg_momentum_factor(self) -> float:
-        """kappa = m_legs rho / M: the whole CoM moves by kappa times the wheel's vertical
-        motion relative to the torso (0: massless legs, the paper's Eq. 8).
-
-        Folding the leg with the wheel under the hip (L1 = L2, CoMs mid-link), the knee is
-        half-way down, so the thigh's CoM moves 1/4, the shank's 3/4 and the wheel's all of
-        the wheel's vertical motion relative to the torso; two legs: kappa =
-        2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M (exact for L1 = L2; whole_body.com_offset
-        gives the general case). On the ground (wheel still, torso moving) the whole CoM
-        moves by 1 - kappa times the torso's motion."""
-        return 2.0 * (self.thigh_mass / 4 + 3 * self.shank_mass / 4
-                      + self.wheel_mass) / self.total_mass
-
-    @classmethod
-    def from_geometry(cls, geometry: RobotGeometry) -> PlannerRobot:
-        """The robot data of a URDF (the weakest knee's torque limit; the track from the
-        hips' lateral offsets, the wheels being under the hips; the hips' height below the
-        torso CoM from the hip joints' origins)."""
-        return cls(
-            torso_mass=geometry.torso_mass,
-            thigh_length=geometry.thigh_length,
-            shank_length=geometry.shank_length,
-            wheel_radius=geometry.wheel_radius,
-            hip_drop=geometry.hip_drop,
-            knee_torque_limit=geometry.effort_limit("knee"),
-            thigh_mass=geometry.thigh_mass,
-            shank_mass=geometry.shank_mass,
-            wheel_mass=geometry.wheel_mass,
-            track_width=geometry.track_width,
-        )
-
-
-@dataclass(frozen=True)
 class PlannerDesign:
     """The planner's size-independent design choices (``planner.design.*``), in the
-    robot's units (L = L1 + L2, g; see wheelleg_description.robot_parameters). Heights of the
+    robot's units (L = L1 + L2, g; see wheelleg_description.robot_model). Heights of the
     torso CoM are given by the hip-to-axle distance they need, as a fraction of L."""
 
-    stand_leg_extension: float  # H0: hip-to-axle / L in stance
     liftoff_leg_extension: float  # H1: ... at liftoff
     retracted_leg_extension: float  # H_s: ... with the legs retracted in flight
     buffer_leg_extension: float  # min_buffer_torso_height: ... at the buffer's lowest
@@ -221,13 +149,8 @@ class PlannerDesign:
     wheel_height_tracking_error: float  # [L]
     wheel_x_tracking_error: float  # [L]
     wheel_x: float  # [L]
-    max_forward_speed: float  # [sqrt(g L)] (a Froude number)
     max_jump_speed: float  # [sqrt(g L)]
     min_timed_jump_speed: float  # [sqrt(g L)]
-    max_forward_acceleration: float  # [g]
-    max_forward_jerk: float  # [g sqrt(g / L)]
-    max_yaw_rate: float  # [sqrt(g / L)]
-    max_yaw_acceleration: float  # [g / L]
 
     def __post_init__(self) -> None:
         _require_finite(self)
@@ -237,92 +160,19 @@ class PlannerDesign:
                 _require(value > 0.0, f"design.{field.name} > 0 violated: {value}")
 
 
-#: ``planner.*`` of the params file: PlannerConfig's fields unchecked (a size-dependent
-#: one may be 0 = derived) and the design block.
+#: PlannerConfig fields that are not the planner's own: gravity and the ground friction
+#: (the shared settings), H0 and the speed, acceleration, jerk and yaw limits (the
+#: robot's envelope).
+GIVEN_FIELDS: tuple[str, ...] = (
+    "gravity", "ground_friction", "stand_height", "max_forward_speed",
+    "max_forward_acceleration", "max_forward_jerk", "max_yaw_rate", "max_yaw_acceleration")
+
+#: ``planner.*`` of the params file: PlannerConfig's own fields unchecked (a
+#: size-dependent one may be 0 = derived) and the design block.
 PlannerParameters = unchecked(PlannerConfig, "PlannerParameters",
-                              (("design", PlannerDesign),))
+                              (("design", PlannerDesign),), GIVEN_FIELDS)
 
 #: The PlannerConfig fields derived from the URDF when the file gives 0.
 DERIVED_FIELDS: tuple[str, ...] = (
-    "gravity", "stand_height", "liftoff_height", "retracted_height",
-    "min_buffer_torso_height", *(f.name for f in dataclasses.fields(PlannerDesign)
-                                 if not f.name.endswith("_leg_extension")))
-
-
-def derived_planner_values(design: PlannerDesign, geometry: RobotGeometry, gravity: float
-                           ) -> dict[str, float]:
-    """Every derivable PlannerConfig value of the robot ``geometry`` under ``gravity``
-    [m/s^2] (before the torque rule's cap on max_jump_height, see
-    :func:`planner_config_for`). ValueError if a height is beyond the leg's reach or its
-    joint limits."""
-    L, g = geometry.leg_length, gravity
-    for name in ("stand_leg_extension", "liftoff_leg_extension", "retracted_leg_extension",
-                 "buffer_leg_extension"):
-        problem = leg_reach_problem(geometry, name, getattr(design, name))
-        if problem is not None:
-            raise ValueError(problem)
-    speed, rate = math.sqrt(g * L), math.sqrt(g / L)
-    units = {
-        "buffer_dip": L, "min_jump_height": L, "max_jump_height": L,
-        "wheel_height_tracking_error": L, "wheel_x_tracking_error": L, "wheel_x": L,
-        "max_forward_speed": speed, "max_jump_speed": speed, "min_timed_jump_speed": speed,
-        "max_forward_acceleration": g, "max_forward_jerk": g * rate, "max_yaw_rate": rate,
-        "max_yaw_acceleration": g / L,
-    }
-    values = {name: rounded(getattr(design, name) * unit) for name, unit in units.items()}
-    values.update(
-        gravity=g,
-        stand_height=rounded(leg_height(geometry, design.stand_leg_extension)),
-        liftoff_height=rounded(leg_height(geometry, design.liftoff_leg_extension)),
-        retracted_height=rounded(leg_height(geometry, design.retracted_leg_extension)),
-        min_buffer_torso_height=rounded(leg_height(geometry, design.buffer_leg_extension)),
-    )
-    return values
-
-
-def planner_config_for(params: PlannerParameters, geometry: RobotGeometry,
-                       gravity: float | None = None, source: str = "planner parameters"
-                       ) -> PlannerConfig:
-    """The PlannerConfig of ``params`` for the robot ``geometry``: each 0 replaced by its
-    derived value (gravity: ``gravity`` if given, else config/sim.yaml world.gravity).
-
-    A derived max_jump_height is lowered (to the mm) to the highest H_pt whose plan passes
-    the reach, grip and knee torque rules, when that is lower (a heavier torso, weaker
-    knees); jumps above it are refused with the reason anyway. ValueError (ParameterError)
-    with the reason if the robot cannot be planned for."""
-    from wheelleg_planner.planner import JumpPlanner  # the planner imports this module
-
-    if gravity is None:
-        gravity = params.gravity if params.gravity != 0.0 else world_gravity()
-    values = derived_planner_values(params.design, geometry, gravity)
-    config = resolve(params, values, PlannerConfig, skip=("design",), source=source)
-    if params.max_jump_height == 0.0:
-        flyable = JumpPlanner(config, PlannerRobot.from_geometry(geometry))._highest_flyable()
-        if flyable < config.max_jump_height and flyable > config.min_jump_height:
-            config = dataclasses.replace(
-                config, max_jump_height=math.floor(flyable * 1000.0 + 1e-9) / 1000.0)
-    return config
-
-
-def load_planner_parameters(path: str | os.PathLike | None = None,
-                            node_name: str | None = "planner") -> PlannerParameters:
-    """:data:`PlannerParameters` from a ROS 2 params file (default config/planner.yaml)."""
-    path = Path(path) if path is not None else config_dir() / "planner.yaml"
-    params = read_params_file(path, node_name)
-    return dataclass_from_params(PlannerParameters, params, prefix=PARAM_PREFIX,
-                                 source=str(path))
-
-
-def load_planner_config(
-    path: str | os.PathLike | None = None, node_name: str | None = "planner",
-    urdf: str | os.PathLike | None = None, gravity: float | None = None,
-) -> PlannerConfig:
-    """:class:`PlannerConfig` from a ROS 2 params file (default ``config/planner.yaml``)
-    for the robot of the URDF file ``urdf`` (default: the package's wheelleg.urdf)."""
-    if urdf is None:
-        from wheelleg_description.files import urdf_path
-
-        urdf = urdf_path()
-    params = load_planner_parameters(path, node_name)
-    geometry = RobotGeometry.from_urdf(Path(urdf).read_text())
-    return planner_config_for(params, geometry, gravity, source=str(path or "planner.yaml"))
+    "liftoff_height", "retracted_height", "min_buffer_torso_height",
+    *(f.name for f in dataclasses.fields(PlannerDesign) if not f.name.endswith("_leg_extension")))

@@ -8,7 +8,7 @@ jump, a :class:`JumpTracker` follows it: the node feeds it the planned phase cha
 IMU-integrated in flight; roll, pitch; wheel contacts; forward speed and the reference it
 tracked) and ``joint_states`` (hip and knee angles); never ground truth. The wheels'
 lowest points come from the torso height, the attitude and the joint angles through the
-planner's leg geometry (:class:`LegGeometry`, from the URDF), as the estimator computes
+robot's leg kinematics (:func:`wheel_clearance`, the RobotModel), as the estimator computes
 them. Times are the planner core's [s] (sim time from 0 with use_sim_time).
 """
 
@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Mapping
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.jump_plan import Phase
 
 #: The goal's fields, JumpCommand's without the header (same names, meanings and units).
@@ -76,33 +76,6 @@ def command_fields(goal: object) -> dict[str, float | bool]:
 
 
 @dataclass(frozen=True)
-class LegGeometry:
-    """The legs of the robot (:class:`RobotGeometry`, from the URDF) for the wheels'
-    height above the ground from the robot's own estimate and joint angles."""
-
-    geometry: RobotGeometry
-
-    def wheel_bottom(self, torso_height: float, roll: float, pitch: float, hip: float,
-                     knee: float, side: int) -> float:
-        """Height above the ground [m] of the lowest point of one wheel (side 0 left,
-        1 right): the torso CoM height plus the axle's height relative to it (torso
-        frame rotated by roll about x, then pitch about y, REP-103) minus R, as the
-        estimator's flight estimate."""
-        x, y, z = self.geometry.axle_in_torso(side, hip, knee)
-        # world z of a torso-frame vector: the third row of Ry(pitch) Rx(roll)
-        up = (-math.sin(pitch), math.cos(pitch) * math.sin(roll), math.cos(pitch) * math.cos(roll))
-        return torso_height + up[0] * x + up[1] * y + up[2] * z - self.geometry.wheel_radius
-
-    def clearance(self, sample: StatusSample, q: tuple[float, float, float, float]) -> float:
-        """The wheel clearance [m]: the lower wheel's lowest point above the ground, from a
-        status's estimate and the joint angles q = (left hip, left knee, right hip, right
-        knee) [rad] of the same time."""
-        return min(
-            self.wheel_bottom(sample.torso_height, sample.roll, sample.pitch, q[0], q[1], 0),
-            self.wheel_bottom(sample.torso_height, sample.roll, sample.pitch, q[2], q[3], 1))
-
-
-@dataclass(frozen=True)
 class StatusSample:
     """What one wbc/status says [s, m, rad, m/s]."""
 
@@ -114,6 +87,18 @@ class StatusSample:
     right_contact: bool
     forward_speed: float
     reference_speed: float
+
+
+
+def wheel_clearance(robot: RobotModel, sample: StatusSample,
+                    q: tuple[float, float, float, float]) -> float:
+    """The wheel clearance [m]: the lower wheel's lowest point above the ground, from a
+    status's estimate and the joint angles q = (left hip, left knee, right hip, right
+    knee) [rad] of the same time (RobotModel.wheel_bottom_height, as the estimator's
+    flight estimate)."""
+    return min(
+        robot.wheel_bottom_height(sample.torso_height, sample.roll, sample.pitch, q[0], q[1], 0),
+        robot.wheel_bottom_height(sample.torso_height, sample.roll, sample.pitch, q[2], q[3], 1))
 
 
 @dataclass(frozen=True)
@@ -182,7 +167,7 @@ class JumpTracker:
     jump_id: int
     times: JumpTimes
     config: JumpActionConfig
-    legs: LegGeometry
+    legs: RobotModel
     phase: Phase = Phase.STANCE
     landed: bool = False  # the planner published the return to stance
     samples: list[StatusSample] = field(default_factory=list)
@@ -261,7 +246,7 @@ class JumpTracker:
                 if abs(near - key) * 1e-9 > PAIR_TOLERANCE:
                     continue
                 q = self._joints[near]
-            self.clearances[index] = self.legs.clearance(s, q)
+            self.clearances[index] = wheel_clearance(self.legs, s, q)
 
     # -- output -----------------------------------------------------------------------
 
@@ -284,7 +269,7 @@ class JumpTracker:
         elif last is not None and self._latest_joints is not None \
                 and abs(self._latest_joints[0] - last.time) <= PAIR_TOLERANCE:
             # before takeoff (or a status the window left out)
-            clearance = self.legs.clearance(last, self._latest_joints[1])
+            clearance = wheel_clearance(self.legs, last, self._latest_joints[1])
         return Feedback(
             phase=int(Phase.STANCE if self.landed else self.phase), phase_name=name,
             jump_id=self.jump_id, time_since_takeoff=t - self.times.takeoff,

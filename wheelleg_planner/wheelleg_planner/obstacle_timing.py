@@ -37,7 +37,7 @@ import numpy as np
 
 from wheelleg_common.plan import PiecewiseCubic
 
-from wheelleg_planner.config import PlannerRobot
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.cubic import piecewise_values
 from wheelleg_planner.jump_plan import JumpPlan
 from wheelleg_planner.whole_body import flight_horizontal
@@ -86,7 +86,7 @@ class FlightProfile:
     takeoff_duration: float  # t01 [s]: takeoff start to liftoff
 
     @classmethod
-    def from_plan(cls, plan: JumpPlan, robot: PlannerRobot | None, step: float
+    def from_plan(cls, plan: JumpPlan, robot: RobotModel | None, step: float
                   ) -> FlightProfile:
         """Sample ``plan``'s flight every <= ``step`` [s]; ``robot`` None: massless legs."""
         flight = plan.keys.flight_duration

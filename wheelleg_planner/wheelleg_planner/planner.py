@@ -31,11 +31,12 @@ import numpy as np
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import BodyReferenceSample
 
-from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.config import PlannerConfig
 from wheelleg_planner.cubic import piecewise_values
+from wheelleg_planner.flyable import build_jump, highest_flyable_jump
 from wheelleg_planner.jump_plan import JumpPlan, Phase
 from wheelleg_planner.obstacle_timing import (
-    CLEARANCE_RESOLUTION,
     SPEED_RESOLUTION,
     Box,
     ClearanceMargins,
@@ -50,10 +51,8 @@ from wheelleg_planner.whole_body import flight_speed_pieces
 from wheelleg_planner.validation import (
     clearance_range,
     command_problem,
-    grip_acceleration_limit,
     lateral_limits,
     leg_loads,
-    load_problem,
     reach_problem,
     speed_problem,
 )
@@ -117,7 +116,7 @@ class JumpPlanner:
     """Forward-speed ramp, yaw rate and at most one jump at a time."""
 
     def __init__(
-        self, config: PlannerConfig, robot: PlannerRobot, start_time: float = 0.0
+        self, config: PlannerConfig, robot: RobotModel, start_time: float = 0.0
     ) -> None:
         """Stance at H0, speed 0, from ``start_time`` [s]; ValueError if the legs cannot reach
         the liftoff height or min_buffer_torso_height."""
@@ -132,7 +131,7 @@ class JumpPlanner:
         )
         self._yaw_target = 0.0  # the commanded yaw rate (clamped) [rad/s]
         self._lateral = lateral_limits(config, robot)
-        self._flyable: float | None = None  # see _highest_flyable
+        self._flyable: float | None = None  # see highest_flyable
         self._plan: JumpPlan | None = None
         self._jump_id = 0
         self._phase = Phase.STANCE
@@ -367,7 +366,7 @@ class JumpPlanner:
         ground = GroundMotion.from_reference(self._reference.forward_speed, t, horizon,
                                              config.timing_grid_step)
         if high > low:  # the search stays below what the knees and the grip allow
-            high = max(min(high, self._highest_flyable()), low)
+            high = max(min(high, self.highest_flyable()), low)
         chosen, found, timing = choose_clearance(
             low, high, lambda h: self._time(h, t, ground, box, margins))
         if chosen is None:
@@ -377,22 +376,11 @@ class JumpPlanner:
                    f"(from {low:.3f}), {timing.reason}")
         return dataclasses.replace(plan, t_start=t + timing.delay), summary
 
-    def _highest_flyable(self) -> float:
+    def highest_flyable(self) -> float:
         """The highest H_pt [m] up to max_jump_height whose plan passes the reach, grip and
-        torque rules (to CLEARANCE_RESOLUTION; they only get harder with the height)."""
+        torque rules (flyable.highest_flyable_jump; computed once)."""
         if self._flyable is None:
-            config = self._config
-            low, high = config.min_jump_height, config.max_jump_height
-            if not isinstance(self._build(high, 0.0), str):
-                self._flyable = high
-            else:
-                while high - low > CLEARANCE_RESOLUTION:
-                    middle = 0.5 * (low + high)
-                    if isinstance(self._build(middle, 0.0), str):
-                        high = middle
-                    else:
-                        low = middle
-                self._flyable = low
+            self._flyable = highest_flyable_jump(self._config, self._robot)
         return self._flyable
 
     def _margins(self) -> ClearanceMargins:
@@ -403,21 +391,7 @@ class JumpPlanner:
     def _build(self, H_pt: float, t: float) -> JumpPlan | str:
         """The plan of a jump of wheel clearance H_pt [m] from t [s], or why the robot
         cannot fly it (reach, grip, knee torque)."""
-        config = self._config
-        plan = JumpPlan.create(
-            config.stand_height,
-            config.liftoff_height,
-            config.retracted_height,
-            H_pt,
-            config.gravity,
-            config.buffer_dip,
-            grip_acceleration_limit(config, self._robot),
-            t,
-            config.wheel_x,
-            self._robot.leg_momentum_factor if config.whole_body_ballistics else 0.0,
-        )
-        problem = load_problem(plan, config, self._robot)
-        return plan if problem is None else problem
+        return build_jump(self._config, self._robot, H_pt, t)
 
     def _time(self, H_pt: float, t: float, ground: GroundMotion, box: Box,
               margins: ClearanceMargins) -> tuple[JumpPlan, TakeoffTiming] | str:
@@ -491,7 +465,7 @@ class JumpPlanner:
                         f"the way ({speed:.3f} m/s now)")
         return f"{reason} with {heights}: {hint}"
 
-    def _body_model(self) -> PlannerRobot | None:
+    def _body_model(self) -> RobotModel | None:
         """The robot whose legs' mass the flight's physics uses: None (massless legs, the
         paper's model) unless whole_body_ballistics."""
         return self._robot if self._config.whole_body_ballistics else None

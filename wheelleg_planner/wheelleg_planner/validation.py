@@ -39,7 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wheelleg_planner.config import PlannerConfig, PlannerRobot
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.config import PlannerConfig
 from wheelleg_planner.jump_plan import JumpPlan
 from wheelleg_planner.whole_body import stance_com_height
 
@@ -64,12 +65,12 @@ class LegLoads:
     buffer_lowest_height: float  # lowest torso CoM height of the buffer [m]
 
 
-def hip_to_axle(torso_z: float, robot: PlannerRobot) -> float:
+def hip_to_axle(torso_z: float, robot: RobotModel) -> float:
     """Hip-to-axle distance d [m] for a torso CoM at torso_z [m] with the wheel on the ground."""
     return torso_z - robot.hip_drop - robot.wheel_radius
 
 
-def reach_problem(torso_z: float, robot: PlannerRobot) -> str | None:
+def reach_problem(torso_z: float, robot: RobotModel) -> str | None:
     """Why the leg cannot hold the torso at torso_z [m] with the wheel on the ground, if so."""
     L1, L2 = robot.thigh_length, robot.shank_length
     d = hip_to_axle(torso_z, robot)
@@ -81,7 +82,7 @@ def reach_problem(torso_z: float, robot: PlannerRobot) -> str | None:
     )
 
 
-def knee_torque(leg_force: float, torso_z: float, robot: PlannerRobot) -> float:
+def knee_torque(leg_force: float, torso_z: float, robot: RobotModel) -> float:
     """Knee torque [N·m] holding a vertical leg force [N] at torso height torso_z [m].
 
     ValueError when the leg cannot reach (see :func:`reach_problem`).
@@ -96,7 +97,7 @@ def knee_torque(leg_force: float, torso_z: float, robot: PlannerRobot) -> float:
     return leg_force * L1 * L2 * sin_q / d
 
 
-def knee_torques(leg_force: np.ndarray, torso_z: np.ndarray, robot: PlannerRobot
+def knee_torques(leg_force: np.ndarray, torso_z: np.ndarray, robot: RobotModel
                  ) -> np.ndarray:
     """:func:`knee_torque` for arrays (ValueError when the leg cannot reach one)."""
     for z in (float(np.min(torso_z)), float(np.max(torso_z))):
@@ -109,7 +110,7 @@ def knee_torques(leg_force: np.ndarray, torso_z: np.ndarray, robot: PlannerRobot
     return leg_force * L1 * L2 * np.sqrt(np.maximum(1.0 - cos_q * cos_q, 0.0)) / d
 
 
-def leg_loads(plan: JumpPlan, robot: PlannerRobot) -> LegLoads:
+def leg_loads(plan: JumpPlan, robot: RobotModel) -> LegLoads:
     """Worst-case loads of the takeoff and the buffer of ``plan``."""
     keys = plan.keys
     weight = robot.torso_mass * keys.gravity
@@ -133,22 +134,22 @@ def leg_loads(plan: JumpPlan, robot: PlannerRobot) -> LegLoads:
     )
 
 
-def grip_acceleration_limit(config: PlannerConfig, robot: PlannerRobot) -> float:
+def grip_acceleration_limit(config: PlannerConfig, robot: RobotModel) -> float:
     """(1 − f) g / (1 − kappa) [m/s², > 0]: the largest downward torso acceleration a
     ground phase may ask (see the module docstring)."""
     return ((1.0 - config.min_wheel_load_fraction) * config.gravity
             / (1.0 - robot.leg_momentum_factor))
 
 
-def wheel_load(torso_acceleration: float, config: PlannerConfig, robot: PlannerRobot
+def wheel_load(torso_acceleration: float, config: PlannerConfig, robot: RobotModel
                ) -> float:
     """Vertical load [N] on each wheel on the ground for a torso z̈ [m/s²]:
     M (g + (1 − kappa) z̈) / 2."""
-    return robot.total_mass * (config.gravity + (1.0 - robot.leg_momentum_factor)
+    return robot.torso_and_legs_mass * (config.gravity + (1.0 - robot.leg_momentum_factor)
                                * torso_acceleration) / 2.0
 
 
-def grip_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> str | None:
+def grip_problem(plan: JumpPlan, config: PlannerConfig, robot: RobotModel) -> str | None:
     """A ground phase of ``plan`` whose torso z̈ falls below −grip_acceleration_limit
     (z̈ is linear in each cubic: its ends are its extremes)."""
     limit = grip_acceleration_limit(config, robot)
@@ -197,7 +198,7 @@ class LateralLimits:
                          else (friction, tipping))
 
 
-def lateral_limits(config: PlannerConfig, robot: PlannerRobot) -> LateralLimits:
+def lateral_limits(config: PlannerConfig, robot: RobotModel) -> LateralLimits:
     """The turning rule's limits for this robot standing at H0 (module docstring)."""
     h = stance_com_height(robot, config.stand_height, config.wheel_x)
     g, f = config.gravity, config.min_wheel_load_fraction
@@ -296,7 +297,7 @@ def speed_problem(speed: float, target: float, config: PlannerConfig) -> str | N
     return None
 
 
-def load_problem(plan: JumpPlan, config: PlannerConfig, robot: PlannerRobot) -> str | None:
+def load_problem(plan: JumpPlan, config: PlannerConfig, robot: RobotModel) -> str | None:
     """A buffer dipping below the leg's range, a ground phase below the grip limit, or knee
     torques above limit × safety factor."""
     lowest = min(plan.compression.value_range()[0], plan.extension.value_range()[0])

@@ -1,6 +1,6 @@
 """Where the legs put the whole robot's CoM: the planner's whole-body physics (no rclpy).
 
-The torso is a rigid body; each leg (``PlannerRobot``: hip hip_drop below the torso CoM, thigh
+The torso is a rigid body; each leg (``RobotModel``: hip hip_drop below the torso CoM, thigh
 L1, shank L2, wheel on the axle, link CoMs mid-link) is posed by the wheel bottom's
 position relative to the torso CoM, (wheel_x, wheel_z) of the reference, with the knee
 bent forward. Both legs take the same pose (the sagittal plane). With the torso at the
@@ -15,7 +15,7 @@ force but gravity in flight) and what the ground reaction accelerates in stance:
   legs swinging relative to the torso change the torso's (and the wheels') horizontal
   speed; wheel x = x_com + wheel_x − c_x(t);
 - on the ground, with the wheel still, z_com = z + c_z(−z) = (1 − kappa) z + const
-  (kappa = PlannerRobot.leg_momentum_factor, exact for L1 = L2), so the ground's vertical
+  (kappa = RobotModel.leg_momentum_factor, exact for L1 = L2), so the ground's vertical
   force is M (g + (1 − kappa) z'').
 """
 
@@ -27,11 +27,11 @@ import numpy as np
 
 from wheelleg_common.plan import PiecewiseCubic, cubic_from_ends
 
-from wheelleg_planner.config import PlannerRobot
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.jump_plan import JumpPlan
 
 
-def com_offset(robot: PlannerRobot, wheel_x, wheel_z) -> tuple[np.ndarray, np.ndarray]:
+def com_offset(robot: RobotModel, wheel_x, wheel_z) -> tuple[np.ndarray, np.ndarray]:
     """(x, z) [m] of the whole robot's CoM relative to the torso CoM for the wheel bottom
     at (wheel_x, wheel_z) [m] relative to the torso CoM (scalars or arrays, broadcast).
 
@@ -55,13 +55,13 @@ def com_offset(robot: PlannerRobot, wheel_x, wheel_z) -> tuple[np.ndarray, np.nd
     knee_x = along * ex + across * nx
     knee_z = hip_z + along * ez + across * nz
     m_t, m_s, m_w = robot.thigh_mass, robot.shank_mass, robot.wheel_mass
-    scale = 2.0 / robot.total_mass
+    scale = 2.0 / robot.torso_and_legs_mass
     x = scale * (m_t * knee_x / 2.0 + m_s * (knee_x + ux) / 2.0 + m_w * ux)
     z = scale * (m_t * (hip_z + knee_z) / 2.0 + m_s * (knee_z + az) / 2.0 + m_w * az)
     return x, z
 
 
-def stance_com_height(robot: PlannerRobot, torso_z: float, wheel_x: float) -> float:
+def stance_com_height(robot: RobotModel, torso_z: float, wheel_x: float) -> float:
     """Height [m] of the whole CoM above flat ground, the torso CoM at ``torso_z`` [m] and
     the wheels on the ground ``wheel_x`` [m] ahead of it."""
     return float(torso_z + com_offset(robot, wheel_x, -torso_z)[1])
@@ -78,7 +78,7 @@ DERIVATIVE_STEP = 1e-4
 FLIGHT_SPEED_SEGMENTS = 8
 
 
-def com_x_rates(robot: PlannerRobot, wheel_x: float, wheel_z, wheel_vz, wheel_az
+def com_x_rates(robot: RobotModel, wheel_x: float, wheel_z, wheel_vz, wheel_az
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(c_x, dc_x/dt, d²c_x/dt²) [m, m/s, m/s²] of the whole CoM's x relative to the torso
     for the wheel at wheel_z [m] moving at wheel_vz [m/s] with wheel_az [m/s²] relative to
@@ -117,25 +117,25 @@ class FlightHorizontal:
 
     @classmethod
     def of(cls, wheel_x: float, wheel_z, wheel_vz, wheel_az, times,
-           robot: PlannerRobot | None) -> FlightHorizontal:
+           robot: RobotModel | None) -> FlightHorizontal:
         """From the wheel's reference relative to the torso at ``times`` (τ from liftoff,
         arrays); ``robot`` None: massless legs (the paper's model)."""
         times = np.asarray(times, dtype=float)
-        if robot is None or robot.total_mass == robot.torso_mass:
+        if robot is None or robot.torso_and_legs_mass == robot.torso_mass:
             zero = np.zeros_like(times)
             return cls(times, zero, zero, zero, 0.0)
         c, dc, ddc = com_x_rates(robot, wheel_x, wheel_z, wheel_vz, wheel_az)
         return cls(times, dc[0] * times - (c - c[0]), dc - dc[0], ddc, float(dc[0]))
 
 
-def flight_horizontal(plan: JumpPlan, robot: PlannerRobot | None, times) -> FlightHorizontal:
+def flight_horizontal(plan: JumpPlan, robot: RobotModel | None, times) -> FlightHorizontal:
     """:class:`FlightHorizontal` of ``plan`` at ``times`` [s from liftoff] (``robot`` None:
     massless legs)."""
     wz, wvz, waz = plan.flight_wheel(times)
     return FlightHorizontal.of(plan.wheel_x, wz, wvz, waz, times, robot)
 
 
-def flight_speed_pieces(plan: JumpPlan, robot: PlannerRobot | None, liftoff_speed: float,
+def flight_speed_pieces(plan: JumpPlan, robot: RobotModel | None, liftoff_speed: float,
                         segments: int = FLIGHT_SPEED_SEGMENTS) -> tuple[PiecewiseCubic, float]:
     """(the torso's forward speed reference [m/s] from liftoff on, the touchdown speed
     [m/s]): v_lo − (dc_x/dt(τ) − dc_x/dt(lo)) as cubic Hermite pieces (value and slope

@@ -18,8 +18,7 @@ from typing import Callable
 from wheelleg_common.input_faults import InputFaults
 from wheelleg_common.clock_guard import SimClockConfig
 
-OK, WARN, ERROR = 0, 1, 2
-LEVEL_NAMES = {OK: "OK", WARN: "WARN", ERROR: "ERROR"}
+from wheelleg_common.levels import ERROR, LEVEL_NAMES, OK, WARN  # noqa: F401 (re-exported)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from wheelleg_sim.world import SimConfig, SimWorld
 @pytest.fixture(scope="session")
 def sim_config() -> SimConfig:
     """The default world configuration, config/sim.yaml."""
-    return SimConfig.from_file()
+    return SimConfig.from_files()
 
 
 @pytest.fixture

@@ -13,7 +13,7 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from leg_hold import WHEELS, hold_legs
 from wheelleg_sim.world import SimConfig, SimWorld
 
@@ -65,7 +65,7 @@ def lift(world: SimWorld, height: float = 1.0) -> None:
 # -- external force ------------------------------------------------------------------------
 
 
-def test_push_at_the_com_in_free_fall(make_world: MakeWorld, geometry: RobotGeometry) -> None:
+def test_push_at_the_com_in_free_fall(make_world: MakeWorld, robot_model: RobotModel) -> None:
     """In free fall, a force F at the torso CoM (world frame) changes the robot's momentum
     by (F + M g) t: the whole CoM accelerates by F / M + g (M = 51 kg), per physics step
     (step(10) = 10 steps of it), within 0.1 %. Cleared, only gravity acts again."""
@@ -75,7 +75,7 @@ def test_push_at_the_com_in_free_fall(make_world: MakeWorld, geometry: RobotGeom
     world.apply_external_force(force)
     np.testing.assert_array_equal(world.external_force, force)
     mass, _, p0, _ = momenta(world)
-    assert mass == pytest.approx(geometry.total_mass)
+    assert mass == pytest.approx(robot_model.total_mass)
     world.step(10)
     _, _, p1, _ = momenta(world)
     gravity = np.array([0.0, 0.0, -world.config.gravity])
@@ -141,18 +141,18 @@ def _static_loads(world: SimWorld) -> np.ndarray:
 
 @pytest.mark.parametrize("mass", [8.0, -8.0])
 def test_payload_at_the_com_changes_the_wheel_load(make_world: MakeWorld, mass: float,
-                                                   geometry: RobotGeometry) -> None:
+                                                   robot_model: RobotModel) -> None:
     """+-8 kg (20 % of the 40 kg torso) at the torso CoM: torso mass 48 / 32 kg, inertia
     x 1.2 / 0.8; standing at rest each wheel carries m g / 2 = +-39.24 N more (within
     0.1 %; the nominal load is M g / 2 = 250.2 N). set_payload(0) and reset() give back
     the URDF's torso."""
     nominal = _static_loads(make_world())
-    assert nominal.sum() == pytest.approx(geometry.total_mass * 9.81, rel=1e-3)
+    assert nominal.sum() == pytest.approx(robot_model.total_mass * 9.81, rel=1e-3)
     world = make_world()
     world.set_payload(mass)
     info = pb.getDynamicsInfo(world.robot_id, -1, physicsClientId=world.client_id)
-    scale = (geometry.torso_mass + mass) / geometry.torso_mass
-    assert info[0] == pytest.approx(geometry.torso_mass + mass)
+    scale = (robot_model.torso_mass + mass) / robot_model.torso_mass
+    assert info[0] == pytest.approx(robot_model.torso_mass + mass)
     np.testing.assert_allclose(info[2], np.array([0.433333, 0.266667, 0.433333]) * scale)
     assert world.payload[0] == mass
     loaded = _static_loads(world)
@@ -162,16 +162,16 @@ def test_payload_at_the_com_changes_the_wheel_load(make_world: MakeWorld, mass: 
     world.set_payload(mass)
     world.set_payload(0.0)
     assert pb.getDynamicsInfo(world.robot_id, -1,
-                              physicsClientId=world.client_id)[0] == geometry.torso_mass
+                              physicsClientId=world.client_id)[0] == robot_model.torso_mass
     world.set_payload(mass)
     world.reset()
     assert pb.getDynamicsInfo(world.robot_id, -1,
-                              physicsClientId=world.client_id)[0] == geometry.torso_mass
+                              physicsClientId=world.client_id)[0] == robot_model.torso_mass
     assert world.payload[0] == 0.0
 
 
 def test_offset_payload_moves_the_com_and_loads_the_wheels(make_world: MakeWorld,
-                                                           geometry: RobotGeometry) -> None:
+                                                           robot_model: RobotModel) -> None:
     """8 kg at (0.05, 0.1, 0) m from the torso CoM p: the whole CoM c moves by
     m (p + offset - c) / (M + m) (1.36 cm to the left), and at rest the wheels carry
     m g = 78.5 N more in all (within 0.1 %)."""
@@ -182,7 +182,7 @@ def test_offset_payload_moves_the_com_and_loads_the_wheels(make_world: MakeWorld
     world.set_payload(8.0, offset)
     np.testing.assert_array_equal(world.payload[1], offset)
     mass, com, _, _ = momenta(world)
-    assert mass == pytest.approx(geometry.total_mass + 8.0)
+    assert mass == pytest.approx(robot_model.total_mass + 8.0)
     torso = np.array(pb.getBasePositionAndOrientation(world.robot_id,
                                                       physicsClientId=world.client_id)[0])
     np.testing.assert_allclose(com - com0, 8.0 * (torso + offset - com0) / mass, atol=1e-6)

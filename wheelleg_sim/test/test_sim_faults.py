@@ -13,10 +13,11 @@ import time
 
 import numpy as np
 import pytest
-from sim_client import SimClient
+from wheelleg_testing.sim_client import SimClient
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir
+from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds
 
@@ -27,7 +28,7 @@ WHEELS = [JOINT_NAMES.index("left_wheel"), JOINT_NAMES.index("right_wheel")]
 
 def start_sim(launch, ros_client, *params: str):
     """A lockstep simulator (config/sim.yaml and ``params``) and a client matched with it."""
-    node = launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    node = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                   "-p", "duration:=0.0", *params)
     client = SimClient(ros_client)
     ros_client.spin_until(lambda: client.states, 30.0, "the first joint_states")
@@ -293,7 +294,7 @@ def test_a_commander_that_leaves_gets_the_safe_command_at_error(launch, ros_clie
 
 def _controller(launch, *params: str):
     return launch("wheelleg_control.ros.controller_node",
-                  "--params-file", str(config_dir() / "controller.yaml"),
+                  *project_params("controller.yaml"),
                   "-p", "require_reference:=false", *params)
 
 
@@ -340,7 +341,7 @@ def _lockstep_run(launch, ros_client, duration: float, busy: int):
 
     subs = [ros_client.node.create_subscription(Odometry, "ground_truth/odom", on_odom, qos),
             ros_client.node.create_subscription(JointState, "joint_states", on_joints, qos)]
-    sim = launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", f"duration:={duration}")
     ros_client.spin_until(lambda: subs[0].get_publisher_count() > 0, 30.0, "the simulator")
     loads = [subprocess.Popen([sys.executable, "-c", "while True: pass"])

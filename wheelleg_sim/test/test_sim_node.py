@@ -8,10 +8,10 @@ import sys
 import numpy as np
 import pytest
 
-from sim_client import SimClient
+from wheelleg_testing.sim_client import SimClient
 
 from wheelleg_common.params import config_dir
-from wheelleg_testing.support import REPO
+from wheelleg_testing.support import REPO, project_params
 from wheelleg_common.joints import JOINT_NAMES
 
 pytestmark = pytest.mark.dds
@@ -26,7 +26,7 @@ def sim(launch, ros_client):
     """A lockstep simulator node and a client that is matched with it."""
     node = launch(
         "wheelleg_sim.ros.sim_node",
-        "--params-file", str(config_dir() / "sim.yaml"),
+        *project_params("sim.yaml"),
         "-p", f"lockstep_timeout:={TIMEOUT}",
         "-p", f"gate.hold_time:={HOLD}",
         "-p", "duration:=0.0",
@@ -95,7 +95,7 @@ def test_clock_at_clock_rate_not_every_period(launch, ros_client):
     """Lockstep with clock_rate 250 Hz (every 2nd period): /clock carries the start state
     (republished while no command comes) and then every multiple of 4 ms, while
     joint_states come every period; clock_rate 0 would be every period."""
-    launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
            "-p", "clock_rate:=250.0", "-p", "duration:=0.0")
     client = SimClient(ros_client)
     ros_client.spin_until(lambda: client.states and client.clocks, 30.0,
@@ -134,7 +134,7 @@ LOOSE_DEADLINE = ("-p", "deadline.warn_ratio:=0.05", "-p", "deadline.error_ratio
 
 
 def _free_running(launch, ros_client, every: int):
-    node = launch("wheelleg_sim.ros.sim_node", "--params-file", str(config_dir() / "sim.yaml"),
+    node = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                   "-p", "lockstep:=false", "-p", "duration:=0.0", *LOOSE_DEADLINE)
     client = SimClient(ros_client)
     _answer_states(client, every)

@@ -9,9 +9,9 @@ import numpy as np
 import pybullet as pb
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
-from wheelleg_common.params import ParameterError, read_params_file, config_dir
+from wheelleg_common.params import ParameterError, read_project_params
 from leg_hold import WHEELS, hold_legs
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
 
@@ -56,21 +56,27 @@ def world_from_base(state: SimState) -> np.ndarray:
 
 
 def test_config_file_has_the_design_values(sim_config: SimConfig) -> None:
-    """config/sim.yaml: 1 kHz physics, g 9.81, mu 1, start pose derived (0), no
-    obstacle, no noise."""
+    """config/sim.yaml with config/robot.yaml: 1 kHz physics, g 9.81, mu 1, the start pose
+    derived for the package URDF (H0 0.85 m, axles 0.032 m ahead), no obstacle, no
+    noise."""
     assert sim_config.physics_rate == 1000.0
     assert sim_config.gravity == pytest.approx(9.81)
     assert sim_config.ground_friction == 1.0
-    assert sim_config.initial_torso_height == 0.0  # derived from the URDF
+    assert (sim_config.initial_torso_height, sim_config.initial_wheel_x) == (0.85, 0.032)
     assert sim_config.obstacle_x == ()
     assert sim_config.imu_noise_model == "ideal" and sim_config.imu_noise is None
     assert sim_config.encoder_bits == 0
 
 
 def test_config_keys_live_under_world(sim_config: SimConfig) -> None:
-    """The file's keys sit under world.; an unknown world.* key is an error."""
-    params = read_params_file(config_dir() / "sim.yaml", "simulator")
-    assert SimConfig.from_params(params) == sim_config
+    """The file's keys sit under world. (gravity and the ground friction are the shared
+    settings'); an unknown world.* key is an error; the file's start pose is 0 =
+    derived."""
+    params = read_project_params("simulator")
+    raw = SimConfig.from_params(params)
+    assert raw.initial_torso_height == 0.0
+    assert dataclasses.replace(raw, initial_torso_height=sim_config.initial_torso_height,
+                               initial_wheel_x=sim_config.initial_wheel_x) == sim_config
     with pytest.raises(ParameterError, match="world.typo"):
         SimConfig.from_params({**params, "world.typo": 1.0})
 
@@ -102,7 +108,7 @@ def test_config_validation(sim_config: SimConfig, change: dict, message: str) ->
 # -- spawn and passive physics -----------------------------------------------------------
 
 
-def test_spawns_standing(make_world: MakeWorld, geometry: RobotGeometry,
+def test_spawns_standing(make_world: MakeWorld, robot_model: RobotModel,
                          sim_config: SimConfig) -> None:
     """At time 0 the torso is level at H0, the legs in the stance IK, the wheels touch."""
     world = make_world()
@@ -113,24 +119,24 @@ def test_spawns_standing(make_world: MakeWorld, geometry: RobotGeometry,
     assert world.dt == pytest.approx(1e-3) and state.time == 0.0
     assert state.base_position == pytest.approx([0.0, 0.0, sim_config.initial_torso_height])
     assert state.base_orientation == pytest.approx([0.0, 0.0, 0.0, 1.0])
-    stance = geometry.stance_joint_angles(
+    stance = robot_model.stance_joint_angles(
         sim_config.initial_torso_height, sim_config.initial_wheel_x
     )
     assert state.q == pytest.approx(stance * 2)
     assert np.all(state.dq == 0.0) and np.all(state.tau == 0.0)
     axles = axle_positions(world)
-    assert axles[:, 2] == pytest.approx([geometry.wheel_radius] * 2, abs=1e-6)
+    assert axles[:, 2] == pytest.approx([robot_model.wheel_radius] * 2, abs=1e-6)
     assert axles[:, 0] == pytest.approx([sim_config.initial_wheel_x] * 2, abs=1e-6)
 
 
 def test_passive_robot_falls_and_respects_joint_limits(
-    make_world: MakeWorld, geometry: RobotGeometry
+    make_world: MakeWorld, robot_model: RobotModel
 ) -> None:
     """With zero torques the legs fold: the torso drops well below H0 within 3 s, and the
     hip/knee angles stay inside the URDF limits (Bullet enforces them)."""
     world = make_world()
     lowest, worst = np.inf, 0.0
-    lower, upper = np.array(geometry.position_lower), np.array(geometry.position_upper)
+    lower, upper = np.array(robot_model.position_lower), np.array(robot_model.position_upper)
     for _ in range(300):
         world.step(10)
         state = world.state()
@@ -141,12 +147,12 @@ def test_passive_robot_falls_and_respects_joint_limits(
     assert worst < 0.02  # [rad]: a soft stop, a few mrad deep at impact
 
 
-def test_contact_forces_carry_the_weight(make_world: MakeWorld, geometry: RobotGeometry) -> None:
+def test_contact_forces_carry_the_weight(make_world: MakeWorld, robot_model: RobotModel) -> None:
     """Standing on PD-held legs, the wheel normal forces obey the vertical momentum balance
     sum_k (F_k - m g) dt = p_z(end) - p_z(start) of the whole robot."""
     world = make_world()
     q_ref = world.state().q.copy()
-    weight = geometry.total_mass * world.config.gravity
+    weight = robot_model.total_mass * world.config.gravity
     momentum_start = vertical_momentum(world)
     impulse = 0.0
     for _ in range(300):
@@ -160,7 +166,7 @@ def test_contact_forces_carry_the_weight(make_world: MakeWorld, geometry: RobotG
 
 
 def test_positive_wheel_torque_rolls_forward(make_world: MakeWorld,
-                                             geometry: RobotGeometry) -> None:
+                                             robot_model: RobotModel) -> None:
     """+2 N m on both wheels for 0.3 s (legs PD-held) rolls the wheels to +x.
 
     REP-103: a positive wheel joint rotation about +y moves the robot forward. The torso
@@ -180,7 +186,7 @@ def test_positive_wheel_torque_rolls_forward(make_world: MakeWorld,
         if torque:
             assert np.sign(end.dq[WHEELS]) == pytest.approx([np.sign(torque)] * 2)
             for side in range(2):
-                rolled = geometry.wheel_radius * (wheel_pitch(end, side) - wheel_pitch(start, side))
+                rolled = robot_model.wheel_radius * (wheel_pitch(end, side) - wheel_pitch(start, side))
                 assert travel[torque][side] == pytest.approx(rolled, rel=0.03)
             assert np.all(end.wheel_contact_force > 10.0)  # still on the ground
             assert np.all(np.abs(end.wheel_slip) < 0.01)  # ground truth: rolling
@@ -208,10 +214,10 @@ def test_no_damping_a_spun_wheel_keeps_its_speed(make_world: MakeWorld,
 
 
 def test_torques_clamped_to_the_urdf_limits(make_world: MakeWorld,
-                                            geometry: RobotGeometry) -> None:
+                                            robot_model: RobotModel) -> None:
     """A 1e4 N m request comes back (and is applied) as the joint's effort limit."""
     world = make_world()
-    limits = np.array(geometry.effort_limits)
+    limits = np.array(robot_model.effort_limits)
     assert world.apply_torques(np.full(6, 1e4)) == pytest.approx(limits)
     world.step()
     assert world.state().tau == pytest.approx(limits)

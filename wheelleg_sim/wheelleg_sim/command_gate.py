@@ -24,7 +24,7 @@ from wheelleg_common.safety import safe_torques
 _ORDER = list(JOINT_NAMES)
 
 #: Diagnostic levels (diagnostic_msgs/DiagnosticStatus values, without rclpy).
-OK, WARN, ERROR = 0, 1, 2
+from wheelleg_common.levels import ERROR, OK, WARN  # noqa: F401 (re-exported)
 
 
 class CommandSource(enum.Enum):

@@ -17,12 +17,16 @@ from typing import Any, Mapping
 import numpy as np
 import pybullet as pb
 
-from wheelleg_description.robot_model import RobotGeometry
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
-from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
+from wheelleg_common.params import dataclass_from_params, read_project_params
+from wheelleg_common.settings import shared_settings
+from wheelleg_description.files import urdf_path as default_urdf_path
+from wheelleg_description.robot_model import RobotModel
 
 #: Prefix of the world's keys in the simulator's parameters (``world:`` in sim.yaml).
 PARAM_PREFIX = "world."
+#: SimConfig fields that are the shared settings' (config/robot.yaml, top level).
+SHARED_FIELDS = ("gravity", "ground_friction")
 #: Half extent [m] of the ground's visual slab (its collision plane is infinite).
 _GROUND_HALF_EXTENT = 100.0
 #: Names of the IMU error models: "ideal" (no error) or a ``SimConfig.imu_<name>`` block.
@@ -73,7 +77,8 @@ class ImuNoise:
 
 @dataclass(frozen=True)
 class SimConfig:
-    """Parameters of the simulated world (``world.*`` of config/sim.yaml)."""
+    """Parameters of the simulated world: ``world.*`` of config/sim.yaml, and gravity and
+    the ground friction of the shared settings (config/robot.yaml)."""
 
     physics_rate: float  # physics steps per second [Hz]
     gravity: float  # magnitude of gravity, along -z of the world [m/s^2]
@@ -131,14 +136,35 @@ class SimConfig:
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any], source: str = "parameters") -> SimConfig:
-        """From flat dotted parameters, reading the keys under ``world.``."""
-        return dataclass_from_params(cls, params, prefix=PARAM_PREFIX, source=source)
+        """From flat dotted parameters: the keys under ``world.``, and ``gravity`` and
+        ``ground_friction`` (the shared settings)."""
+        world = {k: v for k, v in params.items() if k.startswith(PARAM_PREFIX)}
+        for name in SHARED_FIELDS:
+            if name in params:
+                world[PARAM_PREFIX + name] = params[name]
+        return dataclass_from_params(cls, world, prefix=PARAM_PREFIX, source=source)
 
     @classmethod
-    def from_file(cls, path: str | os.PathLike | None = None) -> SimConfig:
-        """From a params file (default ``config_dir()/sim.yaml``), node ``simulator``."""
-        path = Path(path) if path is not None else config_dir() / "sim.yaml"
-        return cls.from_params(read_params_file(path, "simulator"), source=str(path))
+    def from_files(cls, urdf: str | os.PathLike | None = None) -> SimConfig:
+        """The project's world (config/robot.yaml, sim.yaml) with the start pose of the
+        robot of the URDF file ``urdf`` (default: the package's) derived where the files
+        give 0 (:meth:`with_start_pose` at the envelope's stand height)."""
+        params = read_project_params("simulator")
+        config = cls.from_params(params, source="config/sim.yaml")
+        settings = shared_settings(params, source="config/robot.yaml")
+        model = RobotModel.from_file(urdf if urdf is not None else default_urdf_path())
+        envelope = model.envelope(settings.envelope, settings.gravity)
+        return config.with_start_pose(model, envelope.stand_height)
+
+    def with_start_pose(self, model: RobotModel, stand_height: float) -> SimConfig:
+        """This config with the start pose derived for ``model`` if initial_torso_height is
+        0: the torso CoM at ``stand_height`` (H0) [m] and the axles where the whole robot's
+        CoM is over them (RobotModel.balanced_wheel_x), so that the robot starts balanced;
+        unchanged if the file gives a start pose."""
+        if self.initial_torso_height != 0.0:
+            return self
+        return dataclasses.replace(self, initial_torso_height=stand_height,
+                                   initial_wheel_x=model.balanced_wheel_x(stand_height))
 
 
 @dataclass(frozen=True)
@@ -186,14 +212,11 @@ class SimWorld:
                  robots: int = 1):
         if robots < 1:
             raise ValueError(f"a world needs at least one robot, got {robots}")
-        if config.initial_torso_height == 0.0:  # derived: the robot's own stand pose
-            from wheelleg_description.robot_parameters import start_pose
-
-            height, wheel_x = start_pose(Path(urdf_path).read_text())
-            config = dataclasses.replace(config, initial_torso_height=height,
-                                         initial_wheel_x=wheel_x)
+        self.model = RobotModel.from_file(urdf_path)
+        if config.initial_torso_height == 0.0:
+            raise ValueError("the world needs a start pose: initial_torso_height 0 means "
+                             "derived, see SimConfig.with_start_pose")
         self.config = config
-        self.geometry = RobotGeometry.from_urdf(Path(urdf_path).read_text())
         self._dt = 1.0 / config.physics_rate
         self._client = pb.connect(pb.GUI if gui else pb.DIRECT)
         try:
@@ -408,14 +431,14 @@ class SimRobot:
         self.world = world
         self.index = index
         self.origin = _frozen(origin)
-        self.geometry = world.geometry
+        self.model = world.model
         cfg = world.config
         client = self._client = world.client_id
-        hip, knee, wheel = self.geometry.stance_joint_angles(
+        hip, knee, wheel = self.model.stance_joint_angles(
             cfg.initial_torso_height, cfg.initial_wheel_x
         )
         self._initial_q = (hip, knee, wheel) * len(LEG_SIDES)
-        self._effort_limits = np.array(self.geometry.effort_limits)
+        self._effort_limits = np.array(self.model.effort_limits)
         self.robot_id = pb.loadURDF(
             str(urdf_path),
             basePosition=(self.origin + (0.0, 0.0, cfg.initial_torso_height)).tolist(),
@@ -441,7 +464,7 @@ class SimRobot:
             )
         # Bullet clamps every joint speed at 100 rad/s unless told otherwise: enforce the
         # URDF's velocity limits instead (the actuators' no-load speeds).
-        for joint, limit in zip(self._joint_ids, self.geometry.velocity_limits):
+        for joint, limit in zip(self._joint_ids, self.model.velocity_limits):
             pb.changeDynamics(self.robot_id, joint, maxJointVelocity=limit,
                               physicsClientId=client)
         pb.setJointMotorControlArray(
@@ -523,7 +546,7 @@ class SimRobot:
         ``mass`` must be > 0. ValueError otherwise."""
         mass = float(mass)
         offset = _vector3(offset_in_base, "offset_in_base")
-        torso_mass = self.geometry.torso_mass
+        torso_mass = self.model.torso_mass
         if not math.isfinite(mass) or mass <= -0.9 * torso_mass:
             raise ValueError(f"payload mass must be finite and > -0.9 x {torso_mass} kg, "
                              f"got {mass}")
@@ -573,7 +596,7 @@ class SimRobot:
         payload = self._payload
         if payload is not None:
             if payload[2] is None:
-                pb.changeDynamics(self.robot_id, -1, mass=self.geometry.torso_mass,
+                pb.changeDynamics(self.robot_id, -1, mass=self.model.torso_mass,
                                   localInertiaDiagonal=list(self._torso_inertia),
                                   physicsClientId=self._client)
             else:
@@ -697,7 +720,7 @@ class SimRobot:
         cos_yaw, sin_yaw = world_from_base[0, 0], world_from_base[1, 0]
         norm = math.hypot(cos_yaw, sin_yaw) or 1.0
         cos_yaw, sin_yaw = cos_yaw / norm, sin_yaw / norm
-        radius = self.geometry.wheel_radius
+        radius = self.model.wheel_radius
         slip = [radius * (-sin_yaw * w[7][0] + cos_yaw * w[7][1])
                 - (cos_yaw * w[6][0] + sin_yaw * w[6][1]) for w in wheels]
         return SimState(

@@ -166,8 +166,8 @@ def test_run_time_files_are_installed_where_the_code_looks():
     params_source = (REPO / "wheelleg_common" / "wheelleg_common" / "params.py").read_text()
     assert 'get_package_share_directory("wheelleg_common")) / "config"' in params_source
 
-    data = setup_kwargs("wheelleg_bag")["package_data"]["wheelleg_bag"]
-    assert all((REPO / "wheelleg_bag" / "wheelleg_bag" / f).is_file() for f in data)
+    data = setup_kwargs("wheelleg_bag")["package_data"]["wheelleg_bag.ros"]
+    assert all((REPO / "wheelleg_bag" / "wheelleg_bag" / "ros" / f).is_file() for f in data)
     assert "fastdds_recorder.xml" in data
 
     launch = installed_files("wheelleg_bringup")["share/wheelleg_bringup/launch"]

@@ -38,14 +38,17 @@ def test_params_file_is_found_only_inside_ros_args(argv, given):
 
 
 def test_project_file_goes_first_and_only_without_params_file():
-    """Without --params-file the project's file is put right after the program name (so
-    that later -p values win); with one, the command line is unchanged."""
+    """Without --params-file the project's files, the shared one (config/robot.yaml) then
+    the node's own, are put right after the program name (so that later -p values win);
+    with one, the command line is unchanged."""
+    shared = str(config_dir() / "robot.yaml")
     argv, path = with_project_params(["sim_node", "--ros-args", "-p", "gui:=true"], "simulator")
     assert path == config_dir() / "sim.yaml"
-    assert argv == ["sim_node", "--ros-args", "--params-file", str(path), "--",
-                    "--ros-args", "-p", "gui:=true"]
+    assert argv == ["sim_node", "--ros-args", "--params-file", shared, "--params-file",
+                    str(path), "--", "--ros-args", "-p", "gui:=true"]
     argv, path = with_project_params(["--ros-args", "-p", "a:=1"], "planner", has_program=False)
-    assert argv[:4] == ["--ros-args", "--params-file", str(config_dir() / "planner.yaml"), "--"]
+    assert argv[:6] == ["--ros-args", "--params-file", shared, "--params-file",
+                        str(config_dir() / "planner.yaml"), "--"]
     given = ["sim_node", "--ros-args", "--params-file", "mine.yaml"]
     assert with_project_params(given, "simulator") == (given, None)
 

@@ -169,3 +169,16 @@ class IdleGraph:
 
     def bag(self) -> Path:
         return next((self.folder / "bags").iterdir())
+
+
+def project_params(*files: str | Path) -> list[str]:
+    """``--params-file`` arguments of a node as start.sh gives them: the shared settings
+    (config/robot.yaml) first, then ``files`` (a name in config/, or a path)."""
+    from wheelleg_common.params import SHARED_PARAMS_FILE, config_dir
+
+    out = ["--params-file", str(config_dir() / SHARED_PARAMS_FILE)]
+    for f in files:
+        path = Path(f)
+        out += ["--params-file", str(path if path.is_absolute() or path.exists()
+                                     else config_dir() / path)]
+    return out

@@ -36,7 +36,8 @@ from wheelleg_bag import msgdefs
 from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_for_robot, wall_offset
 from wheelleg_bag.qos import QosChoice, offer_for_recorded
 from wheelleg_bag.reader import Bag, BagError, RawMessage
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.params import ParameterError
+from wheelleg_ros.parameters import declare_config
 
 CLOCK = "/clock"
 ACK_TIMEOUT = 10.0  # [s] waiting for reliable subscribers to acknowledge at the end
@@ -70,10 +71,8 @@ class PlayerNode(Node):
     """Publishes recorded messages; the timing loops are below."""
 
     def __init__(self) -> None:
-        super().__init__("player", automatically_declare_parameters_from_overrides=True)
-        self.config = dataclass_from_params(
-            PlayerConfig, node_parameters(self), source="player parameters"
-        )
+        super().__init__("player")
+        self.config = declare_config(self, PlayerConfig, "player parameters")
         self.bag = Bag(self.config.bag)
         try:
             topics = select_for_robot(self.bag.topics, self.config.wanted_topics(),

@@ -67,7 +67,8 @@ from wheelleg_bag.qos import QosChoice, QosProfile, policy_name, request_for_off
 from wheelleg_bag.recording import RecorderConfig, TopicSelector
 from wheelleg_bag.writer import BagWriter
 from wheelleg_ros.node_runner import parent_gone, watch_parent
-from wheelleg_common.params import ParameterError, dataclass_from_params, node_parameters
+from wheelleg_common.params import ParameterError
+from wheelleg_ros.parameters import declare_config
 
 HELP = """\
 Usage: python -m wheelleg_bag.ros.recorder_node --ros-args --params-file config/recorder.yaml
@@ -123,7 +124,7 @@ class RecorderNode(Node):
     """Thin ROS glue around :class:`wheelleg_bag.writer.BagWriter`."""
 
     def __init__(self) -> None:
-        super().__init__("recorder", automatically_declare_parameters_from_overrides=True)
+        super().__init__("recorder")
         # Subscriptions on a node of their own that no executor spins (the loop takes
         # their messages); this node's services are spun by the loop.
         self.subscriber = rclpy.create_node(
@@ -131,9 +132,7 @@ class RecorderNode(Node):
             start_parameter_services=False,
             parameter_overrides=[Parameter("start_type_description_service", value=False)],
         )
-        self.config = dataclass_from_params(
-            RecorderConfig, node_parameters(self), source="recorder parameters"
-        )
+        self.config = declare_config(self, RecorderConfig, "recorder parameters")
         self.selector = TopicSelector(self.config.include_regex, self.config.exclude_regex)
         self.writer = BagWriter(
             Path(time.strftime(self.config.output)),

@@ -66,7 +66,9 @@ from wheelleg_msgs.msg import BodyPlan, BodyReference, WbcStatus
 from wheelleg_common.input_faults import InputFaults, non_finite, stamp_problem
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_ros.node_runner import run_node
-from wheelleg_common.params import dataclass_from_params, node_parameters
+from wheelleg_common.settings import EnvelopeSettings, shared_field
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_ros.parameters import declare_config
 from wheelleg_ros.plan_message import origin_ns, plan_from_message, reference_message
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_common.safety import safe_torques
@@ -122,7 +124,7 @@ class ControllerNodeConfig:
     publish_effort_array: also publish std_msgs/Float64MultiArray on effort_commands.
     status_rate: wbc/status rate [Hz of sim time]: the ticks whose stamp crosses a
         multiple of 1 / status_rate; 0 = every tick.
-    frame_id: frame_id of the tracked reference in wbc/status (the natural frame).
+    reference_frame: frame_id of the tracked reference in wbc/status (the natural frame).
     publisher_depth: history of joint_commands and wbc/status [messages].
     attribute_plans: take body_plan with each message's publisher GID (else a plain
         subscription: plans attributed by content).
@@ -140,16 +142,18 @@ class ControllerNodeConfig:
         1 / tf_rate.
     frame_prefix: put before every frame name (e.g. "robot1/"), as robot_state_publisher's.
     odom_frame: REP-105's odometry frame (unprefixed), as the simulator's odom_frame.
+    gravity, ground_friction, envelope: the shared settings (config/robot.yaml) the
+        controller's derived values come from (controller_parameters.py).
     controller: the controller core's parameters, see ControllerConfig (the file's
         design block and 0 = derived from robot_description: controller_parameters.py).
     """
 
     require_reference: bool
     stale_timeout: float
-    safe_damping: float
+    safe_damping: float = shared_field("safe_damping")
     publish_effort_array: bool
     status_rate: float
-    frame_id: str
+    reference_frame: str = shared_field("reference_frame")
     publisher_depth: int
     attribute_plans: bool
     planner_timeout: float
@@ -163,7 +167,10 @@ class ControllerNodeConfig:
     publish_tf: bool
     tf_rate: float
     frame_prefix: str
-    odom_frame: str
+    odom_frame: str = shared_field("odom_frame")
+    gravity: float = shared_field("gravity")
+    ground_friction: float = shared_field("ground_friction")
+    envelope: EnvelopeSettings
     controller: ControllerParameters  # type: ignore[valid-type]  (design; 0 = derived)
 
     def __post_init__(self) -> None:
@@ -250,9 +257,8 @@ class ControllerNode(Node):
     """Thin ROS glue around :class:`WholeBodyController` and :class:`ReferenceSupervisor`."""
 
     def __init__(self) -> None:
-        super().__init__("controller", automatically_declare_parameters_from_overrides=True)
-        self.config = dataclass_from_params(
-            ControllerNodeConfig, node_parameters(self), source="controller parameters")
+        super().__init__("controller")
+        self.config = declare_config(self, ControllerNodeConfig, "controller parameters")
         self.controller: WholeBodyController | None = None
         self.supervisor: ReferenceSupervisor | None = None
         self.faults = InputFaults()
@@ -341,15 +347,18 @@ class ControllerNode(Node):
         if self.controller is not None:
             return
         try:
-            derived = controller_configs_for(self.config.controller, self.config.plan_limits,
-                                             self.config.stop, msg.data)
-            controller = WholeBodyController(derived.controller, msg.data)
+            c = self.config
+            robot = RobotModel.from_urdf(msg.data)
+            derived = controller_configs_for(c.controller, c.plan_limits, c.stop, robot,
+                                             robot.envelope(c.envelope, c.gravity),
+                                             c.ground_friction)
+            controller = WholeBodyController(derived.controller, robot)
         except Exception as exc:  # a stranger's text: any parser error
             self._refuse("robot_description", "content", f"cannot use it: {exc}", ERROR)
             return
         self.controller = controller
         self.supervisor = ReferenceSupervisor(derived.plan_limits, derived.stop,
-                                              self.config.planner_timeout, controller.geometry)
+                                              self.config.planner_timeout, controller.robot)
         if self.plan_inbox is not None:
             self.supervisor.crowd_rule = "only the planner's plans (by publisher GID) are taken"
         self.get_logger().info("robot_description received: controlling")
@@ -632,9 +641,9 @@ class ControllerNode(Node):
         if self.status_note:
             level, text = max(level, WARN), _join(text, self.status_note)
             self.status_note = ""
-        support = self.controller.geometry.torso_mass * self.controller.config.gravity
+        support = self.controller.robot.torso_mass * self.controller.config.gravity
         self.pub_status.publish(status_message(out, stamp, level, text or "ok", support,
-                                               reference, self.config.frame_id))
+                                               reference, self.config.reference_frame))
 
     def _status_level(self) -> tuple[int, str]:
         """(level, message) of the reference and the graph."""

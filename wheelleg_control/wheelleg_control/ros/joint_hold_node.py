@@ -16,7 +16,7 @@ from sensor_msgs.msg import JointState
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_ros.node_runner import run_node
-from wheelleg_common.params import dataclass_from_params, node_parameters
+from wheelleg_ros.parameters import declare_config
 from wheelleg_control.joint_hold import JointHold, JointHoldConfig
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -26,10 +26,8 @@ class JointHoldNode(Node):
     """Thin ROS glue around :class:`JointHold`."""
 
     def __init__(self) -> None:
-        super().__init__("joint_hold", automatically_declare_parameters_from_overrides=True)
-        self.config = dataclass_from_params(
-            JointHoldConfig, node_parameters(self), source="joint_hold parameters"
-        )
+        super().__init__("joint_hold")
+        self.config = declare_config(self, JointHoldConfig, "joint_hold parameters")
         self.controller: JointHold | None = None
         self.pub = self.create_publisher(JointState, "joint_commands", RELIABLE)
         self.create_subscription(JointState, "joint_states", self._on_state, RELIABLE)

@@ -76,16 +76,18 @@ from std_msgs.msg import String
 from wheelleg_msgs.action import Jump
 from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus, WbcStatus
 
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.input_faults import InputFaults, non_finite, stamp_problem
 from wheelleg_ros.node_runner import run_node
-from wheelleg_common.params import dataclass_from_params, node_parameters
 from wheelleg_ros.plan_message import plan_to_message, reference_message
 from wheelleg_ros.sim_clock import SimClock
-from wheelleg_planner.config import PlannerConfig, PlannerParameters, PlannerRobot, planner_config_for
+from wheelleg_common.settings import EnvelopeSettings, shared_field
+from wheelleg_planner.config import PlannerConfig, PlannerParameters
+from wheelleg_planner.parameters import planner_config_for
+from wheelleg_ros.parameters import declare_config
 from wheelleg_ros.input_report import InputGuardParams, InputReport
 from wheelleg_planner.jump_action import (
-    MEASURED_FROM, JumpActionConfig, JumpTimes, JumpTracker, LegGeometry, StatusSample,
+    MEASURED_FROM, JumpActionConfig, JumpTimes, JumpTracker, StatusSample,
     command_fields)
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.planner import JumpDecision, JumpPlanner, JumpRequest, PhaseChange
@@ -111,7 +113,8 @@ class PlannerNodeConfig(InputGuardParams):
     max_command_age: a jump stamped further in the past is rejected (stale) [s].
     plan_history: the published plan keeps this much of the past [s].
     cmd_vel_stamped: take geometry_msgs/TwistStamped on cmd_vel instead of Twist.
-    frame_id: frame_id of the references (the natural frame's name).
+    reference_frame: frame_id of the references (the natural frame's name).
+    gravity, ground_friction, envelope: the shared settings (config/robot.yaml).
     planner: the planner core's parameters (PlannerParameters: design choices, 0 =
         derived from robot_description), see wheelleg_planner.config.
     max_clock_jump, clock_resync_count: the /clock check [s of sim time, -]
@@ -129,7 +132,10 @@ class PlannerNodeConfig(InputGuardParams):
     max_command_age: float
     plan_history: float
     cmd_vel_stamped: bool
-    frame_id: str
+    reference_frame: str = shared_field("reference_frame")
+    gravity: float = shared_field("gravity")
+    ground_friction: float = shared_field("ground_friction")
+    envelope: EnvelopeSettings
     planner: PlannerParameters  # type: ignore[valid-type]
     max_clock_jump: float
     clock_resync_count: int
@@ -171,12 +177,10 @@ class PlannerNode(Node):
     """Thin ROS glue around :class:`wheelleg_planner.planner.JumpPlanner`."""
 
     def __init__(self) -> None:
-        super().__init__("planner", automatically_declare_parameters_from_overrides=True)
-        self.config = dataclass_from_params(
-            PlannerNodeConfig, node_parameters(self), source="planner parameters"
-        )
+        super().__init__("planner")
+        self.config = declare_config(self, PlannerNodeConfig, "planner parameters")
         self.planner: JumpPlanner | None = None
-        self.robot: PlannerRobot | None = None
+        self.robot: RobotModel | None = None
         self.planner_config: PlannerConfig | None = None  # derived for robot_description
         self.pending_twist: Twist | None = None  # cmd_vel that came before the first tick
         self.last_twist: Twist | None = None  # the last one applied (replayed on a restart)
@@ -218,7 +222,7 @@ class PlannerNode(Node):
                           self._guard("diagnostics", self._publish_diagnostics),
                           clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
         # the jump action: goals by jump id while their jump is measured
-        self.legs: LegGeometry | None = None
+        self.legs: RobotModel | None = None
         self.goals: dict[int, JumpGoal] = {}
         self.measuring: list = []  # the joint_states subscription, while goals are measured
         self.latest_status: StatusSample | None = None  # the newest wbc/status, for new goals
@@ -303,9 +307,10 @@ class PlannerNode(Node):
         if self.planner is not None:
             return  # the planner keeps the robot it started with
         try:
-            geometry = RobotGeometry.from_urdf(msg.data)
-            robot = PlannerRobot.from_geometry(geometry)
-            planner_config = planner_config_for(self.config.planner, geometry)
+            robot = RobotModel.from_urdf(msg.data)
+            c = self.config
+            envelope = robot.envelope(c.envelope, c.gravity)
+            planner_config = planner_config_for(c.planner, robot, envelope, c.ground_friction)
             planner = JumpPlanner(planner_config, robot,
                                   start_time=self.plan_time(self.now_ns()))
         except Exception as exc:  # noqa: BLE001 - ValueError, KeyError, XML ParseError, ...
@@ -313,7 +318,7 @@ class PlannerNode(Node):
                          f"cannot use robot_description: {type(exc).__name__}: {exc}")
             return
         self.robot, self.planner, self.planner_config = robot, planner, planner_config
-        self.legs = LegGeometry(geometry)
+        self.legs = robot
         self.get_logger().info(
             f"planning with knee torque limit {robot.knee_torque_limit:g} N m, torso "
             f"{robot.torso_mass:g} kg; jumps {planner_config.min_jump_height:g}-"
@@ -386,7 +391,7 @@ class PlannerNode(Node):
                 self._finish_goal(jump_id)
         if not self.sim_time or t_ns >= self.next_reference_ns:
             self.next_reference_ns = (t_ns // self.reference_period_ns + 1) * self.reference_period_ns
-            self.pub_reference.publish(reference_message(sample, t_ns, self.config.frame_id))
+            self.pub_reference.publish(reference_message(sample, t_ns, self.config.reference_frame))
 
     def _publish_plan(self) -> None:
         """Publish the planner's reference plan if it changed since the last one."""
@@ -399,7 +404,7 @@ class PlannerNode(Node):
         planner.prune(since)
         self.pub_plan.publish(plan_to_message(planner.reference, planner.revision,
                                               planner.changed_from, self.origin_ns,
-                                              self.config.frame_id))
+                                              self.config.reference_frame))
 
     # -- commands -------------------------------------------------------------------
 

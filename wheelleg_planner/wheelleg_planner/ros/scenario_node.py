@@ -41,8 +41,7 @@ from wheelleg_msgs.msg import BodyPlan, JumpCommand
 
 from wheelleg_common.input_faults import InputFaults
 from wheelleg_ros.node_runner import run_node
-from wheelleg_common.params import (config_dir, dataclass_from_params, node_parameters,
-                                    read_params_file)
+from wheelleg_ros.parameters import declare_config
 from wheelleg_common.scenario import Scenario
 from wheelleg_ros.sim_clock import SimClock
 from wheelleg_ros.input_report import InputGuardParams, InputReport
@@ -51,9 +50,6 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(
     depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
-#: The player's own keys that a parameter file may leave to config/scenario.yaml.
-PLAYER_KEYS = ("max_clock_jump", "clock_resync_count", "diagnostics_period",
-               "diagnostics_warn_hold")
 
 
 @dataclass(frozen=True)
@@ -75,23 +71,12 @@ class ScenarioNodeConfig(InputGuardParams):
         self.check_input_guard()
 
 
-def player_parameters(params: dict) -> dict:
-    """``params`` with the PLAYER_KEYS it lacks taken from config/scenario.yaml."""
-    missing = [key for key in PLAYER_KEYS if key not in params]
-    if not missing:
-        return params
-    project = read_params_file(config_dir() / "scenario.yaml", "scenario")
-    return {**{key: project[key] for key in missing if key in project}, **params}
-
-
 class ScenarioNode(Node):
     """Publishes the scenario's commands as sim time passes."""
 
     def __init__(self) -> None:
-        super().__init__("scenario", automatically_declare_parameters_from_overrides=True)
-        self.config = dataclass_from_params(
-            ScenarioNodeConfig, player_parameters(node_parameters(self)),
-            source="scenario parameters")
+        super().__init__("scenario")
+        self.config = declare_config(self, ScenarioNodeConfig, "scenario parameters")
         self.events = self.config.scenario.events()
         self.next = 0
         self.finished = False

@@ -94,7 +94,7 @@ class RobotIO:
         #: How log lines and diagnostics name this robot ("" for the only one).
         self.label = f"/{namespace}" if namespace else ""
         self.period_ns = node.period_ns
-        self.gate = CommandGate(c.gate)
+        self.gate = CommandGate(c.gate_config)
         self.monitor = DeadlineMonitor(c.deadline)
         # Creation order = publish order: the controller's inputs first. History of
         # publisher_depth: a reliable subscriber (the recorder) may stall that long.
@@ -112,10 +112,10 @@ class RobotIO:
                                   attribute=c.attribute_commands)
         self.commander = CommanderWatch(self.command_topic, self.inbox.attributable)
         self.faults = InputFaults()
-        self.clamps = ClampCounter(robot.geometry.effort_limits)
-        hold_periods = c.gate.hold_time * c.control_rate
+        self.clamps = ClampCounter(robot.model.effort_limits)
+        hold_periods = c.gate_config.hold_time * c.control_rate
         self.escalation = Escalation(
-            c.gate.hold_time, c.gate.safe_damping,
+            c.gate_config.hold_time, c.gate_config.safe_damping,
             held_report=1 if c.lockstep else max(2, round(hold_periods / 2)))
         self._init_messages(frame_prefix)
 

@@ -73,13 +73,22 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 
 from wheelleg_ros.node_runner import run_node
-from wheelleg_common.params import dataclass_from_params, node_parameters
+from wheelleg_common.params import flat_values, unchecked
+from wheelleg_common.settings import EnvelopeSettings, shared_field
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_ros.parameters import declare_config
 from wheelleg_sim.command_gate import CommandSource, Deadline, DeadlineConfig, GateConfig
 from wheelleg_ros.gid_inbox import InboxWaiter
 from wheelleg_description.files import urdf_path
 from wheelleg_ros.domain_probe import other_clock_publishers
 from wheelleg_sim.ros.robot_io import LATCHED, STALL_REPORT, RobotIO
-from wheelleg_sim.world import SimConfig, SimWorld
+from wheelleg_sim.world import SHARED_FIELDS, SimConfig, SimWorld
+
+#: ``gate.*``: the command gate's own keys (its safe damping is the shared setting's).
+GateParameters = unchecked(GateConfig, "GateParameters", exclude=("safe_damping",))
+#: ``world.*``: the world's own keys (gravity and the ground friction are the shared
+#: settings').
+WorldParameters = unchecked(SimConfig, "WorldParameters", exclude=SHARED_FIELDS)
 
 @dataclass(frozen=True)
 class SimNodeConfig:
@@ -106,7 +115,10 @@ class SimNodeConfig:
         are <name>/joint_states etc. and whose frames are <name>/odom etc.
     odom_frame, base_frame, imu_frame: frame ids (REP-105 odom -> base_link).
     world_frame: several robots: the frame of /tf_static world -> <name>/odom.
-    gate: command hold time and safe damping, see GateConfig.
+    gravity, ground_friction, safe_damping, envelope: the shared settings
+        (config/robot.yaml): the world's, the safe command's damping, and the motion
+        envelope (its stand height is the start pose's, see SimConfig.with_start_pose).
+    gate: command hold time, see GateConfig.
     deadline: window and thresholds of the deadline accounting, see DeadlineConfig.
     world: the PyBullet world, see SimConfig.
     """
@@ -128,9 +140,13 @@ class SimNodeConfig:
     base_frame: str
     imu_frame: str
     world_frame: str
-    gate: GateConfig
+    gravity: float = shared_field("gravity")
+    ground_friction: float = shared_field("ground_friction")
+    safe_damping: float = shared_field("safe_damping")
+    envelope: EnvelopeSettings
+    gate: GateParameters  # type: ignore[valid-type]
     deadline: DeadlineConfig
-    world: SimConfig
+    world: WorldParameters  # type: ignore[valid-type]
 
     def __post_init__(self) -> None:
         if not self.control_rate > 0:
@@ -153,6 +169,20 @@ class SimNodeConfig:
         if not self.duration >= 0:
             raise ValueError(f"duration must be >= 0 s, got {self.duration}")
         check_robot_namespaces(self.robot_namespaces)
+
+    @property
+    def gate_config(self) -> GateConfig:
+        """The command gate's config: its hold time and the shared safe damping."""
+        return GateConfig(hold_time=self.gate.hold_time, safe_damping=self.safe_damping)
+
+    def world_config(self, model: RobotModel) -> SimConfig:
+        """The world's config, its start pose derived for ``model`` where the file gives
+        0 (at the envelope's stand height)."""
+        params = {**flat_values(self.world, "world."), "gravity": self.gravity,
+                  "ground_friction": self.ground_friction}
+        envelope = model.envelope(self.envelope, self.gravity)
+        return SimConfig.from_params(params, "simulator parameters").with_start_pose(
+            model, envelope.stand_height)
 
     @property
     def steps_per_command(self) -> int:
@@ -204,16 +234,15 @@ class SimulatorNode(Node):
     ``/clock``, one :class:`wheelleg_sim.ros.robot_io.RobotIO` per robot."""
 
     def __init__(self) -> None:
-        super().__init__("simulator", automatically_declare_parameters_from_overrides=True)
-        self.config = dataclass_from_params(
-            SimNodeConfig, node_parameters(self), source="simulator parameters"
-        )
+        super().__init__("simulator")
+        self.config = declare_config(self, SimNodeConfig, "simulator parameters")
         c = self.config
         urdf = Path(c.urdf).expanduser().resolve() if c.urdf else urdf_path()
         if not urdf.is_file():
             raise ValueError(f"simulator parameters: parameter 'urdf' = {c.urdf!r}: no such file")
         namespaces = c.robot_namespaces
-        self.world = SimWorld(c.world, str(urdf), gui=c.gui, robots=len(namespaces))
+        world = c.world_config(RobotModel.from_file(urdf))
+        self.world = SimWorld(world, str(urdf), gui=c.gui, robots=len(namespaces))
         self.period_ns = round(1e9 / c.control_rate)
         rate = c.clock_rate
         # 0 = /clock every period; else only when sim time crosses a multiple of this.
@@ -234,7 +263,7 @@ class SimulatorNode(Node):
         self._clock_msg = Clock()
         self.waiter = InboxWaiter([r.inbox for r in self.robots], self.context)
         self.pub_world = self.create_publisher(String, WORLD_TOPIC, LATCHED)
-        self.pub_world.publish(String(data=world_description(c.world, namespaces)))
+        self.pub_world.publish(String(data=world_description(world, namespaces)))
         if several:
             self._publish_lanes()
         self.stop_requested = False
@@ -244,9 +273,9 @@ class SimulatorNode(Node):
         self._step_wall = -np.inf  # when the last step began [s, monotonic]
         self.spin_executor = None  # the node's executor, set by main (parameter services)
         robots = (f", {len(namespaces)} robots ({', '.join(r.label for r in self.robots)}), "
-                  f"{c.world.robot_spacing:g} m apart" if several else "")
+                  f"{world.robot_spacing:g} m apart" if several else "")
         self.get_logger().info(
-            f"world ready: {urdf.name}{robots}, physics {c.world.physics_rate:g} Hz, "
+            f"world ready: {urdf.name}{robots}, physics {world.physics_rate:g} Hz, "
             f"control {c.control_rate:g} Hz, "
             f"{'lockstep' if c.lockstep else 'free-running'}, /clock "
             + (f"{1e9 / self.clock_period_ns:g} Hz" if self.clock_period_ns

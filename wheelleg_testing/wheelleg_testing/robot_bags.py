@@ -11,8 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from synthetic_bags import LATCHED, stamp, write_bag
-from wheelleg_description.robot_model import RobotGeometry
+from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
+from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_description.files import urdf_path
 
@@ -46,7 +46,7 @@ def write_robots(folder: Path, robots: list[Robot], ticks: int = 400) -> Path:
     """A bag of ``robots`` over ``ticks`` control periods (0.8 s: the metrics' settling
     is 0.5 s); returns ``folder``."""
     urdf = urdf_path().read_text()
-    hip, knee, _ = RobotGeometry.from_urdf(urdf).stance_joint_angles(HEIGHT, WHEEL_X)
+    hip, knee, _ = RobotModel.from_urdf(urdf).stance_joint_angles(HEIGHT, WHEEL_X)
     angles = {"left_hip": hip, "right_hip": hip, "left_knee": knee, "right_knee": knee}
     rows: list = []
     latched = {}

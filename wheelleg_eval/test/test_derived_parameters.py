@@ -1,4 +1,4 @@
-"""Issue 12: every size-dependent planner and controller value derived from the URDF.
+"""Every size-dependent planner and controller value derived from the URDF.
 
 The default robot reproduces the tuned figures exactly; geometrically scaled copies
 (lengths x s, masses x s^3, inertias x s^5, efforts x s^4) get the dynamically similar
@@ -12,25 +12,29 @@ import math
 
 import pytest
 
-from wheelleg_description.robot_model import RobotGeometry
-from wheelleg_eval.robot_check import describe, main as robot_check_main
-from wheelleg_description.robot_parameters import balanced_wheel_x, start_pose, whole_com
-from wheelleg_description.scaling import scale_urdf
-from wheelleg_control.controller_parameters import (load_controller_parameters,
+from wheelleg_common.params import read_project_params
+from wheelleg_common.settings import load_shared_settings
+from wheelleg_control.controller_parameters import (controller_configs_for,
+                                                    controller_parameters,
                                                     load_derived_controller)
-from wheelleg_eval.metrics import fall_height
-from wheelleg_planner.config import (PlannerRobot, load_planner_parameters,
-                                     planner_config_for)
-from wheelleg_planner.planner import JumpPlanner, JumpRequest
 from wheelleg_description.files import urdf_path
+from wheelleg_description.robot_model import RobotModel
+from wheelleg_description.scaling import scale_urdf
+from wheelleg_eval.metrics import fall_height
+from wheelleg_eval.robot_check import describe, main as robot_check_main
+from wheelleg_planner.parameters import planner_config_for, planner_parameters
+from wheelleg_planner.planner import JumpPlanner, JumpRequest
 
 URDF = urdf_path().read_text()
+SETTINGS = load_shared_settings()
 
 
 def _derive(text: str):
-    geometry = RobotGeometry.from_urdf(text)
-    planner = planner_config_for(load_planner_parameters(), geometry, 9.81)
-    return geometry, planner, load_derived_controller(text, planner=planner)
+    robot_model = RobotModel.from_urdf(text)
+    envelope = robot_model.envelope(SETTINGS.envelope, SETTINGS.gravity)
+    planner = planner_config_for(planner_parameters(read_project_params("planner")),
+                                 robot_model, envelope, SETTINGS.ground_friction)
+    return robot_model, planner, load_derived_controller(robot_model)
 
 
 def test_default_robot_gets_the_tuned_values_exactly():
@@ -62,8 +66,8 @@ def test_default_robot_gets_the_tuned_values_exactly():
     assert (c.legs.stiffness, c.legs.damping, c.lean.kp, c.lean.kd,
             c.traction.torque_allowance) == (4000.0, 250.0, 20.0, 10.0, 1.0)
     assert (d.plan_limits.max_yaw_acceleration, d.plan_limits.max_flight_time) == (38.0, 1.2)
-    assert balanced_wheel_x(RobotGeometry.from_urdf(URDF), URDF, 0.85) == 0.032
-    assert fall_height(RobotGeometry.from_urdf(URDF)) == 0.45
+    assert RobotModel.from_urdf(URDF).balanced_wheel_x(0.85) == 0.032
+    assert fall_height(RobotModel.from_urdf(URDF)) == 0.45
 
 
 @pytest.mark.parametrize("s", [0.5, 0.7, 1.3])
@@ -97,15 +101,15 @@ def test_heavier_torso_lowers_the_jump_range_to_the_torque_rule():
     """Torso x 1.5 (60 kg, same knees): max_jump_height is lowered from 0.515 to the
     highest H_pt the knee torque rule passes; above it the planner refuses with the reason;
     the height gains follow the torso mass and f_z_max the knee, not the mass."""
-    geometry, p, d = _derive(scale_urdf(URDF, 1.0, torso_mass=1.5))
+    robot_model, p, d = _derive(scale_urdf(URDF, 1.0, torso_mass=1.5))
     assert 0.25 < p.max_jump_height < 0.4
     assert d.controller.wrench.height_kp == pytest.approx(12000.0)
     assert d.controller.qp.f_z_max == 1500.0
-    planner = JumpPlanner(p, PlannerRobot.from_geometry(geometry))
+    planner = JumpPlanner(p, robot_model)
     ok = planner.request_jump(JumpRequest(0.0, False, 0.0, 0.0,
                                           wheel_clearance=p.max_jump_height), 1.0)
     assert ok.accepted, ok.reason
-    planner = JumpPlanner(p, PlannerRobot.from_geometry(geometry))
+    planner = JumpPlanner(p, robot_model)
     no = planner.request_jump(JumpRequest(0.0, False, 0.0, 0.0, wheel_clearance=0.45), 1.0)
     assert not no.accepted and "max_jump_height" in no.reason
 
@@ -114,29 +118,30 @@ def test_unequal_links_and_the_start_pose_balance():
     """Thigh x 1.2, shank x 0.8: heights and the knee-held force from the new links; the
     derived start pose puts the whole CoM over the axles within 0.5 mm."""
     text = scale_urdf(URDF, 1.0, thigh=1.2, shank=0.8)
-    geometry, p, d = _derive(text)
-    assert (geometry.thigh_length, geometry.shank_length) == pytest.approx((0.6, 0.4))
+    robot_model, p, d = _derive(text)
+    assert (robot_model.thigh_length, robot_model.shank_length) == pytest.approx((0.6, 0.4))
     assert p.stand_height == pytest.approx(0.85)
-    x = balanced_wheel_x(geometry, text, p.stand_height)
-    com = whole_com(geometry, text, p.stand_height, x)
+    x = robot_model.balanced_wheel_x(p.stand_height)
+    com = robot_model.whole_com(p.stand_height, x)
     assert abs(com[0] - x) < 5e-4
     assert d.knee_force_at_stand != pytest.approx(1000.0)
 
 
 def test_an_explicit_value_overrides_the_derivation():
-    """A config value other than 0 wins over the derived one (planner and controller)."""
-    params = load_planner_parameters()
-    geometry = RobotGeometry.from_urdf(URDF)
-    p = planner_config_for(dataclasses.replace(params, stand_height=0.82), geometry, 9.81)
+    """A config value other than 0 wins over the derived one: an envelope's stand height
+    (planner and controller alike: one source), a controller gain."""
+    robot_model = RobotModel.from_urdf(URDF)
+    settings = dataclasses.replace(SETTINGS.envelope, stand_height=0.82)
+    envelope = robot_model.envelope(settings, SETTINGS.gravity)
+    p = planner_config_for(planner_parameters(read_project_params("planner")), robot_model,
+                           envelope, SETTINGS.ground_friction)
     assert p.stand_height == 0.82 and p.liftoff_height == 1.0
-    controller, limits, stop = load_controller_parameters()
+    controller, limits, stop = controller_parameters(read_project_params("controller"))
     wrench = dataclasses.replace(controller.wrench, height_kp=5000.0)
-    from wheelleg_control.controller_parameters import controller_configs_for
-
     d = controller_configs_for(dataclasses.replace(controller, wrench=wrench), limits, stop,
-                               URDF, planner=p)
+                               robot_model, envelope, SETTINGS.ground_friction)
     assert d.controller.wrench.height_kp == 5000.0 and d.controller.wrench.height_kd == 800.0
-    assert d.stop.stand_height == 0.82  # from the planner's (overridden) H0: one source
+    assert d.stop.stand_height == 0.82  # the envelope's (overridden) H0
 
 
 def _joint(text: str, name: str, old: str, new: str) -> str:
@@ -161,7 +166,7 @@ def _joint(text: str, name: str, old: str, new: str) -> str:
 def test_a_urdf_it_cannot_control_is_refused_with_the_reason(change, reason):
     """Joint names, axes, a missing wheel, asymmetric legs, not XML: ValueError naming it."""
     with pytest.raises(ValueError, match=reason):
-        RobotGeometry.from_urdf(change(URDF))
+        RobotModel.from_urdf(change(URDF))
 
 
 def test_robot_check_prints_the_derivation_or_refuses(tmp_path, capsys):
@@ -180,7 +185,7 @@ def test_robot_check_prints_the_derivation_or_refuses(tmp_path, capsys):
 def test_scaled_copy_scales_every_quantity():
     """urdf_scaling at s = 0.7: lengths x s, masses x s^3, wheel inertia x s^5, efforts
     x s^4, velocity limits x s^-1/2."""
-    g0, g = RobotGeometry.from_urdf(URDF), RobotGeometry.from_urdf(scale_urdf(URDF, 0.7))
+    g0, g = RobotModel.from_urdf(URDF), RobotModel.from_urdf(scale_urdf(URDF, 0.7))
     assert g.thigh_length == pytest.approx(0.35) and g.wheel_radius == pytest.approx(0.105)
     assert g.total_mass == pytest.approx(g0.total_mass * 0.343)
     assert g.wheel_inertia == pytest.approx(g0.wheel_inertia * 0.7 ** 5)
@@ -189,17 +194,21 @@ def test_scaled_copy_scales_every_quantity():
 
 
 def test_start_pose_for_the_simulator():
-    """robot_parameters.start_pose (what SimWorld uses when config/sim.yaml's start pose
-    is 0 = derived): the default robot's is 0.85 m, 0.032 m (the values the file held); a 1.3x robot's is the in-process loop's (H0
+    """SimConfig.with_start_pose (config/sim.yaml's start pose is 0 = derived): the
+    default robot's is 0.85 m, 0.032 m; a 1.3x robot's is the in-process loop's (H0
     1.105 m, axles 41.6 mm ahead: the CoM over them)."""
     from wheelleg_eval.in_process_loop import LoopConfig
     from wheelleg_sim.world import SimConfig
 
-    sim = SimConfig.from_file()
-    assert (sim.initial_torso_height, sim.initial_wheel_x) == (0.0, 0.0)  # derived
-    assert start_pose(URDF) == (0.85, 0.032)
+    raw = SimConfig.from_params(read_project_params("simulator"))
+    assert (raw.initial_torso_height, raw.initial_wheel_x) == (0.0, 0.0)  # derived
+    sim = SimConfig.from_files()
+    assert (sim.initial_torso_height, sim.initial_wheel_x) == (0.85, 0.032)
     text = scale_urdf(URDF, 1.3)
-    height, x = start_pose(text)
+    big = RobotModel.from_urdf(text)
+    stand = big.envelope(SETTINGS.envelope, SETTINGS.gravity).stand_height
+    pose = raw.with_start_pose(big, stand)
+    height, x = pose.initial_torso_height, pose.initial_wheel_x
     assert (height, x) == pytest.approx((1.105, 0.0416))
     import tempfile
     from pathlib import Path
