@@ -1,6 +1,10 @@
-"""Fixtures for tests that run nodes in other processes and talk to them over DDS.
+"""Fixtures shared by every package's tests: the robot (its URDF and model, from
+wheelleg_description) and, for tests that run nodes in other processes and talk to them
+over DDS, a ROS domain of their own, nodes and a test-side client (wheelleg_testing).
+Each fixture imports what it needs, so that a package's tests need only the packages
+they use.
 
-Each such test gets its own ROS_DOMAIN_ID and keeps discovery on this machine
+A DDS test gets its own ROS_DOMAIN_ID and keeps discovery on this machine
 (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), so that other DDS users of the machine and
 other test runs do not interfere. Tests wait for messages or matches, never sleep.
 """
@@ -16,10 +20,6 @@ from pathlib import Path
 from typing import Callable, Iterator
 
 import pytest
-
-from wheelleg_description.files import urdf_path
-from wheelleg_description.robot_model import RobotModel
-from wheelleg_testing.support import NodeProcess, RosClient
 
 
 #: Domain ids the tests take (inclusive); each is held with a lock file while in use.
@@ -57,11 +57,13 @@ def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
 
 
 @pytest.fixture
-def launch(ros_domain: int, tmp_path: Path, request) -> Iterator[Callable[..., NodeProcess]]:
+def launch(ros_domain: int, tmp_path: Path, request) -> Iterator[Callable[..., object]]:
     """``launch(module, *ros_args)`` starts a node in the test's domain; stopped at teardown.
 
     On failure, the nodes' output is printed so the reason is in the test report.
     """
+    from wheelleg_testing.support import NodeProcess
+
     started: list[NodeProcess] = []
 
     def start(module: str, *ros_args: str) -> NodeProcess:
@@ -77,8 +79,10 @@ def launch(ros_domain: int, tmp_path: Path, request) -> Iterator[Callable[..., N
 
 
 @pytest.fixture
-def ros_client(ros_domain: int) -> Iterator[RosClient]:
-    """A test-side rclpy node in the test's domain."""
+def ros_client(ros_domain: int) -> Iterator[object]:
+    """A test-side rclpy node in the test's domain (wheelleg_testing.support.RosClient)."""
+    from wheelleg_testing.support import RosClient
+
     client = RosClient("wheelleg_test_client")
     yield client
     client.close()
@@ -86,7 +90,9 @@ def ros_client(ros_domain: int) -> Iterator[RosClient]:
 
 @pytest.fixture(scope="session")
 def urdf_xml() -> str:
-    """Text of the robot's URDF."""
+    """Text of the robot's URDF (wheelleg_description's)."""
+    from wheelleg_description.files import urdf_path
+
     return urdf_path().read_text()
 
 
@@ -97,6 +103,8 @@ def urdf(urdf_xml: str) -> str:
 
 
 @pytest.fixture(scope="session")
-def robot_model(urdf_xml: str) -> RobotModel:
-    """The robot robot_model parsed from the URDF."""
+def robot_model(urdf_xml: str):
+    """The robot's model read from the URDF (wheelleg_description.RobotModel)."""
+    from wheelleg_description.robot_model import RobotModel
+
     return RobotModel.from_urdf(urdf_xml)

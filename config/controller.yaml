@@ -3,7 +3,7 @@
 # size-dependent value is derived from it (see plan_limits below).
 /**:
   ros__parameters:
-    # --- Node (wheelleg_control/controller_node.py) ---------------------------------
+    # --- Node (wheelleg_control/node_config.py, controller_session.py) ----------------
     require_reference: true        # answer no state before the planner's first body_plan
                                    #   (false: balance in place without a planner)
     stale_timeout: 0.5             # wall time without joint_states: safe command [s]
@@ -28,8 +28,8 @@
                                    #   at 10 and 500), +0.4 MB resident
     attribute_plans: true          # take body_plan with each message's publisher GID (rclpy
                                    #   jazzy's message info has none: through rcl, as the
-                                   #   simulator takes joint_commands, wheelleg_sim/
-                                   #   command_inbox.py): only the planner's GID plans.
+                                   #   simulator takes joint_commands, wheelleg_ros/
+                                   #   gid_inbox.py): only the planner's GID plans.
                                    #   false (or where that cannot be set up): a plain
                                    #   subscription, plans attributed by what they say
                                    #   (reference_supervisor.py)
@@ -48,8 +48,9 @@
                                    #   2 m/s the robot goes 2 m more on the silent
                                    #   planner's last plan (a plan stays valid) first
     graph_period: 0.5              # [s wall] between two counts of the publishers of
-                                   #   body_plan, body_reference, joint_states, imu/data:
-                                   #   a second one is reported at ERROR within 1 s
+                                   #   body_plan, body_reference, joint_states, imu/data
+                                   #   (publisher_watch.py): a second one is reported at
+                                   #   ERROR within 1 s
     # plan_limits, stop and controller: DERIVED keys hold 0.0 = computed at start from the
     # URDF (robot_description) and controller.design (wheelleg_control/
     # controller_parameters.py), rounded to 6 significant digits; any other value
@@ -85,7 +86,7 @@
       max_height_speed: 0.0        # |torso z'| [m/s] back to H0, derived: design.
                                    #   stop_max_height_speed x sqrt(g L) (0.1)
       max_height_acceleration: 0.5  # |torso z''| [m/s^2]: 20 N of the 40 kg torso
-    # --- /tf and /tf_static (controller_node.py, tf_publisher.py) ----------------------
+    # --- /tf and /tf_static (tf_frames.py; the messages: ros/tf_publisher.py) ----------
     publish_tf: true               # /tf: odom -> base_link from the estimate (dead-reckoned
                                    #   x, y; ground truth stays on ground_truth/odom) and
                                    #   the joints' links from joint_states, as

@@ -1,4 +1,5 @@
-# Joint-hold bring-up controller (wheelleg_control/joint_hold.py).
+# Joint-hold bring-up controller (wheelleg_control/joint_hold.py); the node is
+# wheelleg_control/ros/joint_hold_node.py.
 /**:
   ros__parameters:
     # Hip/knee stiffness [N m/rad]: 400 N m/rad keeps the 51 kg robot's crouch within

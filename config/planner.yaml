@@ -1,13 +1,16 @@
-# Jump / trajectory planner parameters (ROS 2 params file; the planner core reads the
-# keys under `planner.` with wheelleg_planner.config: load_planner_parameters, then
-# planner_config_for(params, RobotGeometry) for the robot of robot_description).
+# Jump / trajectory planner parameters (ROS 2 params file, after config/robot.yaml; the
+# planner core reads the keys under `planner.` with wheelleg_planner.parameters:
+# planner_parameters, then planner_config_for(params, robot, envelope, ground_friction)
+# for the robot of robot_description). Gravity, the ground friction, H0 and the speed,
+# acceleration, jerk and yaw limits are not here: config/robot.yaml (shared settings,
+# envelope). `ros2 param describe /planner NAME` gives each key's meaning, unit, range.
 # Heights are of the torso CoM or the wheel bottom above the ground, natural frame.
 # Robot data (masses, link lengths, wheel radius, hip offsets, knee torque limit) is not
 # here: the node takes it from the URDF (robot_description).
 #
 # Three kinds of key:
 # - DESIGN (planner.design.*): tuning choices that do not depend on the robot's size, in
-#   the robot's own units (dimensional analysis, wheelleg_common/robot_parameters.py):
+#   the robot's own units (dimensional analysis, wheelleg_description/robot_model.py):
 #   length L = L1 + L2 (thigh + shank), acceleration g, rate sqrt(g/L), speed sqrt(g L).
 #   On the default robot (wheelleg.urdf: L = 1.0 m) lengths read as metres.
 # - DERIVED (value 0.0): computed at start from the URDF and the design block, rounded to
@@ -60,7 +63,7 @@
         min_timed_jump_speed: 0.09578263  # no obstacle-timed jump below this liftoff
                                     #   speed (the wheels would not cover an edge in the
                                     #   flight time; boxes need >= 1.4 m/s): 0.3 m/s default
-        # --- Ramps -------------------------------------------------------------------
+        # (the speed and yaw ramps' limits: envelope.design in config/robot.yaml)
       # --- Derived (0.0 = from the URDF and design; another value overrides) -----------
       liftoff_height: 0.0           # H1 [m] (design.liftoff_leg_extension): 1.00 default
       retracted_height: 0.0         # H_s [m], torso CoM to wheel bottom with the legs
@@ -113,7 +116,7 @@
                                     #   kappa from the URDF); false: the paper's Eq. 8
                                     #   (torso ballistic), which gives 0.35 m of wheel
                                     #   clearance for 0.45 m asked
-    # --- Node (wheelleg_planner/planner_node.py) -----------------------------------
+    # --- Node (wheelleg_planner/ros/planner_node.py, ros/planner_params.py) --------
     reference_rate: 100.0           # body_reference rate [Hz of sim time]: a view of the
                                     #   plan for people and plots (the controller samples
                                     #   body_plan itself); with sim time one per /clock
@@ -138,7 +141,7 @@
     plan_history: 1.0               # [s] the published body_plan keeps this much of the
                                     #   past (a late subscriber needs only the present)
     cmd_vel_stamped: false          # true: cmd_vel is geometry_msgs/TwistStamped
-    # --- The `jump` action (wheelleg_msgs/action/Jump; wheelleg_planner/jump_action.py) -
+    # --- The `jump` action (wheelleg_msgs/action/Jump; jump_action.py, jump_goals.py) -
     action_landing_window: 1.0      # [s of sim time] the result's landing is measured this
                                     #   long after touchdown (speed error RMS, tilt); as the
                                     #   metrics' "1 s after landing" (README)

@@ -1,5 +1,6 @@
-# Player node (wheelleg_bag/player_node.py): replays a bag. Every key is required
-# (wheelleg_bag.playback.PlayerConfig); scripts/replay BAG sets `bag`.
+# Player node (wheelleg_bag/wheelleg_bag/ros/player_node.py): replays a bag. Every key is
+# required (wheelleg_bag.playback.PlayerConfig; `ros2 param describe /player NAME` says
+# what each is, its unit and range); scripts/replay BAG sets `bag`.
 /**:
   ros__parameters:
     # Bag folder (or .mcap file) to play [path].

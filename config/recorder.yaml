@@ -1,5 +1,6 @@
-# Recorder node (wheelleg_bag/recorder_node.py): records the graph to a rosbag2-layout
-# MCAP bag. Every key is required (wheelleg_bag.recording.RecorderConfig).
+# Recorder node (wheelleg_bag/wheelleg_bag/ros/recorder_node.py): records the graph to a
+# rosbag2-layout MCAP bag. Every key is required (wheelleg_bag.recording.RecorderConfig;
+# `ros2 param describe /recorder NAME` says what each is, its unit and range).
 /**:
   ros__parameters:
     # Bag folder to create [path]; time.strftime fields are expanded at start, relative
@@ -10,7 +11,7 @@
     include_regex: ""
     exclude_regex: ""
     # Topics subscribed at start, before any publisher exists, so that the first messages
-    # of a run are not lost while DDS discovery runs (DESIGN.md §5 topic table). Relative
+    # of a run are not lost while DDS discovery runs (docs/interfaces.md, Topics). Relative
     # names are subscribed in each of `namespaces` (below), absolute ones once. Other
     # topics are found by polling.
     # "transient_local" (third word): latched topics, subscribed reliable/transient local

@@ -3,7 +3,7 @@
 # The robot itself (geometry, masses, limits) is in wheelleg_description/urdf/wheelleg.urdf.
 /**:
   ros__parameters:
-    # --- Node (wheelleg_sim/sim_node.py) ------------------------------------------
+    # --- Node (wheelleg_sim/ros/sim_node.py; when it steps: wheelleg_sim/scheduler.py) --
     # Command/state exchange rate [Hz]. DESIGN §5: control at 500 Hz (1 kHz possible);
     # physics_rate must be a whole multiple.
     control_rate: 500.0
@@ -29,8 +29,9 @@
     # second publisher is an ERROR on diagnostics and in the log within this time.
     graph_check_period: 0.5
     # One commander: take each joint_commands message with its publisher's GID (rcl's
-    # message info; rclpy Jazzy drops it, see wheelleg_sim/command_inbox.py) and apply
-    # only the commander's. false: publishers are not told apart (reported as such).
+    # message info; rclpy Jazzy drops it, see wheelleg_ros/gid_inbox.py) and apply
+    # only the commander's (what is accepted: wheelleg_sim/command_intake.py).
+    # false: publishers are not told apart (reported as such).
     attribute_commands: true
     # Sim seconds per wall second [-], free-running (and lockstep without a commander).
     # The simulator steps one control period per wall tick of 1 / (control_rate *
@@ -75,7 +76,8 @@
       hold_time: 0.02
       # (the safe command's hip/knee damping: config/robot.yaml safe_damping)
     # Deadline accounting: each period's command is FRESH (answers the newest state),
-    # LATE (older, held) or SAFE; published on diagnostics, level judged on a window.
+    # LATE (older, held) or SAFE; published on diagnostics (wheelleg_sim/robot_report.py),
+    # level judged on a window.
     deadline:
       # Sliding window the level is judged on [s wall]: the diagnostics period (1 Hz).
       window: 1.0
@@ -92,10 +94,10 @@
       physics_rate: 1000.0
       # (gravity and the ground friction: config/robot.yaml gravity, ground_friction)
       # Start pose: 0.0 = DERIVED from the robot's URDF
-      # (wheelleg_description.robot_parameters.start_pose, also printed by scripts/robot_check):
-      # the torso CoM at the planner's stand height H0 (config/planner.yaml
-      # design.stand_leg_extension x L + hip drop + wheel radius; 0.85 m on the default
-      # robot) and the wheel axles initial_wheel_x ahead of the hips where the whole
+      # (wheelleg_sim.world.SimConfig.with_start_pose, also printed by scripts/robot_check):
+      # the torso CoM at the envelope's stand height H0 (config/robot.yaml
+      # envelope.design.stand_leg_extension x L + hip drop + wheel radius; 0.85 m on the
+      # default robot) and the wheel axles initial_wheel_x ahead of the hips where the whole
       # robot's CoM (Pinocchio, URDF masses) is over them, so that the robot starts
       # balanced (rounded to 1e-3 L; 0.032 m on the default robot). A value > 0 [m]
       # overrides: then initial_wheel_x [m, torso frame] is used as given.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Robustness battery of the in-process loop (wheelleg_control/robustness.py): turns,
+"""Robustness battery of the in-process loop (wheelleg_eval.battery): turns,
 pushes, payloads, IMU noise, low friction, one tick of latency, boxes, repeated jumps,
 jumps from standstill; judged from the simulator's ground truth.
 
@@ -8,7 +8,7 @@ Prints a pass/fail table with the figures (each case's criteria in its descripti
 rejects is reported as 'rejected', with its reason, and is not a failure).
 
 Usage: .venv/bin/python scripts/robustness.py [--case NAME ...] [--fast] [--jobs N]
-           [--json PATH] [--list]
+           [--json PATH] [--list] [--progress]
 """
 
 from __future__ import annotations
@@ -20,8 +20,10 @@ import time
 from pathlib import Path
 
 from wheelleg_common.progress import Progress
-from wheelleg_eval.robustness import format_result, format_table, results_json, \
-    run_battery, select
+from wheelleg_eval.battery.catalogue import select
+from wheelleg_eval.battery.report import format_result, format_table, results_json
+from wheelleg_eval.battery.results import CaseResult
+from wheelleg_eval.battery.runner import run_battery
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,7 +59,7 @@ def main(argv: list[str] | None = None) -> int:
     bar = Progress("battery", total=len(cases), unit="cases")
     finished = []
 
-    def progress(result) -> None:
+    def progress(result: CaseResult) -> None:
         finished.append(result)
         if args.progress:
             bar.clear()

@@ -13,8 +13,6 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <!-- mcap, mcap-ros2-support, rosbags, imageio have no rosdep keys: pip (requirements.txt). -->
-  <test_depend>wheelleg_description</test_depend>
-  <test_depend>wheelleg_eval</test_depend>
   <test_depend>wheelleg_msgs</test_depend>
   <test_depend>wheelleg_testing</test_depend>
   <test_depend>builtin_interfaces</test_depend>

@@ -10,16 +10,7 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <test_depend>wheelleg_bringup</test_depend>
-  <test_depend>wheelleg_ros</test_depend>
-  <test_depend>wheelleg_testing</test_depend>
-  <test_depend>geometry_msgs</test_depend>
-  <test_depend>launch</test_depend>
-  <test_depend>launch_ros</test_depend>
-  <test_depend>rclpy</test_depend>
-  <test_depend>tf2_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-setuptools</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -10,7 +10,6 @@
   <exec_depend>wheelleg_common</exec_depend>
   <exec_depend>wheelleg_description</exec_depend>
   <exec_depend>wheelleg_msgs</exec_depend>
-  <exec_depend>wheelleg_planner</exec_depend>
   <exec_depend>wheelleg_ros</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -22,7 +21,7 @@
   <exec_depend>proxsuite</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <test_depend>wheelleg_bag</test_depend>
-  <test_depend>wheelleg_eval</test_depend>
+  <test_depend>wheelleg_planner</test_depend>
   <test_depend>wheelleg_testing</test_depend>
   <test_depend>builtin_interfaces</test_depend>
   <test_depend>nav_msgs</test_depend>

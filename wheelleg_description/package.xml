@@ -11,10 +11,6 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <test_depend>wheelleg_control</test_depend>
-  <test_depend>wheelleg_eval</test_depend>
-  <test_depend>wheelleg_planner</test_depend>
-  <test_depend>wheelleg_sim</test_depend>
   <test_depend>python3-pybullet</test_depend>
   <test_depend>python3-pytest</test_depend>
 

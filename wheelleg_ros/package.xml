@@ -9,10 +9,11 @@
 
   <exec_depend>wheelleg_common</exec_depend>
   <exec_depend>wheelleg_msgs</exec_depend>
-  <exec_depend>wheelleg_sim</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <test_depend>wheelleg_testing</test_depend>
   <test_depend>builtin_interfaces</test_depend>
   <test_depend>sensor_msgs</test_depend>
   <test_depend>std_msgs</test_depend>

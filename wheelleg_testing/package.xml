@@ -7,7 +7,12 @@
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>wheelleg_common</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

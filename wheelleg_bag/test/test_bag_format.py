@@ -16,7 +16,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
-from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
+from wheelleg_bag.dict_bag import LATCHED, stamp, write_bag
 from wheelleg_bag import msgdefs
 from wheelleg_bag.qos import QosChoice, offer_for_recorded, profiles_from_yaml, request_for_offers
 from wheelleg_bag.reader import Bag

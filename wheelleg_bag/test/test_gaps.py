@@ -7,9 +7,9 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
-from wheelleg_testing.synthetic_bags import RELIABLE, encoder, stamp
+from wheelleg_bag.dict_bag import RELIABLE, encoder, stamp
 from wheelleg_bag import msgdefs
-from wheelleg_eval.bag_cli import main as bag_main
+from wheelleg_bag.info import format_info
 from wheelleg_bag.gaps import RecordingCounter, bag_gaps, header_stamp_ns
 from wheelleg_bag.reader import Bag
 from wheelleg_bag.recover import recover
@@ -124,8 +124,8 @@ def _write_run(folder: Path, drop: range, publisher_sequence: bool = True) -> Pa
 
 def test_bag_info_and_recovered_bag_report_the_same_gap(tmp_path: Path, capsys):
     bag = _write_run(tmp_path / "run", range(100, 131))
-    assert bag_main(["info", str(bag)]) == 0
-    out = capsys.readouterr().out
+    with Bag(bag) as b:
+        out = format_info(b)
     assert "Recording gaps:    31 ticks missing, 31 messages lost" in out
     assert "/joint_commands: 31 ticks missing (1 gap of 31); 31 lost" in out
     cut = tmp_path / "cut"

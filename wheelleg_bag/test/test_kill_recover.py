@@ -12,7 +12,7 @@ import pytest
 from rosbags.rosbag2 import Reader
 
 from dds_helpers import RECORDER, recorder_args, wait_for_output
-from wheelleg_eval.bag_cli import main as bag_main
+from wheelleg_bag.recover import recover
 from wheelleg_bag.reader import Bag, BagError
 
 pytestmark = pytest.mark.dds
@@ -51,8 +51,7 @@ def test_kill9_then_recover_loses_at_most_a_second(launch, ros_client, tmp_path:
 
     with pytest.raises(BagError):
         Bag(bag)
-    assert bag_main(["recover", str(bag)]) == 0
-    assert "recovered" in capsys.readouterr().out
+    assert recover(bag).message_count > 0
     with Bag(bag) as b:
         rows = [(log_ns, m.header.stamp.nanosec) for _, log_ns, m in b.decoded([TOPIC])]
     with Reader(bag) as reader:

@@ -8,11 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from wheelleg_testing.synthetic_bags import stamp, write_bag
-from wheelleg_eval.bag_cli import main as bag_main
+from wheelleg_bag.dict_bag import stamp, write_bag
+from wheelleg_bag.info import format_info
+from wheelleg_bag.reader import Bag
 from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_topics, topic_matches, wall_offset
 from wheelleg_bag.recording import RecorderConfig, TopicSelector, declared, declared_entries
-from wheelleg_common.params import config_dir, dataclass_from_params, read_params_file
+from wheelleg_common.params import config_dir, dataclass_from_params, describe, read_params_file
 from wheelleg_common.settings import load_node_config
 
 
@@ -70,13 +71,23 @@ def test_replay_timing_and_sim_time_map():
         SimTimeline([])
 
 
-def test_info_lists_topics_counts_and_duration(tmp_path: Path, capsys):
-    """``bag info`` prints ros2-bag-info-like lines: storage, duration, each topic."""
+def test_info_lists_topics_counts_and_duration(tmp_path: Path):
+    """``bag info``'s text is ros2-bag-info-like: storage, duration, each topic."""
     rows = [("/clock", "rosgraph_msgs/msg/Clock", 10**9 + k * 10**7, {"clock": stamp(k)})
             for k in range(11)]
     write_bag(tmp_path / "b", rows)
-    assert bag_main(["info", str(tmp_path / "b")]) == 0
-    out = capsys.readouterr().out
+    with Bag(tmp_path / "b") as bag:
+        out = format_info(bag)
     assert "Storage id:        mcap" in out and "Duration:          0.100s" in out
     assert "Topic: /clock | Type: rosgraph_msgs/msg/Clock | Count: 11 | Serialization Format: cdr" in out
-    assert bag_main(["info", str(tmp_path / "missing")]) == 2
+
+
+def test_every_parameter_is_described():
+    """Each field of both configs has a spec (what it is, its unit, its range) for the
+    node's parameter descriptors; the fields keep the files' order."""
+    for cls, stem in ((RecorderConfig, "recorder.yaml"), (PlayerConfig, "player.yaml")):
+        fields = dataclasses.fields(cls)
+        assert all(f.metadata.get("text") for f in fields), cls.__name__
+        assert [f.name for f in fields] == list(read_params_file(config_dir() / stem))
+    assert describe(next(f for f in dataclasses.fields(RecorderConfig)
+                         if f.name == "subscription_depth")).endswith("[messages]; >= 1")

@@ -13,10 +13,10 @@ config/recorder.yaml's declared topics, must record that message exactly once.
 
 Re-subscription: a topic declared without ``transient_local`` whose latched publisher
 sent "0" before the recorder started: the recorder must subscribe again (transient
-local) to get it, then record "0" and every later message exactly once, and not die
-(a re-subscription racing with a message on the old subscription once killed it with
-"topic /robot_description is already in the bag"; now one thread takes, the old
-subscription is drained before it is destroyed, and a topic is added by name once).
+local) to get it, then record "0" and every later message exactly once, and not die:
+the one thread that takes drains the old subscription before it destroys it, and a topic
+is added to the bag by name once (a message of the old subscription racing with the new
+one must not end in "topic ... is already in the bag").
 """
 
 from __future__ import annotations

@@ -102,7 +102,7 @@ def test_replay_takes_one_robot(launch, ros_client, tmp_path: Path):
     from sensor_msgs.msg import JointState
 
     from dds_helpers import PLAYER, player_args
-    from wheelleg_testing.synthetic_bags import stamp, write_bag
+    from wheelleg_bag.dict_bag import stamp, write_bag
 
     rows = []
     for k in range(COUNT):

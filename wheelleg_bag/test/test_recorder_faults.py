@@ -9,8 +9,8 @@
 - Discovery again: a declared topic whose publishers come, go and come back with
   other QoS (volatile, transient local, best effort) is discovered and matched again
   each time (subscribed again where its subscription could not match); the recorder
-  does not die ("topic ... is already in the bag" once killed it), records every
-  message once and closes its bag.
+  does not die (no "topic ... is already in the bag"), records every message once and
+  closes its bag.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from dds_helpers import RECORDER, recorder_args, wait_for_output
-from wheelleg_eval.bag_cli import main as bag_main
+from wheelleg_bag.info import format_info
 from wheelleg_bag.gaps import bag_gaps
 from wheelleg_bag.reader import Bag
 
@@ -103,8 +103,8 @@ def test_stall_loses_nothing_at_depth_300_and_every_gap_is_counted(
     assert counts[SHALLOW] + shallow.lost == published[SHALLOW] == TICKS
     assert shallow.missing == shallow.lost
     assert f"recording gaps: {report.summary()}" in out, "closing line and bag agree"
-    assert bag_main(["info", str(bag)]) == 0
-    info = capsys.readouterr().out
+    with Bag(bag) as b:
+        info = format_info(b)
     assert "Recording gaps:" in info and f"{DEEP}: 25 ticks missing (1 gap of 25)" in info
     print(f"published {published}, recorded {counts}; {report.summary()}")
 

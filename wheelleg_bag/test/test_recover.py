@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from rosbags.rosbag2 import Reader
 
-from wheelleg_testing.synthetic_bags import RELIABLE, encoder, stamp, write_bag
+from wheelleg_bag.dict_bag import RELIABLE, encoder, stamp, write_bag
 from wheelleg_bag import msgdefs
 from wheelleg_bag.reader import Bag, BagError
 from wheelleg_bag.recover import recover

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from dds_helpers import PLAYER, player_args, wait_for_output
-from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
+from wheelleg_bag.dict_bag import LATCHED, stamp, write_bag
 
 pytestmark = pytest.mark.dds
 

@@ -1,9 +1,10 @@
 """Timing and topic selection of bag replay (no rclpy).
 
 Replay keeps the recorded spacing of the messages' receive (log) times, divided by the
-rate. Re-simulation instead sends each command at the *sim* time at which it was
-recorded: the last ``/clock`` value received before it (commands such as
-geometry_msgs/Twist carry no stamp of their own).
+rate (:class:`ReplayTimer`; optionally with a /clock of the bag's time). Re-simulation
+instead sends each command at the *sim* time at which it was recorded: the last
+``/clock`` value received before it (commands such as geometry_msgs/Twist carry no
+stamp of their own), once the live /clock has reached it (:class:`ResimSchedule`).
 
 Robots (:mod:`wheelleg_bag.robots`): with a ``namespace`` the player plays that robot's
 topics and the global ones (``/clock``, ``/tf``, ``/tf_static``), and relative
@@ -16,11 +17,15 @@ from __future__ import annotations
 
 import bisect
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Any, Generic, Iterable, Sequence, TypeVar
 
 from wheelleg_bag import robots
+from wheelleg_common.params import spec
 
 RESIM_TOPICS = ("cmd_vel", "jump_command")  # what a user sends to the graph
+CLOCK = "/clock"
+MAX_SLEEP = 0.05  # [s] the player looks at the time (and ROS) at least this often
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -43,15 +48,25 @@ class PlayerConfig:
         topics and the global ones; "" = the bag's only robot (every topic).
     """
 
-    bag: str
-    rate: float
-    topics: str
-    loop: bool
-    clock: float
-    qos_depth: int
-    wait_for_subscribers: int
-    resim: bool
-    namespace: str
+    bag: str = spec("bag folder (or .mcap file) to play (scripts/replay sets it)")
+    rate: float = spec("playback speed factor (2 = twice as fast)", "", low=0.0)
+    topics: str = spec(
+        "space-separated topics to play, '' = all (resim: cmd_vel and jump_command); "
+        "relative names match in any namespace")
+    loop: bool = spec("play again and again until stopped")
+    clock: float = spec(
+        "publish /clock from the bag's time at this rate, 0 = off (the recorded /clock "
+        "is then not played)", "Hz", low=0.0)
+    qos_depth: int = spec("keep-last depth of each publisher", "messages", low=1)
+    wait_for_subscribers: int = spec(
+        "before playing, wait until every publisher has this many matched subscriptions "
+        "(0 = start at once)", "", low=0)
+    resim: bool = spec(
+        "re-simulate: send the command topics when the live /clock reaches the sim time "
+        "they were recorded at (rate, loop and clock do not apply)")
+    namespace: str = spec(
+        "the robot to play in a bag of several (robot2 or /robot2): its topics and the "
+        "global ones; '' = the bag's only robot")
 
     def __post_init__(self) -> None:
         if not self.bag:
@@ -109,6 +124,18 @@ def select_for_robot(topics: Iterable[str], wanted: Sequence[str] | None,
     return [t for t in scope if t in full]
 
 
+def topics_to_play(bag_topics: Iterable[str], config: PlayerConfig) -> list[str]:
+    """The topics of a bag that ``config`` plays (:func:`select_for_robot`; not the
+    recorded /clock when the player makes its own); ValueError if there are none or no
+    robot can be chosen (the message names the robots)."""
+    topics = select_for_robot(bag_topics, config.wanted_topics(), config.namespace)
+    if config.clock:
+        topics = [t for t in topics if t != CLOCK]
+    if not topics:
+        raise ValueError(f"no topic of {config.bag} matches {config.wanted_topics()}")
+    return topics
+
+
 def wall_offset(log_time_ns: int, first_log_time_ns: int, rate: float) -> float:
     """Seconds after the start of playback at which a message is due."""
     if not rate > 0:
@@ -131,3 +158,82 @@ class SimTimeline:
         (the first one if the message came before any)."""
         i = bisect.bisect_right(self._log_times, log_time_ns) - 1
         return self._sim_times[max(i, 0)]
+
+
+def bag_timeline(bag: Any) -> SimTimeline:
+    """The :class:`SimTimeline` of the recorded /clock of an open
+    :class:`wheelleg_bag.reader.Bag` (ValueError if it has none)."""
+    if CLOCK not in bag.topics:
+        return SimTimeline([])
+    return SimTimeline([(log_ns, c.clock.sec * 1_000_000_000 + c.clock.nanosec)
+                        for _, log_ns, c in bag.decoded([CLOCK])])
+
+
+@dataclass(frozen=True)
+class ReplayStep:
+    """What the player does now about the next message."""
+
+    clock_ns: int | None  # publish /clock with this bag time [ns] first; None: not now
+    send: bool  # the message is due: send it
+    sleep: float  # not due: sleep this long [s], then ask again
+
+
+class ReplayTimer:
+    """The wall-clock schedule of one pass over a bag (monotonic seconds).
+
+    A message is due :func:`wall_offset` after ``start`` (from the pass's first
+    message). With ``clock_hz`` > 0, /clock is due every 1 / clock_hz [s] from ``start``
+    too, with the bag time elapsed at the rate, never past the message about to be sent
+    (a late wake-up would otherwise run the clock beyond the bag). Between two, the
+    player sleeps until the next is due, at most :data:`MAX_SLEEP`."""
+
+    def __init__(self, start: float, rate: float, clock_hz: float) -> None:
+        """start [s, monotonic]; rate: speed factor [-]; clock_hz: /clock rate [Hz],
+        0 = none."""
+        self._start = start
+        self._rate = rate
+        self._clock_hz = clock_hz
+        self._next_clock = start
+        self._first: int | None = None  # log time of the pass's first message [ns]
+
+    def step(self, now: float, log_time_ns: int) -> ReplayStep:
+        """What to do at ``now`` [s] about the message logged at ``log_time_ns``."""
+        if self._first is None:
+            self._first = log_time_ns
+        due = self._start + wall_offset(log_time_ns, self._first, self._rate)
+        clock_ns = None
+        if self._clock_hz and now >= self._next_clock:
+            clock_ns = min(self._first + round((now - self._start) * self._rate * 1e9),
+                           log_time_ns)
+            self._next_clock += 1.0 / self._clock_hz
+        if now >= due:
+            return ReplayStep(clock_ns, True, 0.0)
+        wake = min(due, self._next_clock) if self._clock_hz else due
+        return ReplayStep(clock_ns, False, min(max(wake - now, 0.0), MAX_SLEEP))
+
+
+class ResimSchedule(Generic[T]):
+    """Commands in bag order, each due once the live /clock has reached the sim time at
+    which it was recorded (one not due holds back those after it)."""
+
+    def __init__(self, timeline: SimTimeline, messages: Iterable[tuple[int, T]]) -> None:
+        """messages: (log time [ns], message) in log-time order."""
+        self.pending: list[tuple[int, T]] = [
+            (timeline.sim_time_at(log_ns), message) for log_ns, message in messages]
+        self.sent = 0  # how many were due so far
+
+    def __len__(self) -> int:
+        return len(self.pending)
+
+    @property
+    def done(self) -> bool:
+        """Every command was due."""
+        return self.sent >= len(self.pending)
+
+    def due(self, live_ns: int) -> list[tuple[int, T]]:
+        """(sim time [ns], message) of the commands due at the live sim time
+        ``live_ns`` [ns] and not given before, in order."""
+        start = self.sent
+        while self.sent < len(self.pending) and live_ns >= self.pending[self.sent][0]:
+            self.sent += 1
+        return self.pending[start:self.sent]

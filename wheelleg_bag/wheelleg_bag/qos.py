@@ -6,7 +6,9 @@ rosbag2 keeps, per topic, the list of QoS profiles its publishers offered. In
 *names* (``reliable``, ``transient_local``, ...); in the MCAP channel metadata key
 ``offered_qos_profiles`` it is the same sequence dumped to a YAML string. Durations are
 ``{sec, nsec}``; "infinite" is rmw's ``{sec: 9223372036, nsec: 854775807}``.
-No rclpy here: the nodes convert rclpy's QoSProfile with :func:`policy_name`.
+No rclpy here: the nodes' conversions (``wheelleg_bag.ros.conversions``) read rclpy's
+QoSProfile with :func:`policy_name` and turn a :class:`QosChoice` into a profile of
+``wheelleg_ros.qos``.
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ import re
 from dataclasses import dataclass
 
 from wheelleg_bag import robots
+from wheelleg_common.params import spec
 
 
 @dataclass(frozen=True)
@@ -40,17 +41,33 @@ class RecorderConfig:
         relative namespace is taken inside the recorder's.
     """
 
-    output: str
-    include_regex: str
-    exclude_regex: str
-    declared_topics: tuple[str, ...]
-    compression: str
-    chunk_size: int
-    flush_period: float
-    discovery_period: float
-    subscription_depth: int
-    tick_topics: tuple[str, ...]
-    namespaces: tuple[str, ...]
+    output: str = spec(
+        "bag folder to create (must not exist), relative to the working directory; "
+        "time.strftime fields are expanded at start")
+    include_regex: str = spec(
+        "record the topics whose full name matches (re.fullmatch, as rosbag2's --regex); "
+        "'' = every topic")
+    exclude_regex: str = spec("never record the topics whose full name matches; '' = none")
+    declared_topics: tuple[str, ...] = spec(
+        "'<topic> <pkg/msg/Type> [transient_local]' entries subscribed at start, before "
+        "any publisher exists (relative names in each of namespaces); transient_local: "
+        "latched topics")
+    compression: str = spec("MCAP chunk compression: none or zstd")
+    chunk_size: int = spec("a chunk is closed once it holds this many bytes", "B", low=1)
+    flush_period: float = spec(
+        "a chunk is closed and the file flushed at least this often: what kill -9 can "
+        "lose", "s", low=0.0)
+    discovery_period: float = spec("how often the ROS graph is polled for new topics", "s",
+                                   low=0.0)
+    subscription_depth: int = spec(
+        "keep-last depth of every subscription: the slack before a burst overflows it",
+        "messages", low=1)
+    tick_topics: tuple[str, ...] = spec(
+        "topics published once per control period with sim-time stamps, whose gaps are "
+        "counted (relative names match the end of a full name)")
+    namespaces: tuple[str, ...] = spec(
+        "the robots' namespaces in which the relative declared_topics are subscribed at "
+        "start; '' = the recorder's own; a relative one is inside the recorder's")
 
     def __post_init__(self) -> None:
         if not self.output:

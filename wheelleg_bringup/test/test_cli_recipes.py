@@ -52,7 +52,7 @@ def test_readme_cli_recipes_are_answered_every_time(ros_domain, tmp_path):
             assert "Setting parameter failed" in refused.stdout + refused.stderr, refused
             assert "read-only" in refused.stdout + refused.stderr, refused
             described = ros2_run(CLI, env, "param", "describe", "/controller", "tf_rate")
-            assert "Read only: True" in described and "read at start" in described, described
+            assert "Read only: true" in described and "read at start" in described, described
             assert "[Hz of sim time]" in described, described
 
             publish = ("topic", "pub", "--once", "-w", "2", "--keep-alive", "1")

@@ -18,7 +18,7 @@ from wheelleg_bag.reader import Bag
 from wheelleg_common.params import config_dir
 from wheelleg_testing.support import REPO, project_params
 from wheelleg_description.files import urdf_path
-from wheelleg_sim.ros.sim_node import check_robot_namespaces
+from wheelleg_sim.sim_config import check_robot_namespaces
 from wheelleg_sim.world import SimConfig, SimWorld
 
 PERIOD_NS = 2_000_000  # config/sim.yaml: control_rate 500 Hz

@@ -1,4 +1,4 @@
-"""Watching a run (issue 11), on one short real run of the default graph over DDS:
+"""Watching a run, on one short real run of the default graph over DDS:
 ``scripts/start.sh --duration 3`` on a pseudo-terminal (its own ROS_DOMAIN_ID, logs and
 bag in the test's folder). Also, without a run: the Foxglove layout's structure, and
 the progress node writing nothing when its output is not a terminal."""

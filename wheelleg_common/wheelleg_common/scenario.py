@@ -4,18 +4,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from wheelleg_common.params import spec
+
 
 @dataclass(frozen=True)
 class Scenario:
     """Commands of a run, at sim times [s]; speeds [m/s]; the jumps' wheel clearances H_pt
     [m] (each sent as JumpCommand.wheel_clearance: the paper's H_pt, no obstacle)."""
 
-    duration: float
-    speed_command_times: tuple[float, ...]
-    speed_commands: tuple[float, ...]
+    duration: float = spec("sim time of the run, > 0", "s")
+    speed_command_times: tuple[float, ...] = spec(
+        "when each forward-speed command is given, increasing", "s of sim time")
+    speed_commands: tuple[float, ...] = spec("forward speed of each command", "m/s")
     # May be left out for a run without jumps (ROS 2 cannot type an empty list).
-    jump_times: tuple[float, ...] = ()
-    jump_clearances: tuple[float, ...] = ()
+    jump_times: tuple[float, ...] = spec("when each jump command is given, increasing",
+                                         "s of sim time", default=())
+    jump_clearances: tuple[float, ...] = spec(
+        "each jump's wheel clearance H_pt (JumpCommand.wheel_clearance)", "m", default=())
 
     def __post_init__(self) -> None:
         if not self.duration > 0.0:
@@ -28,12 +33,6 @@ class Scenario:
             times = getattr(self, name)
             if list(times) != sorted(times) or any(t < 0.0 for t in times):
                 raise ValueError(f"{name} must be >= 0 and increasing, got {times}")
-
-    @property
-    def jump_heights(self) -> tuple[float, ...]:
-        """The old name of :attr:`jump_clearances` (H_pt [m]), for callers written before
-        JumpCommand split the obstacle's top from the wheel clearance."""
-        return self.jump_clearances
 
     def events(self) -> list[tuple[float, str, float]]:
         """(time, 'speed' | 'jump', value), ordered by time (speed first at equal times);

@@ -1,4 +1,4 @@
-"""Fault injection over DDS on the controller node (issue 9).
+"""Fault injection over DDS on the controller node.
 
 - Bad sensor messages of each kind (joint_states: negative, malformed, far-future and
   far-past stamps, NaN/inf, wrong sizes, missing joints; imu/data: NaN, a non-unit
@@ -26,7 +26,7 @@ import pytest
 
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
-from wheelleg_common.params import config_dir
+
 from wheelleg_description.files import urdf_path
 from wheelleg_testing.support import project_params
 
@@ -410,7 +410,6 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
     ros_client.node.create_subscription(Odometry, "ground_truth/odom", odom.append, many)
     pub_twist = ros_client.node.create_publisher(Twist, "cmd_vel", QoSProfile(
         depth=10, reliability=ReliabilityPolicy.RELIABLE))
-    cfg = config_dir()
     sim_time = ("-p", "use_sim_time:=true")
     planner_args = (*project_params("planner.yaml"), *sim_time)
     planner = launch("wheelleg_planner.ros.planner_node", *planner_args)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from wheelleg_control.estimator import EstimatorConfig, Measurements, StateEstimator
-from wheelleg_eval.in_process_loop import load_controller_config
+from wheelleg_control.controller_parameters import load_controller_config
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 
 G = 9.81

@@ -10,7 +10,7 @@ import pytest
 
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_control.force_distribution import ForceDistributionQP, wrench_map
-from wheelleg_eval.in_process_loop import load_controller_config
+from wheelleg_control.controller_parameters import load_controller_config
 from wheelleg_control.whole_body_controller import WholeBodyController
 from wheelleg_description.files import urdf_path
 

@@ -1,4 +1,5 @@
-"""/tf and /tf_static of the controller: the messages (tf_publisher.py), the frame names
+"""/tf and /tf_static of the controller: the transforms and their rate (tf_frames.py), the
+messages (tf_publisher.py), the frame names
 against config/sim.yaml and the URDF, and a live simulator + controller over DDS (an rclpy
 subscriber, a late /tf_static subscriber, and the real ros2 CLI where it is present)."""
 
@@ -13,6 +14,7 @@ import pytest
 
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_common.params import config_dir, read_params_file
+from wheelleg_control.tf_frames import TfFrames
 from wheelleg_testing.support import NO_ROS2_CLI, REPO, ros2_cli, ros2_run, ros2_until, project_params
 from wheelleg_description.tf_tree import TfTree
 from wheelleg_description.files import urdf_path
@@ -23,7 +25,7 @@ PARENTS = ["base_link", "left_thigh", "left_shank", "base_link", "right_thigh", 
 
 
 def _estimate(t: float, speed: float = 1.0, yaw: float = 0.0) -> SimpleNamespace:
-    """What TfMessages reads of an EstimatedState."""
+    """What TfFrames reads of an EstimatedState."""
     return SimpleNamespace(time=t, forward_speed=speed, yaw=yaw, height=0.85, roll=0.01,
                            pitch=-0.02)
 
@@ -35,11 +37,13 @@ def test_messages_at_tf_rate_with_odometry():
     over."""
     from wheelleg_control.ros.tf_publisher import TfMessages
 
-    tf = TfMessages(TfTree(urdf_path().read_text(), "robot1/"), "odom", 50.0, JOINT_NAMES)
+    frames = TfFrames(TfTree(urdf_path().read_text(), "robot1/"), "odom", 50.0, JOINT_NAMES)
+    tf = TfMessages()
     sent = []
     for k in range(25):
-        msg = tf.update(_estimate(k * 0.002), [0.1] * 6, k * 2_000_000)
-        if msg is not None:
+        transforms = frames.update(_estimate(k * 0.002), [0.1] * 6, k * 2_000_000)
+        if transforms is not None:
+            msg = tf.message(transforms, k * 2_000_000)
             sent.append((k, [(t.header.frame_id, t.child_frame_id) for t in msg.transforms],
                          msg.transforms[0].transform.translation.x,
                          msg.transforms[0].transform.translation.z,
@@ -50,12 +54,13 @@ def test_messages_at_tf_rate_with_odometry():
         (f"robot1/{p}", f"robot1/{c}") for p, c in zip(PARENTS, LINKS)]
     assert [s[2] for s in sent] == pytest.approx([0.0, 0.02, 0.04])
     assert sent[0][3] == pytest.approx(0.85)
-    static = tf.static_message(0)
+    static = tf.static_message(frames.static_transforms(), 0)
     assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == [
         ("robot1/base_link", "robot1/imu_link")]
-    tf.reset()
-    msg = tf.update(_estimate(1.0), [0.1] * 6, 1_000_000_000)
-    assert msg is not None and msg.transforms[0].transform.translation.x == 0.0
+    frames.reset()
+    transforms = frames.update(_estimate(1.0), [0.1] * 6, 1_000_000_000)
+    assert transforms is not None and transforms[0].translation[0] == 0.0
+    assert tf.message(transforms, 1_000_000_000).transforms[0].transform.translation.x == 0.0
 
 
 def test_frame_names_are_the_urdfs():
@@ -75,14 +80,12 @@ def test_bad_rate_joints_and_estimates_refused():
     """tf_rate 0 and a URDF joint the joint states lack are ValueErrors that say so; a NaN
     height is a ValueError naming the pose (no /tf with NaN, which tf2 would drop) and
     the next finite estimate is sent."""
-    from wheelleg_control.ros.tf_publisher import TfMessages
-
     tree = TfTree(urdf_path().read_text())
     with pytest.raises(ValueError, match="tf_rate"):
-        TfMessages(tree, "odom", 0.0, JOINT_NAMES)
+        TfFrames(tree, "odom", 0.0, JOINT_NAMES)
     with pytest.raises(ValueError, match="right_wheel"):
-        TfMessages(tree, "odom", 50.0, JOINT_NAMES[:-1])
-    tf = TfMessages(tree, "odom", 50.0, JOINT_NAMES)
+        TfFrames(tree, "odom", 50.0, JOINT_NAMES[:-1])
+    tf = TfFrames(tree, "odom", 50.0, JOINT_NAMES)
     bad = _estimate(0.0)
     bad.height = math.nan
     with pytest.raises(ValueError, match="non-finite estimate"):
@@ -113,8 +116,9 @@ def test_every_bag_declares_tf_with_a_standard_schema():
 
     definition = full_definition("tf2_msgs/msg/TFMessage")
     assert definition.startswith("geometry_msgs/TransformStamped[] transforms")
-    tf = TfMessages(TfTree(urdf_path().read_text()), "odom", 50.0, JOINT_NAMES)
-    raw = serialize_message(tf.update(_estimate(1.5), [0.2] * 6, 1_500_000_000))
+    frames = TfFrames(TfTree(urdf_path().read_text()), "odom", 50.0, JOINT_NAMES)
+    transforms = frames.update(_estimate(1.5), [0.2] * 6, 1_500_000_000)
+    raw = serialize_message(TfMessages().message(transforms, 1_500_000_000))
     decode = DecoderFactory().decoder_for("cdr", Schema(
         id=1, name="tf2_msgs/msg/TFMessage", encoding="ros2msg", data=definition.encode()))
     decoded = decode(raw)

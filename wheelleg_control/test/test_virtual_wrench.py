@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from wheelleg_eval.in_process_loop import load_controller_config
+from wheelleg_control.controller_parameters import load_controller_config
 from wheelleg_control.virtual_wrench import (
     VirtualWrenchLaw,
     WrenchGains,

@@ -11,7 +11,7 @@ import pytest
 
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import Measurements
-from wheelleg_eval.in_process_loop import load_controller_config
+from wheelleg_control.controller_parameters import load_controller_config
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 from wheelleg_control.whole_body_controller import WholeBodyController
 from wheelleg_description.robot_model import RobotModel

@@ -34,16 +34,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 from dataclasses import dataclass
 
 from wheelleg_common.params import (dataclass_from_params, read_project_params, resolve,
-                                    rounded, unchecked)
+                                    rounded, spec, unchecked)
 from wheelleg_common.settings import SharedSettings, shared_settings
 from wheelleg_control.plan_check import PlanLimits
 from wheelleg_control.stop_plan import StopConfig
 from wheelleg_control.whole_body_controller import ControllerConfig
 from wheelleg_control.yaw_control import yaw_inertias
 from wheelleg_description.envelope import RobotEnvelope
+from wheelleg_description.files import urdf_path
 from wheelleg_description.robot_model import NaturalUnits, RobotModel
 
 
@@ -52,38 +54,54 @@ class ControllerDesign:
     """Size-independent design of the controller (``controller.design.*``); units in
     brackets: [w0] = sqrt(g / L), [L], [g], [M g], ..., see the module docstring."""
 
-    contact_on_load: float  # contact_on / (M g / 2) [-]
-    contact_off_load: float  # contact_off / (M g / 2) [-]
-    contact_height: float  # [L]
-    contact_rise_speed: float  # [sqrt(g L)]
-    speed_lambda: float  # lambda of the sliding surface [w0]
-    speed_gain: float  # k_s / m_b [-]
-    switching_gain: float  # c at the start [M g]
-    switching_gain_max: float  # bound of c [M g]
-    switching_rate: float  # gamma [M w0]
-    height_frequency: float  # [w0], on m_b
-    height_damping: float  # damping ratio [-]
-    roll_frequency: float  # [w0], on the torso's I_xx
-    roll_damping: float  # [-]
-    pitch_frequency: float  # [w0], on the torso's I_yy
-    pitch_damping: float  # [-]
-    f_z_max: float  # per-leg f_z bound / the leg force the knee limit holds at H0 [-]
-    foot_frequency_x: float  # [w0], on one leg's mass
-    foot_damping_x: float  # [-]
-    foot_frequency_z: float  # [w0]
-    foot_damping_z: float  # [-]
-    min_flight_time: float  # [sqrt(L / g)]
-    yaw_bandwidth: float  # k_w / I_zz [w0]
-    yaw_integral: float  # k_i / I_zz [w0^2]
-    yaw_moment_max: float  # [M g track / 2]
-    legs_frequency: float  # [w0], torso I_zz through the track^2 / 2 lever
-    legs_damping: float  # [-]
-    torque_allowance: float  # [I_wheel g / R]
-    lean_kp: float  # [w0^2]
-    lean_kd: float  # [w0]
-    plan_max_yaw_acceleration: float  # plan_limits.max_yaw_acceleration [g / L]
-    plan_max_flight_time: float  # plan_limits.max_flight_time [sqrt(L / g)]
-    stop_max_height_speed: float  # stop.max_height_speed [sqrt(g L)]
+    contact_on_load: float = spec(
+        "contact_on as a share of the static wheel load", "M g / 2", low=0.0)
+    contact_off_load: float = spec(
+        "contact_off as a share of the static wheel load", "M g / 2", low=0.0)
+    contact_height: float = spec("estimator.contact_height over L", "L", low=0.0)
+    contact_rise_speed: float = spec("estimator.contact_rise_speed over sqrt(g L)",
+                                      "sqrt(g L)", low=0.0)
+    speed_lambda: float = spec("lambda of the Eq. 12 sliding surface", "w0", low=0.0)
+    speed_gain: float = spec("k_s as a share of the torso mass m_b", "m_b", low=0.0)
+    switching_gain: float = spec("switching gain c at the start", "M g", low=0.0)
+    switching_gain_max: float = spec("bound of the adapted switching gain c", "M g", low=0.0)
+    switching_rate: float = spec("gamma of the switching gain's adaptation", "M w0", low=0.0)
+    height_frequency: float = spec(
+        "torso height PD's natural frequency, on m_b", "w0", low=0.0)
+    height_damping: float = spec("torso height PD's damping ratio", "", low=0.0)
+    roll_frequency: float = spec(
+        "roll PD's natural frequency, on the torso's I_xx", "w0", low=0.0)
+    roll_damping: float = spec("roll PD's damping ratio", "", low=0.0)
+    pitch_frequency: float = spec(
+        "pitch PD's natural frequency, on the torso's I_yy", "w0", low=0.0)
+    pitch_damping: float = spec("pitch PD's damping ratio", "", low=0.0)
+    f_z_max: float = spec(
+        "per-leg f_z bound as a share of the vertical leg force the knee's "
+        "torque limit holds at H0", "", low=0.0)
+    foot_frequency_x: float = spec(
+        "flight foot PD's natural frequency along x, on one leg's mass", "w0", low=0.0)
+    foot_damping_x: float = spec("flight foot PD's damping ratio along x", "", low=0.0)
+    foot_frequency_z: float = spec("flight foot PD's natural frequency along z", "w0", low=0.0)
+    foot_damping_z: float = spec("flight foot PD's damping ratio along z", "", low=0.0)
+    min_flight_time: float = spec(
+        "flight.min_flight_time over sqrt(L / g)", "sqrt(L / g)", low=0.0)
+    yaw_bandwidth: float = spec("k_w / I_zz (the whole robot's at H0)", "w0", low=0.0)
+    yaw_integral: float = spec("yaw k_i / I_zz", "w0^2", low=0.0)
+    yaw_moment_max: float = spec("yaw |N_z| bound", "M g track / 2", low=0.0)
+    legs_frequency: float = spec(
+        "leg symmetry spring's natural frequency, torso I_zz through the "
+        "track^2 / 2 lever", "w0", low=0.0)
+    legs_damping: float = spec("leg symmetry spring's damping ratio", "", low=0.0)
+    torque_allowance: float = spec("traction allowance: the torque that spins a wheel up at g / R",
+                                   "I_wheel g / R", low=0.0)
+    lean_kp: float = spec("lean balance kp", "w0^2", low=0.0)
+    lean_kd: float = spec("lean balance kd", "w0", low=0.0)
+    plan_max_yaw_acceleration: float = spec("plan_limits.max_yaw_acceleration over g / L",
+                                            "g / L", low=0.0)
+    plan_max_flight_time: float = spec("plan_limits.max_flight_time over sqrt(L / g)",
+                                       "sqrt(L / g)", low=0.0)
+    stop_max_height_speed: float = spec("stop.max_height_speed over sqrt(g L)",
+                                        "sqrt(g L)", low=0.0)
 
     def __post_init__(self) -> None:
         for field in dataclasses.fields(self):
@@ -235,6 +253,14 @@ def load_derived_controller(robot: RobotModel, settings: SharedSettings | None =
                                   source="config/controller.yaml")
 
 
+def load_controller_config(urdf: str | os.PathLike | None = None) -> ControllerConfig:
+    """``controller.*`` of the project's files (config/robot.yaml, controller.yaml),
+    derived for the robot of the URDF file ``urdf`` (default: the package's
+    wheelleg.urdf)."""
+    return load_derived_controller(RobotModel.from_file(urdf if urdf is not None
+                                                        else urdf_path())).controller
+
+
 __all__ = ["ControllerDesign", "ControllerParameters", "DerivedController",
            "PlanLimitsParameters", "StopParameters", "controller_configs_for",
-           "controller_parameters", "derived_controller_values", "load_derived_controller"]
+           "controller_parameters", "derived_controller_values", "load_controller_config", "load_derived_controller"]

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wheelleg_common.params import spec
 from wheelleg_common.rotations import quat_to_rows, rows_to_rpy
 from wheelleg_control.torso_frame_model import TorsoFrameModel
 
@@ -61,69 +62,88 @@ class EstimatorConfig:
     config/controller.yaml are sized for the BMI088 preset of config/sim.yaml at the
     500 Hz control rate: see the comments here."""
 
-    contact_on: float
-    contact_off: float
-    contact_height: float
-    contact_rise_speed: float
-    filter_time: float
-    accel_filter_time: float
+    contact_on: float = spec(
+        "wheel load that means contact; 0 = derived from the URDF", "N", low=0.0)
+    contact_off: float = spec(
+        "wheel load that means no contact (hysteresis); 0 = derived from the URDF", "N", low=0.0)
+    contact_height: float = spec(
+        "a wheel regains contact only below this height; 0 = derived from the URDF", "m", low=0.0)
+    contact_rise_speed: float = spec(
+        "... and rises slower than this; 0 = derived from the URDF", "m/s", low=0.0)
+    filter_time: float = spec(
+        "low-pass time constant of the differentiated joint and axle rates", "s", low=0.0)
+    accel_filter_time: float = spec(
+        "low-pass time constant of the forward acceleration fed to Eq. 12", "s", low=0.0)
     # Gyro bias estimate, time constant [s]: the BMI088's 1 deg/s turn-on offset is known
     # to 5 % within 6 s; its walk (8e-5 rad/s over a run) is far slower.
-    gyro_bias_time: float
+    gyro_bias_time: float = spec("gyro bias estimate time constant; 0 = off", "s", low=0.0)
     # Roll from the axle-to-axle line with both wheels rolling on flat ground, time
     # constant [s] (an accelerometer bias of 20 mg tilts the AHRS by 0.02 rad).
-    roll_ground_time: float
+    roll_ground_time: float = spec(
+        "roll from the axle line (flat ground), time constant; 0 = off", "s", low=0.0)
     # ... a larger roll error than this [rad] is uneven ground, not the sensor: left out.
-    roll_ground_limit: float
+    roll_ground_limit: float = spec(
+        "larger roll errors are uneven ground: left out", "rad", low=0.0)
     # Pitch from the balance on the wheels, time constant [s]: on average the whole CoM
     # leans ahead of the wheel contacts by (h + R + 2 I_w / (M R)) a / g (h its height
     # above the axles, a the forward acceleration; the AHRS cannot tell an accelerometer
     # bias from a tilt: 20 mg is 0.02 rad, i.e. 12 mm of lean). What it corrects is the
     # balance point: an unmodelled CoM offset (a payload) is corrected alike.
-    pitch_balance_time: float
+    pitch_balance_time: float = spec(
+        "pitch from the balance on the wheels, time constant; 0 = off", "s", low=0.0)
     # ... largest error taken from one sample [rad]
-    pitch_balance_limit: float
+    pitch_balance_limit: float = spec(
+        "largest pitch error taken from one sample", "rad", low=0.0)
     # ... a lean off the balance by less than this is not the IMU's [m]: the URDF's CoM
     # and the balance model (rolling friction, the legs' momentum) are not better known
     # (1 mm is 1.7 mrad of pitch); the excess beyond it is corrected.
-    pitch_balance_deadband: float
+    pitch_balance_deadband: float = spec(
+        "lean off the balance not blamed on the IMU", "m", low=0.0)
     # ... learnt only while quasi-static (the angular momentum then changes little):
     # torso vertical and forward acceleration [m/s^2], vertical speed [m/s] and lean
     # rate [m/s] below these (not in takeoffs, flights, landings, buffers, speed steps).
     # Measured in the paper scenario with ideal sensors: the correction stays below
     # 0.6 mrad; with a 0.036 rad error (BMI088, seed 3) it is 2.6 mrad off after 5 s.
-    pitch_balance_max_accel: float
-    pitch_balance_max_speed: float
-    pitch_balance_max_lean_rate: float
+    pitch_balance_max_accel: float = spec(
+        "the pitch balance is learnt only below this torso acceleration", "m/s^2", low=0.0)
+    pitch_balance_max_speed: float = spec("... and vertical speed (pitch balance)", "m/s", low=0.0)
+    pitch_balance_max_lean_rate: float = spec("... and lean rate (pitch balance)", "m/s", low=0.0)
     # Forward speed: complementary filter (damping 1), wheel odometry below this natural
     # frequency, the integrated accelerometer (its bias estimated) above [rad/s]. The
     # odometry carries the gyro's white noise on the torso's lever about the axles
     # (5.5e-3 rad/s x 0.85 m = 4.7e-3 m/s per sample); 10 rad/s leaves 1.5e-4 m/s of
     # tick-to-tick noise (measured, BMI088).
-    speed_crossover: float
+    speed_crossover: float = spec(
+        "forward speed: wheel odometry below this frequency, the accelerometer above; "
+        "0 = off", "rad/s", low=0.0)
     # Vertical speed filter in stance, only to learn the accelerometer's vertical bias
     # for the flight integration (0.3 m/s^2 of bias is 2.4 cm of height error after a
     # 0.4 s flight) [rad/s]. Slow: landing impacts perturb it less.
-    vertical_crossover: float
+    vertical_crossover: float = spec(
+        "stance filter learning the vertical accelerometer bias, crossover; 0 = off",
+        "rad/s", low=0.0)
     # Slip: |wheel rolling speed - axle ground speed| beyond which a wheel's odometry is
     # left out and, after slip_time, the wheel is declared slipping [m/s]. Its noise at
     # 500 Hz (measured): 4.8e-3 m/s with the BMI088 (5.3e-3 with 19-bit encoders):
     # 0.1 is 20 sigma, and 5 % of the 2 m/s cruise. 14-bit encoders differentiated over
     # 2 ms make 0.074 m/s: then raise it to ~0.4 (5 sigma).
-    slip_threshold: float
+    slip_threshold: float = spec(
+        "|wheel rolling speed - axle ground speed| beyond which a wheel slips", "m/s", low=0.0)
     # ... declared (and cleared) after this long beyond (below) the threshold [s]:
     # 5 ticks; touchdown's 4-6 ms of wheel-speed matching is not reported.
-    slip_time: float
+    slip_time: float = spec("slip declared / cleared after this long", "s", low=0.0)
     # ... with no wheel's odometry used for this long the speed is reset to the odometry
     # (the IMU-propagated speed has drifted off) [s].
-    slip_recovery_time: float
+    slip_recovery_time: float = spec(
+        "no wheel odometry this long: the speed is reset to it", "s", low=0.0)
     # Standstill start: if the first sample after a reset shows the robot standing still
     # (every joint rate below this [rad/s], both wheels loaded), the gyro bias starts at
     # its reading (a still torso reads its bias, plus one sample of white noise: 5.5e-3
     # rad/s for the BMI088, against its 1 deg/s offset), the roll correction at the axle
     # line's and the pitch correction at the balance's (a robot standing still on its
     # wheels has its CoM over them). 0 = off.
-    standstill_rate: float
+    standstill_rate: float = spec(
+        "standstill start: every joint rate below this; 0 = off", "rad/s", low=0.0)
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.contact_off < self.contact_on:

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 import proxsuite
 
+from wheelleg_common.params import spec
+
 
 @dataclass(frozen=True)
 class QPConfig:
@@ -37,11 +39,16 @@ class QPConfig:
     smoothness: diagonal of J, on x - x_prev [per unit^2].
     """
 
-    friction_margin: float
-    f_z_max: float
-    wrench_weight: tuple[float, ...]
-    regularization: tuple[float, ...]
-    smoothness: tuple[float, ...]
+    friction_margin: float = spec("the cone uses mu = friction_margin x ground_friction", "",
+                                  low=0.0, high=1.0)
+    f_z_max: float = spec("upper bound on each leg's f_z; 0 = derived from the URDF", "N", low=0.0)
+    wrench_weight: tuple[float, ...] = spec(
+        "diagonal of Q, on the (F_x, F_y, F_z, N_x, N_y, N_z) errors", "1/N^2, 1/(N m)^2",
+        low=0.0)
+    regularization: tuple[float, ...] = spec("diagonal of P, on the leg wrenches x",
+                                             "per unit^2", low=0.0)
+    smoothness: tuple[float, ...] = spec("diagonal of J, on x - x_prev", "per unit^2",
+                                         low=0.0)
 
     def __post_init__(self) -> None:
         if not 0.0 < self.friction_margin <= 1.0:

@@ -2,16 +2,20 @@
 
 Not a balance controller: the wheels get only damping, so the robot, an inverted
 pendulum on wheels, tips over from its standing start. The whole-body controller
-replaces it.
+replaces it. :class:`JointHoldSession` is the joint_hold node's policy: the angles of the
+first joint state are held; a state without every joint gets no answer.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
 from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.levels import ERROR, OK
+from wheelleg_common.params import spec
 
 _IS_WHEEL = np.array([name.endswith("_wheel") for name in JOINT_NAMES])
 
@@ -20,9 +24,10 @@ _IS_WHEEL = np.array([name.endswith("_wheel") for name in JOINT_NAMES])
 class JointHoldConfig:
     """Gains: kp [N m/rad], kd [N m s/rad] on hips and knees; wheel_kd [N m s/rad]."""
 
-    kp: float
-    kd: float
-    wheel_kd: float
+    kp: float = spec("hip and knee stiffness", "N m/rad", low=0.0)
+    kd: float = spec("hip and knee damping", "N m s/rad", low=0.0)
+    wheel_kd: float = spec("wheel damping (the wheels are otherwise free)", "N m s/rad",
+                           low=0.0)
 
     def __post_init__(self) -> None:
         for name in ("kp", "kd", "wheel_kd"):
@@ -43,3 +48,37 @@ class JointHold:
         tau = c.kp * (self.q_ref - q) - c.kd * dq
         tau[_IS_WHEEL] = -c.wheel_kd * dq[_IS_WHEEL]
         return tau
+
+
+@dataclass(frozen=True)
+class HoldAnswer:
+    """The answer to one joint state: torques [N m] in JOINT_NAMES order (None: no
+    command), and a line to log at ``level`` ('' for none)."""
+
+    torques: np.ndarray | None
+    level: int = OK
+    text: str = ""
+
+
+class JointHoldSession:
+    """Answers each joint state with the hold of the first state's hip and knee angles."""
+
+    def __init__(self, config: JointHoldConfig) -> None:
+        self.config = config
+        self.controller: JointHold | None = None
+
+    def answer(self, names: Sequence[str], position: Sequence[float],
+               velocity: Sequence[float]) -> HoldAnswer:
+        """The torques for a joint state (names, positions [rad], velocities [rad/s])."""
+        try:
+            index = [names.index(n) for n in JOINT_NAMES]
+        except ValueError:
+            return HoldAnswer(None, ERROR, f"joint_states lacks one of {JOINT_NAMES}: "
+                                           f"{list(names)}")
+        q = np.asarray(position)[index]
+        dq = np.asarray(velocity)[index]
+        text = ""
+        if self.controller is None:
+            self.controller = JointHold(self.config, q)
+            text = f"holding joints at {np.round(q, 3).tolist()} rad"
+        return HoldAnswer(self.controller.torques(q, dq), OK, text)

@@ -19,14 +19,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from wheelleg_common.params import spec
+
 
 @dataclass(frozen=True)
 class LeanGains:
     """enabled: add the term; kp [1/s^2], kd [1/s] on the lean [m] and its rate [m/s]."""
 
-    enabled: bool
-    kp: float
-    kd: float
+    enabled: bool = spec("add the lean balance term (false: the paper's structure alone)")
+    kp: float = spec("on the CoM-ahead-of-axle lean; 0 = derived from the URDF", "1/s^2", low=0.0)
+    kd: float = spec("on the lean's rate; 0 = derived from the URDF", "1/s", low=0.0)
 
     def __post_init__(self) -> None:
         if not (self.kp >= 0.0 and self.kd >= 0.0):

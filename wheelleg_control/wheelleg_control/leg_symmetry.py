@@ -21,13 +21,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from wheelleg_common.params import spec
+
 
 @dataclass(frozen=True)
 class SymmetryGains:
     """stiffness k [N/m] and damping c [N s/m] of the spring on the axles' x difference."""
 
-    stiffness: float
-    damping: float
+    stiffness: float = spec(
+        "k of the spring on the axles' x difference; 0 = derived from the URDF", "N/m", low=0.0)
+    damping: float = spec("c of that spring; 0 = derived from the URDF", "N s/m", low=0.0)
 
     def __post_init__(self) -> None:
         if not (self.stiffness >= 0.0 and self.damping >= 0.0):

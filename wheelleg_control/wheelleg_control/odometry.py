@@ -19,7 +19,7 @@ import math
 
 class PlanarOdometry:
     """x, y [m] of the torso in the odom frame; :meth:`update` with each estimate or
-    every few (the controller: at its /tf rate, as accurate there, see tf_publisher)."""
+    every few (the controller: at its /tf rate, as accurate there, see tf_frames)."""
 
     def __init__(self) -> None:
         self.reset()

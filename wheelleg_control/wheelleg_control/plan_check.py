@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.params import spec
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes
 from wheelleg_common.reference import Phase
@@ -40,13 +41,19 @@ class PlanLimits:
     |forward speed'| [m/s^2]; max_yaw_acceleration: |yaw rate'| [rad/s^2];
     max_flight_time: longest FLIGHT phase [s]."""
 
-    max_forward_speed: float
-    max_yaw_rate: float
-    max_tilt: float
-    max_vertical_acceleration: float
-    max_forward_acceleration: float
-    max_yaw_acceleration: float
-    max_flight_time: float
+    max_forward_speed: float = spec("largest forward speed a plan may ask; 0 = derived: the "
+                                    "envelope's", "m/s", low=0.0)
+    max_yaw_rate: float = spec("largest yaw rate a plan may ask; 0 = derived: the envelope's",
+                               "rad/s", low=0.0)
+    max_tilt: float = spec("largest |roll|, |pitch| reference", "rad", low=0.0)
+    max_vertical_acceleration: float = spec("largest |torso z''|", "m/s^2", low=0.0)
+    max_forward_acceleration: float = spec("largest |forward speed'|", "m/s^2", low=0.0)
+    max_yaw_acceleration: float = spec(
+        "largest |yaw rate'|; 0 = derived from the URDF (design.plan_max_yaw_acceleration)",
+        "rad/s^2", low=0.0)
+    max_flight_time: float = spec(
+        "longest FLIGHT phase; 0 = derived from the URDF (design.plan_max_flight_time)", "s",
+        low=0.0)
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():

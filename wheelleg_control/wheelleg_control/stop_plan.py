@@ -16,14 +16,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from wheelleg_common.params import spec
 from wheelleg_common.plan import PiecewiseCubic, ReferencePlan, cubic_extremes, cubic_from_ends
 from wheelleg_common.reference import BodyReferenceSample, Phase
+from wheelleg_common.ramp import ramp_pieces, ramp_segments
 
 
 @dataclass(frozen=True)
 class StopConfig:
     """How the controller stops the robot (``stop.*`` of config/controller.yaml; the
-    first four are copies of config/planner.yaml's values, checked equal by a test).
+    first four are the robot's motion envelope's, as the planner's: 0 = derived).
 
     stand_height: H0 [m] (planner.stand_height).
     max_forward_acceleration: [m/s^2] (planner.max_forward_acceleration).
@@ -33,12 +35,18 @@ class StopConfig:
     max_height_acceleration: |torso z''| while it does [m/s^2].
     """
 
-    stand_height: float
-    max_forward_acceleration: float
-    max_forward_jerk: float
-    max_yaw_acceleration: float
-    max_height_speed: float
-    max_height_acceleration: float
+    stand_height: float = spec("H0, the torso height the stop goes back to; 0 = derived: the "
+                               "envelope's stand height", "m", low=0.0)
+    max_forward_acceleration: float = spec("bound of the speed ramp to 0; 0 = derived: the "
+                                           "envelope's", "m/s^2", low=0.0)
+    max_forward_jerk: float = spec("bound of that ramp's jerk; 0 = derived: the envelope's",
+                                   "m/s^3", low=0.0)
+    max_yaw_acceleration: float = spec("the yaw rate ramps to 0 at this; 0 = derived: the "
+                                       "envelope's", "rad/s^2", low=0.0)
+    max_height_speed: float = spec(
+        "|torso z'| while the height goes back to H0; 0 = derived from the URDF "
+        "(design.stop_max_height_speed)", "m/s", low=0.0)
+    max_height_acceleration: float = spec("|torso z''| while it does", "m/s^2", low=0.0)
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():
@@ -49,41 +57,11 @@ class StopConfig:
 def speed_ramp(t0: float, v0: float, a0: float, target: float, max_acceleration: float,
                max_jerk: float) -> PiecewiseCubic:
     """The forward speed [m/s] from t0 [s] on: the time-optimal profile from (v0, a0) to
-    ``target`` with |a| <= max_acceleration and |da/dt| <= max_jerk (piecewise constant
-    jerk: each segment v + a tau + j tau^2 / 2), then ``target`` for ever. The same
-    profile as the planner's speed ramp (wheelleg_planner/speed_ramp.py). An |a0| above
-    the bound is first brought to it at full jerk."""
-    A, J = max_acceleration, max_jerk
-    segments: list[tuple[float, float]] = []
-    v, a = v0, a0
-    if abs(a) > A:
-        duration = (abs(a) - A) / J
-        jerk = -math.copysign(J, a)
-        segments.append((duration, jerk))
-        v += a * duration + 0.5 * jerk * duration**2
-        a = math.copysign(A, a)
-    v_stop = v + a * abs(a) / (2.0 * J)  # where v ends if a is brought to 0 at once
-    sign = 1.0 if target > v_stop or (target == v_stop and a >= 0.0) else -1.0
-    a_s, gap = sign * a, sign * (target - v)
-    peak = max(math.sqrt(max((2.0 * J * gap + a_s * a_s) / 2.0, 0.0)), a_s)
-    cruise = 0.0
-    if peak > A:
-        peak = A
-        cruise = (gap - (2.0 * peak**2 - a_s**2) / (2.0 * J)) / peak
-    segments += [((peak - a_s) / J, sign * J), (cruise, 0.0), (peak / J, -sign * J)]
-    knots, coefficients = [], []
-    t, v, a = t0, v0, a0
-    for duration, jerk in segments:
-        if not duration > 0.0:
-            continue
-        knots.append(t)
-        coefficients += [v, a, 0.5 * jerk, 0.0]
-        v += a * duration + 0.5 * jerk * duration**2
-        a += jerk * duration
-        t += duration
-    knots.append(t)
-    coefficients += [target, 0.0, 0.0, 0.0]
-    return PiecewiseCubic(tuple(knots), tuple(coefficients))
+    ``target`` with |a| <= max_acceleration and |da/dt| <= max_jerk, then ``target`` for
+    ever: the planner's speed ramp (wheelleg_common.ramp). An |a0| above the bound
+    is first brought to it at full jerk."""
+    segments = ramp_segments(v0, a0, target, max_acceleration, max_jerk)
+    return ramp_pieces(t0, v0, a0, segments, target)
 
 
 def rate_ramp(t0: float, y0: float, target: float, rate: float) -> PiecewiseCubic:

@@ -17,15 +17,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from wheelleg_common.params import spec
+
 
 @dataclass(frozen=True)
 class TractionConfig:
     """enabled: clamp the stance wheel torques; torque_allowance tau_spin [N m];
     slip_friction_scale s [-] in (0, 1] while a wheel slips."""
 
-    enabled: bool
-    torque_allowance: float
-    slip_friction_scale: float
+    enabled: bool = spec("clamp the stance wheel torques to what the ground can take")
+    torque_allowance: float = spec(
+        "tau_spin, the allowance for the wheel's own inertia; 0 = derived from the URDF",
+                                   "N m", low=0.0)
+    slip_friction_scale: float = spec("the cap's share of mu while the wheel slips", "",
+                                      low=0.0, high=1.0)
 
     def __post_init__(self) -> None:
         if not self.torque_allowance >= 0.0:

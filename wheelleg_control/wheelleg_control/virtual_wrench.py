@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wheelleg_common.params import spec
+
 
 @dataclass(frozen=True)
 class WrenchGains:
@@ -29,18 +31,23 @@ class WrenchGains:
     [N m s/rad].
     """
 
-    speed_lambda: float
-    speed_gain: float
-    switching_gain: float
-    switching_gain_max: float
-    switching_rate: float
-    boundary: float
-    height_kp: float
-    height_kd: float
-    roll_kp: float
-    roll_kd: float
-    pitch_kp: float
-    pitch_kd: float
+    speed_lambda: float = spec(
+        "lambda of the sliding surface s = de + lambda e; 0 = derived from the URDF",
+        "1/s", low=0.0)
+    speed_gain: float = spec("k_s, the gain on s; 0 = derived from the URDF", "kg", low=0.0)
+    switching_gain: float = spec(
+        "c, the switching gain at the start; 0 = derived from the URDF", "N", low=0.0)
+    switching_gain_max: float = spec(
+        "bound of the adapted c; 0 = derived from the URDF", "N", low=0.0)
+    switching_rate: float = spec(
+        "gamma of dc/dt = gamma (|s| - phi); 0 = derived from the URDF", "N s/m", low=0.0)
+    boundary: float = spec("phi, the boundary layer of sat(s / phi)", "m/s^2", low=0.0)
+    height_kp: float = spec("torso height stiffness; 0 = derived from the URDF", "N/m", low=0.0)
+    height_kd: float = spec("torso height damping; 0 = derived from the URDF", "N s/m", low=0.0)
+    roll_kp: float = spec("roll stiffness; 0 = derived from the URDF", "N m/rad", low=0.0)
+    roll_kd: float = spec("roll damping; 0 = derived from the URDF", "N m s/rad", low=0.0)
+    pitch_kp: float = spec("pitch stiffness; 0 = derived from the URDF", "N m/rad", low=0.0)
+    pitch_kd: float = spec("pitch damping; 0 = derived from the URDF", "N m s/rad", low=0.0)
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():

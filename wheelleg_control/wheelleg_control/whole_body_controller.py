@@ -18,6 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from wheelleg_common.params import spec
+from wheelleg_common.settings import shared_field
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurements, StateEstimator
@@ -42,21 +44,24 @@ class FlightGains:
     min_flight_time: a touchdown is believed only this long after liftoff [s], and only
     once the planned torso is past its apex."""
 
-    foot_kp_x: float
-    foot_kd_x: float
-    foot_kp_z: float
-    foot_kd_z: float
-    flywheel: bool
-    flywheel_gain: float
-    min_flight_time: float
+    foot_kp_x: float = spec(
+        "foot PD stiffness along the torso's x; 0 = derived from the URDF", "N/m", low=0.0)
+    foot_kd_x: float = spec("foot PD damping along x; 0 = derived from the URDF", "N s/m", low=0.0)
+    foot_kp_z: float = spec(
+        "foot PD stiffness along the torso's z; 0 = derived from the URDF", "N/m", low=0.0)
+    foot_kd_z: float = spec("foot PD damping along z; 0 = derived from the URDF", "N s/m", low=0.0)
+    flywheel: bool = spec("Eq. 19 on (false: tau_w = 0 in flight, paper Fig. 12)")
+    flywheel_gain: float = spec("k of tau_w = -k N_y", "", low=0.0)
+    min_flight_time: float = spec(
+        "contact believed only this long after liftoff; 0 = derived from the URDF", "s", low=0.0)
 
 
 @dataclass(frozen=True)
 class ControllerConfig:
     """All parameters of the controller (``controller.*`` of config/controller.yaml)."""
 
-    gravity: float  # [m/s^2], as the simulator's
-    ground_friction: float  # Coulomb coefficient of the ground [-], as the simulator's
+    gravity: float = shared_field("gravity")
+    ground_friction: float = shared_field("ground_friction")
     estimator: EstimatorConfig
     wrench: WrenchGains
     qp: QPConfig

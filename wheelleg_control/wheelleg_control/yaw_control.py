@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from wheelleg_common.params import spec
 from wheelleg_description.robot_model import RobotModel
 
 
@@ -38,10 +39,15 @@ class YawGains:
     |N_z| and of the integral's share [N m]; inertia_pose_height: torso CoM height [m] of
     the stance pose at which the yaw inertias are computed (the stand height H0)."""
 
-    rate_gain: float
-    integral_gain: float
-    moment_max: float
-    inertia_pose_height: float
+    rate_gain: float = spec(
+        "k_w, on the yaw rate error; 0 = derived from the URDF", "N m s/rad", low=0.0)
+    integral_gain: float = spec(
+        "k_i, on the yaw rate error's integral; 0 = derived from the URDF", "N m/rad", low=0.0)
+    moment_max: float = spec(
+        "bound of |N_z| and of the integral's share; 0 = derived from the URDF", "N m", low=0.0)
+    inertia_pose_height: float = spec(
+        "torso height of the stance pose the yaw inertias are computed at; 0 = derived: "
+        "the envelope's stand height", "m", low=0.0)
 
     def __post_init__(self) -> None:
         for name, value in self.__dict__.items():

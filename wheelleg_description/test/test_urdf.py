@@ -1,4 +1,5 @@
-"""The URDF against the robot of the paper (§1) and DESIGN §2, read with Pinocchio."""
+"""The URDF against the robot of the paper (sec. 1: 40 kg torso, 0.5 m links, 0.15 m
+wheels, 1.35 m fully extended), read with Pinocchio."""
 
 from __future__ import annotations
 

@@ -266,9 +266,9 @@ def test_obstacle_timed_jump_clears_a_box():
 
 
 def test_landings_keep_the_wheels_loaded():
-    """Issue 8: in the default scenario each wheel keeps >= 30 % of its static load through
-    the second after each touchdown (the buffer ends at the planner's grip limit, z'' =
-    -8.0 m/s^2; the old single-cubic buffer ended at -14.1 and left 29 of 250 N). Measured:
+    """In the default scenario each wheel keeps >= 30 % of its static load through the
+    second after each touchdown (the buffer ends at the planner's grip limit, z'' = -8.0
+    m/s^2; a single buffer cubic would end at -14.1 and leave 29 of 250 N). Measured:
     81.7 N of 248.9 N (33 %). Ground-truth contact forces; the touchdown tick itself (the
     wheel just touching) is left out."""
     a, events = run("default")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from wheelleg_testing.synthetic_bags import stamp, write_bag
+from wheelleg_bag.dict_bag import stamp, write_bag
 from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_eval.compare import compare_runs
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wheelleg_common.params import config_dir
+
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
 from wheelleg_testing.support import project_params
@@ -41,7 +41,6 @@ def test_graph_balances_and_matches_the_in_process_loop(launch, ros_client, scen
     qos = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
     sub = ros_client.node.create_subscription(Odometry, "ground_truth/odom", odom.append, qos)
     sim_time = ("-p", "use_sim_time:=true")
-    cfg = config_dir()
     launch("wheelleg_planner.ros.planner_node", *project_params("planner.yaml"), *sim_time)
     sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", f"duration:={DURATION}")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
+from wheelleg_bag.dict_bag import LATCHED, stamp, write_bag
 from wheelleg_eval import series
 from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_eval.plot import plot_bag

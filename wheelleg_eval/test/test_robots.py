@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from wheelleg_testing.robot_bags import REF_SPEED, Robot, write_robots
+from robot_bags import REF_SPEED, Robot, write_robots
 from wheelleg_bag import robots
 from wheelleg_eval import series
 from wheelleg_eval.bag_cli import main as bag_main

@@ -1,4 +1,4 @@
-"""Issue 12: scaled copies of the robot (lengths x s, masses x s^3, inertias x s^5,
+"""Scaled copies of the robot (lengths x s, masses x s^3, inertias x s^5,
 efforts x s^4) stand, drive and jump the default scenario in the in-process loop with
 no per-robot config: every size-dependent value derived from their URDF. Judged from
 ground truth (metrics.py, the fall relative to the robot). Each run is played once per

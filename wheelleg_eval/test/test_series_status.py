@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from wheelleg_testing.synthetic_bags import stamp, write_bag
+from wheelleg_bag.dict_bag import stamp, write_bag
 from wheelleg_eval import series
 from wheelleg_bag.reader import Bag
 

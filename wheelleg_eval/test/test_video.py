@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wheelleg_testing.robot_bags import Robot, write_robots
-from wheelleg_testing.synthetic_bags import LATCHED, stamp, write_bag
+from robot_bags import Robot, write_robots
+from wheelleg_bag.dict_bag import LATCHED, stamp, write_bag
 from wheelleg_eval import video
 from wheelleg_eval.bag_cli import main as bag_main
 from wheelleg_description.robot_model import RobotModel

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from wheelleg_testing.synthetic_bags import LATCHED, write_bag
+from wheelleg_bag.dict_bag import LATCHED, write_bag
 
 from wheelleg_eval.video import Box, VideoError, bag_boxes
 from wheelleg_common.params import config_dir, read_params_file
-from wheelleg_sim.ros.sim_node import world_description
+from wheelleg_sim.sim_config import world_description
 from wheelleg_sim.world import SimConfig
 
 

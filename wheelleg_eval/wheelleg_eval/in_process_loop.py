@@ -27,7 +27,8 @@ from wheelleg_common.reference import BodyReferenceSample
 from wheelleg_common.rotations import quat_to_rpy
 from wheelleg_common.scenario import Scenario
 from wheelleg_common.settings import SharedSettings, shared_settings
-from wheelleg_control.controller_parameters import load_derived_controller
+from wheelleg_control.controller_parameters import (  # noqa: F401 (the loop's API)
+    load_controller_config, load_derived_controller)
 from wheelleg_control.estimator import Measurements
 from wheelleg_control.whole_body_controller import ControlOutput, ControllerConfig, WholeBodyController
 from wheelleg_description.files import urdf_path
@@ -36,14 +37,6 @@ from wheelleg_planner.config import PlannerConfig
 from wheelleg_planner.parameters import load_planner_config
 from wheelleg_planner.planner import JumpPlanner, JumpRequest
 from wheelleg_sim.world import SimConfig, SimState, SimWorld
-
-
-def load_controller_config(urdf: str | os.PathLike | None = None) -> ControllerConfig:
-    """``controller.*`` of the project's files (config/robot.yaml, controller.yaml),
-    derived for the robot of the URDF file ``urdf`` (default: the package's
-    wheelleg.urdf)."""
-    robot = RobotModel.from_file(Path(urdf) if urdf is not None else urdf_path())
-    return load_derived_controller(robot).controller
 
 
 def load_scenario(path: Path | None = None) -> Scenario:

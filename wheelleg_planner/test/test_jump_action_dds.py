@@ -1,9 +1,9 @@
 """The `jump` action over DDS: an rclpy ActionClient in this process, the planner node in
 another, this process its simulator (/clock, robot_description; no controller, so the
 result says nothing was measured). A valid goal is accepted with feedback through every
-phase and a result that matches the jump_status events; a jump the planner rejects is
-answered at once with the reason (ABORTED), the same reason as on jump_status; a cancel is
-refused."""
+phase and a result that matches the jump_status events; a goal whose jump the planner
+rejects is rejected at request time, the reason on jump_status and in the planner's log;
+a cancel is refused."""
 
 from __future__ import annotations
 
@@ -38,9 +38,7 @@ def send(g: Graph, feedback: list | None = None, **fields):
         g.Jump.Goal(**fields),
         feedback_callback=(lambda m: feedback.append(m.feedback)) if feedback is not None else None)
     g.ros.spin_until(future.done, 5.0, "the goal response")
-    handle = future.result()
-    assert handle.accepted, "the planner accepts every goal at request time"
-    return handle
+    return future.result()
 
 
 def test_goal_flies_with_feedback_and_result(action_graph):
@@ -53,6 +51,7 @@ def test_goal_flies_with_feedback_and_result(action_graph):
     g = action_graph
     feedback: list = []
     handle = send(g, feedback, wheel_clearance=0.45)
+    assert handle.accepted, "the planner accepted the jump"
     g.ros.spin_until(lambda: any(s.event == s.EVENT_ACCEPTED for s in g.statuses), 5.0,
                      "jump_status ACCEPTED")
     accepted = [s for s in g.statuses if s.event == s.EVENT_ACCEPTED][0]
@@ -81,24 +80,24 @@ def test_goal_flies_with_feedback_and_result(action_graph):
     assert flight.time_since_takeoff == pytest.approx(accepted.takeoff_duration, abs=0.011)
 
 
-def test_rejected_goal_answers_with_the_reason(action_graph):
-    """{obstacle_height: 5.0} (above max_jump_height): ABORTED at once with accepted
-    false and the planner's reason, the reason of jump_status's REJECTED event; an
-    all-zero goal likewise (as an all-zero JumpCommand)."""
-    from action_msgs.msg import GoalStatus
-
+def test_rejected_goal_is_rejected_with_the_reason_on_jump_status(action_graph):
+    """{obstacle_height: 5.0} (above max_jump_height): the goal is rejected at request
+    time (the goal response says not accepted; no result to wait for), with jump_status's
+    REJECTED event (jump_id 0, the asked H_pt) and the planner's log giving the reason; an
+    all-zero goal likewise (as an all-zero JumpCommand). A valid goal is accepted after
+    them."""
     g = action_graph
-    for fields in ({"obstacle_height": 5.0}, {}):
+    for fields, reason in (({"obstacle_height": 5.0}, "max_jump_height"), ({}, "both are 0")):
         first = len(g.statuses)
         handle = send(g, **fields)
-        result = handle.get_result_async()
-        g.ros.spin_until(result.done, 5.0, "the result of a rejected goal")
-        response = result.result()
-        assert response.status == GoalStatus.STATUS_ABORTED
-        r = response.result
-        assert not r.accepted and r.jump_id == 0 and r.reason
+        assert not handle.accepted
         g.ros.spin_until(lambda: any(s.event == s.EVENT_REJECTED for s in g.statuses[first:]),
                          5.0, "jump_status REJECTED")
         rejected = [s for s in g.statuses[first:] if s.event == s.EVENT_REJECTED][0]
-        assert rejected.reason == r.reason
+        assert reason in rejected.reason and rejected.jump_id == 0 and not rejected.accepted
+        assert rejected.obstacle_height == fields.get("obstacle_height", 0.0)
+        assert not any(s.event == s.EVENT_ACCEPTED for s in g.statuses[first:])
+        g.ros.spin_until(lambda: rejected.reason in g.node.output(), 5.0,
+                         "the reason in the planner's log")
         assert "Traceback" not in g.node.output()
+    assert send(g, wheel_clearance=0.45).accepted

@@ -1,4 +1,4 @@
-"""Fault injection over DDS (issue 9): bad messages on every input of the planner and
+"""Fault injection over DDS: bad messages on every input of the planner and
 the scenario player. Each test starts the node(s) alone with sim time; this process is
 their simulator (/clock in 10 ms ticks, robot_description) and their user (cmd_vel,
 jump_command). It sends the bad messages, then asserts that the node is alive and
@@ -191,7 +191,7 @@ def accepted_jump(graph: Graph):
 
 
 def test_negative_and_malformed_clock_are_refused(graph):
-    """/clock sec = -1 (rclpy's TimeSource raised out of its callback: the node died) and
+    """/clock sec = -1 (rclpy's TimeSource would raise out of its callback) and
     nanosec = 1e9 are refused and counted; the clock goes on with the next tick."""
     graph.clock(-1)
     graph.clock(0, S)
@@ -205,7 +205,7 @@ def test_negative_and_malformed_clock_are_refused(graph):
 
 
 def test_clock_jump_far_ahead_is_refused_and_the_references_go_on(graph):
-    """One /clock at 1e9 s (before: the references froze at 1e9 for good) is refused; the
+    """One /clock at 1e9 s (followed, it would freeze the references there) is refused; the
     simulator's next ticks are answered with references at their own times, and a jump
     now is planned at the real clock."""
     before = graph.t_ns
@@ -282,7 +282,7 @@ def test_non_finite_cmd_vel_is_refused_and_a_huge_one_clamped(graph):
 
 
 def test_jump_with_a_negative_stamp_is_rejected(graph):
-    """A jump stamped sec = -1 (before: the planner died) gets EVENT_REJECTED with the
+    """A jump stamped sec = -1 (rclpy raises on it) gets EVENT_REJECTED with the
     reason at once; a jump for now is accepted afterwards."""
     status = graph.jump(stamp=(-1, 0), wheel_clearance=0.45)
     assert status.event == status.EVENT_REJECTED and "negative stamp" in status.reason
@@ -296,8 +296,8 @@ def test_jump_with_a_negative_stamp_is_rejected(graph):
 
 
 def test_jump_due_too_far_ahead_is_rejected_at_once(graph):
-    """A jump stamped more than max_schedule_ahead (10 s) ahead is rejected at once (it
-    was queued forever, with no answer); the reason names the parameter and the fix."""
+    """A jump stamped more than max_schedule_ahead (10 s) ahead is rejected at once (not
+    queued for ever without an answer); the reason names the parameter and the fix."""
     due = graph.t_ns + 11 * S
     status = graph.jump(stamp=(due // S, due % S), wheel_clearance=0.45)
     assert status.event == status.EVENT_REJECTED
@@ -397,7 +397,7 @@ def test_bad_robot_description_is_refused_and_a_good_one_used(launch, ros_client
 def test_scenario_player_survives_bad_clocks_and_keeps_its_schedule(launch, ros_client,
                                                                    tmp_path):
     """The player and the planner on this process's /clock: a negative /clock and one at
-    1e9 s (before: the player exited, as past its end) are refused by both; the player
+    1e9 s (not the end of the run) are refused by both; the player
     sends its cmd_vel at 0.1 s and its jump at 0.6 s as scheduled, counts the refusals on
     diagnostics, and exits 0 at its end (1 s)."""
     scenario = tmp_path / "scenario.yaml"

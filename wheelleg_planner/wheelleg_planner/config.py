@@ -20,7 +20,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from wheelleg_common.params import unchecked
+from wheelleg_common.params import spec, unchecked
 
 #: Parameter prefix of the planner's keys in its params file.
 PARAM_PREFIX = "planner."
@@ -41,34 +41,82 @@ def _require_finite(obj: object) -> None:
 class PlannerConfig:
     """Jump, speed and timing parameters. Heights in m, times in s, speeds in m/s."""
 
-    gravity: float  # g [m/s²]
-    stand_height: float  # H0, torso CoM in stance
-    liftoff_height: float  # H1, torso CoM at liftoff
-    retracted_height: float  # H_s, torso CoM to wheel bottom, legs retracted
-    min_jump_height: float  # smallest H_pt accepted
-    max_jump_height: float  # largest H_pt accepted
-    buffer_dip: float  # the buffer's lowest torso height is H0 minus this [m]
-    min_wheel_load_fraction: float  # ground phases keep this share of the static wheel load
-    min_buffer_torso_height: float  # the buffer's lowest torso height may not be below
-    torque_safety_factor: float  # planned knee torque <= limit * factor, in (0, 1]
-    wheel_x: float  # wheel bottom x relative to the torso CoM (natural frame)
-    pitch_reference: float  # torso pitch reference [rad]
-    max_forward_speed: float  # |cmd_vel forward| is clamped to this
-    max_forward_acceleration: float  # speed ramp |a| bound [m/s²]
-    max_forward_jerk: float  # speed ramp |da/dt| bound [m/s³]
-    max_yaw_rate: float  # |cmd_vel yaw rate| is clamped to this [rad/s]
-    max_yaw_acceleration: float  # the yaw-rate reference ramps at this [rad/s²]
-    ground_friction: float  # mu of the wheels on the ground [-]
-    lateral_friction_fraction: float  # turning may use this share of mu g [-]
-    max_turn_lean: float  # the controller leans into a turn at most this much [rad]
-    max_jump_speed: float  # no jump above this forward speed
-    min_timed_jump_speed: float  # no obstacle-timed jump below this forward speed
-    max_takeoff_delay: float  # an obstacle-timed takeoff may wait at most this
-    wheel_height_tracking_error: float  # wheels may fly this much below the plan [m]
-    wheel_x_tracking_error: float  # ... and this far off their modelled x [m]
-    required_obstacle_clearance: float  # the wheel disc keeps this from the box [m]
-    timing_grid_step: float  # time step of the numerical clearance check
-    whole_body_ballistics: bool  # plan with the legs' mass (see JumpKeyPoints); False: Eq. 8
+    gravity: float = spec("g, from the shared settings (config/robot.yaml)", "m/s^2",
+                          low=0.0)
+    stand_height: float = spec("H0, torso CoM height in stance, from the robot's envelope",
+                               "m", low=0.0)
+    liftoff_height: float = spec(
+        "H1, torso CoM height at liftoff; 0 = derived from the URDF "
+        "(design.liftoff_leg_extension)", "m", low=0.0)
+    retracted_height: float = spec(
+        "H_s, torso CoM to wheel bottom with the legs retracted in flight; 0 = derived "
+        "from the URDF (design.retracted_leg_extension)", "m", low=0.0)
+    min_jump_height: float = spec(
+        "smallest wheel clearance H_pt accepted; 0 = derived from the URDF (design x L)",
+        "m", low=0.0)
+    max_jump_height: float = spec(
+        "largest wheel clearance H_pt accepted; 0 = derived from the URDF (design x L, "
+        "lowered to what the knee torque rule allows)", "m", low=0.0)
+    buffer_dip: float = spec(
+        "the buffer's lowest torso CoM height is H0 minus this; 0 = derived from the URDF "
+        "(design x L)", "m", low=0.0)
+    min_wheel_load_fraction: float = spec(
+        "ground phases (takeoff, buffer, stance) keep at least this share of the static "
+        "wheel load", "", low=0.0, high=1.0)
+    min_buffer_torso_height: float = spec(
+        "the buffer's lowest torso CoM height may not be below this; 0 = derived from the "
+        "URDF (design.buffer_leg_extension)", "m", low=0.0)
+    torque_safety_factor: float = spec(
+        "planned knee torque <= the URDF's limit x this factor", "", low=0.0, high=1.0)
+    wheel_x: float = spec(
+        "wheel bottom x relative to the torso CoM in the references (natural frame); 0 = "
+        "derived from the URDF (design x L)", "m")
+    pitch_reference: float = spec("torso pitch reference", "rad")
+    max_forward_speed: float = spec(
+        "|cmd_vel forward speed| is clamped to this, from the robot's envelope", "m/s",
+        low=0.0)
+    max_forward_acceleration: float = spec(
+        "bound of the forward speed ramp's |acceleration|, from the robot's envelope",
+        "m/s^2", low=0.0)
+    max_forward_jerk: float = spec(
+        "bound of the forward speed ramp's |jerk|, from the robot's envelope", "m/s^3",
+        low=0.0)
+    max_yaw_rate: float = spec("|cmd_vel yaw rate| is clamped to this, from the robot's "
+                               "envelope", "rad/s", low=0.0)
+    max_yaw_acceleration: float = spec(
+        "the yaw-rate reference ramps at this, from the robot's envelope", "rad/s^2",
+        low=0.0)
+    ground_friction: float = spec(
+        "mu of the wheels on the ground, from the shared settings (config/robot.yaml)", "",
+        low=0.0)
+    lateral_friction_fraction: float = spec(
+        "turning (lateral acceleration v x yaw rate) may use at most this share of mu g",
+        "", low=0.0, high=1.0)
+    max_turn_lean: float = spec("the controller leans into a turn at most this much",
+                                "rad", low=0.0, high=0.5 * math.pi)
+    max_jump_speed: float = spec(
+        "no jump above this forward speed; 0 = derived from the URDF (design x sqrt(g L))",
+        "m/s", low=0.0)
+    min_timed_jump_speed: float = spec(
+        "no obstacle-timed jump below this forward speed; 0 = derived from the URDF "
+        "(design x sqrt(g L))", "m/s", low=0.0)
+    max_takeoff_delay: float = spec(
+        "an obstacle-timed takeoff waits at most this (velocity commands are held "
+        "meanwhile)", "s", low=0.0)
+    wheel_height_tracking_error: float = spec(
+        "the wheels may fly this much below their plan; 0 = derived from the URDF "
+        "(design x L)", "m", low=0.0)
+    wheel_x_tracking_error: float = spec(
+        "... and this far before or behind their modelled x (the box is widened by it at "
+        "both ends); 0 = derived from the URDF (design x L)", "m", low=0.0)
+    required_obstacle_clearance: float = spec(
+        "the wheel disc keeps at least this from the box", "m", low=0.0)
+    timing_grid_step: float = spec(
+        "time step of the numerical clearance check and of the takeoff delay search", "s",
+        low=0.0)
+    whole_body_ballistics: bool = spec(
+        "true: plan the flight with the legs' mass (the whole CoM ballistic, see "
+        "JumpKeyPoints); false: the paper's Eq. 8 (the torso ballistic)")
 
     def __post_init__(self) -> None:
         _require_finite(self)
@@ -140,17 +188,30 @@ class PlannerDesign:
     robot's units (L = L1 + L2, g; see wheelleg_description.robot_model). Heights of the
     torso CoM are given by the hip-to-axle distance they need, as a fraction of L."""
 
-    liftoff_leg_extension: float  # H1: ... at liftoff
-    retracted_leg_extension: float  # H_s: ... with the legs retracted in flight
-    buffer_leg_extension: float  # min_buffer_torso_height: ... at the buffer's lowest
-    buffer_dip: float  # [L]
-    min_jump_height: float  # [L]
-    max_jump_height: float  # [L]; lowered to what the torque rule allows
-    wheel_height_tracking_error: float  # [L]
-    wheel_x_tracking_error: float  # [L]
-    wheel_x: float  # [L]
-    max_jump_speed: float  # [sqrt(g L)]
-    min_timed_jump_speed: float  # [sqrt(g L)]
+    liftoff_leg_extension: float = spec(
+        "H1: the hip-to-axle distance at liftoff, as a fraction of L", "L", low=0.0,
+        high=1.0)
+    retracted_leg_extension: float = spec(
+        "H_s: the hip-to-axle distance with the legs retracted in flight, as a fraction "
+        "of L", "L", low=0.0, high=1.0)
+    buffer_leg_extension: float = spec(
+        "min_buffer_torso_height: the hip-to-axle distance at the buffer's lowest, as a "
+        "fraction of L", "L", low=0.0, high=1.0)
+    buffer_dip: float = spec("the buffer's dip below H0", "L", low=0.0)
+    min_jump_height: float = spec("smallest H_pt accepted", "L", low=0.0)
+    max_jump_height: float = spec(
+        "largest H_pt accepted (a derived max_jump_height is lowered to what the knee "
+        "torque rule allows)", "L", low=0.0)
+    wheel_height_tracking_error: float = spec(
+        "the wheels may fly this much below their plan", "L", low=0.0)
+    wheel_x_tracking_error: float = spec(
+        "... and this far before or behind their modelled x", "L", low=0.0)
+    wheel_x: float = spec("wheel bottom x relative to the torso CoM in the references", "L")
+    max_jump_speed: float = spec("no jump above this forward speed, a Froude number",
+                                 "sqrt(g L)", low=0.0)
+    min_timed_jump_speed: float = spec(
+        "no obstacle-timed jump below this forward speed, a Froude number", "sqrt(g L)",
+        low=0.0)
 
     def __post_init__(self) -> None:
         _require_finite(self)

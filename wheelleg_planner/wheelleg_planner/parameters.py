@@ -6,7 +6,8 @@ shared settings and the robot's envelope, derived into :class:`PlannerConfig`.
 :class:`~wheelleg_description.robot_model.RobotModel`: each 0 derived from the design
 block in the robot's units (rounded), the given fields from the shared settings and the
 envelope, and a derived max_jump_height lowered to the highest jump the robot can fly.
-:func:`load_planner_config` does it from the project's files for a URDF.
+:func:`planner_for_urdf` does it for the URDF text of robot_description (the planner
+node), :func:`load_planner_config` from the project's files for a URDF file.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from pathlib import Path
 
 from wheelleg_common.params import (dataclass_from_params, read_project_params, resolve,
                                     rounded)
-from wheelleg_common.settings import SharedSettings, shared_settings
+from wheelleg_common.settings import EnvelopeSettings, SharedSettings, shared_settings
 from wheelleg_description.envelope import RobotEnvelope
 from wheelleg_description.files import urdf_path
 from wheelleg_description.robot_model import RobotModel
@@ -84,6 +85,17 @@ def planner_config_for(params: PlannerParameters, robot: RobotModel, envelope: R
             config = dataclasses.replace(
                 config, max_jump_height=math.floor(flyable * 1000.0 + 1e-9) / 1000.0)
     return config
+
+
+def planner_for_urdf(urdf: str, params: PlannerParameters, envelope: EnvelopeSettings,
+                     gravity: float, ground_friction: float
+                     ) -> tuple[RobotModel, PlannerConfig]:
+    """The robot of the URDF text ``urdf`` and its PlannerConfig (:func:`planner_config_for`)
+    within the envelope of ``envelope`` (the shared settings) under ``gravity`` [m/s^2];
+    ValueError (or the URDF reader's error) if the robot cannot be planned for."""
+    robot = RobotModel.from_urdf(urdf)
+    envelope_of_robot = robot.envelope(envelope, gravity)
+    return robot, planner_config_for(params, robot, envelope_of_robot, ground_friction)
 
 
 def planner_parameters(params: dict, source: str = "planner parameters") -> PlannerParameters:

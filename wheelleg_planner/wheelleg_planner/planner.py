@@ -101,6 +101,7 @@ class VelocityDecision:
 
     accepted: bool
     reason: str
+    clamped: bool = False  # the speed or the yaw rate was clamped to a limit
 
 
 @dataclass(frozen=True)
@@ -183,11 +184,14 @@ class JumpPlanner:
                 False, f"velocity command is not finite ({forward_speed}, {yaw_rate})"
             )
         notes = []
+        clamped = False
         speed = _clamp(forward_speed, self._config.max_forward_speed)
         if speed != forward_speed:
+            clamped = True
             notes.append(f"forward speed {forward_speed} clamped to {speed} m/s")
         yaw = _clamp(yaw_rate, self._config.max_yaw_rate)
         if yaw != yaw_rate:
+            clamped = True
             notes.append(f"yaw rate {yaw_rate} clamped to {yaw} rad/s")
         if self._plan is not None:
             notes.append(f"deferred until jump {self._jump_id} ends")
@@ -203,6 +207,7 @@ class JumpPlanner:
                 f"{limit:.3f} m/s^2 allowed ({self._lateral.describe()})"
             )
             yaw = allowed
+            clamped = True
         yaw_now = self._reference.yaw_rate.sample(t)[0]
         alpha = self._config.max_yaw_acceleration
         yaw_tail = _yaw_pieces(t, yaw_now, yaw, alpha)
@@ -246,7 +251,7 @@ class JumpPlanner:
         if (reference.forward_speed != self._reference.forward_speed
                 or reference.yaw_rate != self._reference.yaw_rate):
             self._changed(reference, t)
-        return VelocityDecision(True, "; ".join(notes))
+        return VelocityDecision(True, "; ".join(notes), clamped)
 
     def _speed_tail(self, speed: float, t: float, start: float
                     ) -> tuple[SpeedRamp, PiecewiseCubic, float]:

@@ -157,21 +157,22 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
 def init_rclpy(name: str, args: list[str] | None = None, **init_kwargs: object) -> None:
     """``rclpy.init`` for the node ``name`` with its command line (``sys.argv`` if
     ``args`` is None, else ``args`` without a program name), where a command line with no
-    ``--params-file`` gets the project's file for the node first
-    (:func:`wheelleg_common.params.with_project_params`: ``-p`` values still win); the
-    first log line then names that file. Raises ParameterError (a ValueError) if that
-    file is missing, before rclpy is initialised."""
+    ``--params-file`` gets the project's files for the node first, the shared one and its
+    own (:func:`wheelleg_common.params.with_project_params`: ``-p`` values still win); the
+    first log line then names them. Raises ParameterError (a ValueError) if a file is
+    missing, before rclpy is initialised."""
     import rclpy
     from rclpy.logging import get_logger
 
-    from wheelleg_common.params import with_project_params
+    from wheelleg_common.params import SHARED_PARAMS_FILE, with_project_params
 
     argv, defaults = with_project_params(sys.argv if args is None else args, name,
                                          has_program=args is None)
     rclpy.init(args=argv, **init_kwargs)
     if defaults is not None:
         get_logger(name).info(
-            f"parameters from {defaults} (the project's file: no --params-file given)")
+            f"parameters from {defaults.with_name(SHARED_PARAMS_FILE)} and {defaults} (the "
+            "project's files: no --params-file given)")
 
 
 def _wait_for_acks(node, budget: float) -> None:

@@ -1,4 +1,5 @@
-"""ReferencePlan <-> wheelleg_msgs/BodyPlan, with the structural checks of a received plan.
+"""ReferencePlan <-> wheelleg_msgs/BodyPlan (a received plan is checked by
+wheelleg_common.plan_reading), BodyReferenceSample -> wheelleg_msgs/BodyReference.
 
 Imports the message classes (no rclpy). Knots and phase starts travel as seconds from the
 message's header.stamp, the plan's time origin (0 with sim time), so float64 values
@@ -8,17 +9,12 @@ cross DDS unchanged and the controller samples exactly the planner's numbers.
 from __future__ import annotations
 
 import array
-import math
 
 from wheelleg_msgs.msg import BodyPlan, BodyReference, PiecewiseCubic as CubicMsg
 
-from wheelleg_common.plan import ORDER, PiecewiseCubic, ReferencePlan
-from wheelleg_common.reference import BodyReferenceSample, Phase
-
-#: Most segments per channel (and phases) a received plan may have: bounds the work
-#: of checking and sampling it.
-MAX_SEGMENTS = 256
-
+from wheelleg_common.plan import PiecewiseCubic, ReferencePlan
+from wheelleg_common.plan_reading import PlanReading, decode_plan
+from wheelleg_common.reference import BodyReferenceSample
 
 def plan_to_message(plan: ReferencePlan, revision: int, changed_from: float, origin_ns: int,
                     frame_id: str) -> BodyPlan:
@@ -43,43 +39,20 @@ def origin_ns(msg: BodyPlan) -> int:
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
+def plan_reading(msg: BodyPlan, gid: bytes | None = None) -> PlanReading:
+    """A body_plan's values (wheelleg_common.plan_reading.PlanReading), with its
+    publisher's ``gid`` where known."""
+    stamp = msg.header.stamp
+    channels = {name: (getattr(msg, name).knots, getattr(msg, name).coefficients)
+                for name in ReferencePlan.CHANNELS}
+    return PlanReading(stamp.sec, stamp.nanosec, msg.revision, msg.changed_from,
+                       msg.phase_starts, msg.phases, msg.jump_ids, channels, gid)
+
+
 def plan_from_message(msg: BodyPlan) -> ReferencePlan:
-    """The ReferencePlan of ``msg``; ValueError says what makes it unusable: sizes,
-    non-finite or non-increasing times, non-finite coefficients, an unknown phase, a last
-    segment that is not constant, too many segments."""
-    starts = tuple(msg.phase_starts)
-    phases = tuple(msg.phases)
-    ids = tuple(msg.jump_ids)
-    if not 1 <= len(starts) <= MAX_SEGMENTS or len(phases) != len(starts) or len(ids) != len(starts):
-        raise ValueError(f"phases: {len(starts)} starts, {len(phases)} phases, {len(ids)} jump "
-                         f"ids (need equal counts, 1 to {MAX_SEGMENTS})")
-    _check_times("phase_starts", starts)
-    known = {int(p) for p in Phase}
-    bad = sorted({p for p in phases if p not in known})
-    if bad:
-        raise ValueError(f"unknown phase value(s) {bad}")
-    channels = {}
-    for name in ReferencePlan.CHANNELS:
-        channel = getattr(msg, name)
-        knots, coefficients = tuple(channel.knots), tuple(channel.coefficients)
-        if not 1 <= len(knots) <= MAX_SEGMENTS or len(coefficients) != ORDER * len(knots):
-            raise ValueError(f"{name}: {len(knots)} knots and {len(coefficients)} coefficients "
-                             f"(need 1 to {MAX_SEGMENTS} knots, {ORDER} coefficients each)")
-        _check_times(f"{name} knots", knots)
-        if not all(math.isfinite(c) for c in coefficients):
-            raise ValueError(f"{name}: non-finite coefficient")
-        if any(c != 0.0 for c in coefficients[-ORDER + 1:]):
-            raise ValueError(f"{name}: the last segment is not constant (the reference would "
-                             "grow without bound)")
-        channels[name] = PiecewiseCubic(knots, coefficients)
-    return ReferencePlan(starts, tuple(Phase(p) for p in phases), ids, **channels)
-
-
-def _check_times(what: str, times: tuple[float, ...]) -> None:
-    if not all(math.isfinite(t) for t in times):
-        raise ValueError(f"{what}: non-finite time")
-    if any(b <= a for a, b in zip(times, times[1:])):
-        raise ValueError(f"{what}: times do not strictly increase")
+    """The ReferencePlan of ``msg``; a PlanFault (a ValueError with a ``kind``) says what
+    makes it unusable (wheelleg_common.plan_reading.decode_plan)."""
+    return decode_plan(plan_reading(msg))
 
 
 def reference_message(sample: BodyReferenceSample, stamp_ns: int, frame_id: str,

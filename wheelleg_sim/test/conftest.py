@@ -1,4 +1,4 @@
-"""Shared fixtures of the wheelleg_sim tests: the sim config and worlds."""
+"""Shared fixtures of the wheelleg_sim tests: the node and world configs, and worlds."""
 
 from __future__ import annotations
 
@@ -6,7 +6,9 @@ from collections.abc import Callable, Iterator
 
 import pytest
 
+from wheelleg_common.settings import load_node_config
 from wheelleg_description.files import urdf_path
+from wheelleg_sim.sim_config import SimNodeConfig
 from wheelleg_sim.world import SimConfig, SimWorld
 
 
@@ -14,6 +16,12 @@ from wheelleg_sim.world import SimConfig, SimWorld
 def sim_config() -> SimConfig:
     """The default world configuration, config/sim.yaml."""
     return SimConfig.from_files()
+
+
+@pytest.fixture(scope="session")
+def node_config() -> SimNodeConfig:
+    """The simulator node's configuration, config/robot.yaml and sim.yaml (lockstep)."""
+    return load_node_config(SimNodeConfig, "simulator")
 
 
 @pytest.fixture

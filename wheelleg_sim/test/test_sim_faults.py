@@ -1,4 +1,4 @@
-"""Fault injection into the simulator node over DDS (issue 9): hostile joint_commands, a
+"""Fault injection into the simulator node over DDS: hostile joint_commands, a
 second commander, huge efforts, a commander that leaves or is killed, and lockstep
 determinism on a loaded machine. Each test checks that the node stays up, that the
 fault is reported (log line and diagnostics) and what the robot got."""

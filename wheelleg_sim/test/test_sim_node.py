@@ -186,7 +186,7 @@ def _prompt_controller_is_fresh(launch, ros_client, DiagnosticStatus) -> None:
     assert 0.8 < float(last["real_time_factor"]) < 1.2, last
     # Totals since the start: a descheduled answerer (other test runs on this 2-core
     # machine) now and then misses 20 ms, i.e. a few safe periods (measured up to 34 of
-    # 3000 with the simulator of before issue 9, too); a slow simulator would miss many.
+    # 3000); a slow simulator would miss many.
     assert int(last["safe"]) <= 0.02 * int(last["periods"]), last
     node.proc.send_signal(2)
     ros_client.spin_until(

@@ -19,7 +19,9 @@ from typing import Sequence
 import numpy as np
 
 from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.params import spec
 from wheelleg_common.safety import safe_torques
+from wheelleg_common.settings import shared_field
 
 _ORDER = list(JOINT_NAMES)
 
@@ -44,8 +46,10 @@ class GateConfig:
     safe_damping: viscous damping of hips and knees in the safe command [N m s/rad].
     """
 
-    hold_time: float
-    safe_damping: float
+    hold_time: float = spec(
+        "reuse the last valid command for this long when none or a bad one arrives; then "
+        "the safe command", "s of sim time", low=0.0)
+    safe_damping: float = shared_field("safe_damping")
 
     def __post_init__(self) -> None:
         if not self.hold_time >= 0.0:
@@ -284,9 +288,14 @@ class DeadlineConfig:
     error_ratio: ERROR above this share, or on any SAFE period in the window [-].
     """
 
-    window: float
-    warn_ratio: float
-    error_ratio: float
+    window: float = spec("sliding window the deadline level is judged on", "s of wall time",
+                         low=0.0)
+    warn_ratio: float = spec(
+        "WARN when more than this share of the window's periods is not fresh (<= "
+        "error_ratio)", "", low=0.0, high=1.0)
+    error_ratio: float = spec(
+        "ERROR when more than this share of the window's periods is not fresh, or on any "
+        "SAFE period", "", low=0.0, high=1.0)
 
     def __post_init__(self) -> None:
         if not self.window > 0.0:

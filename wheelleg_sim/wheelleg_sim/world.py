@@ -18,8 +18,8 @@ import numpy as np
 import pybullet as pb
 
 from wheelleg_common.joints import JOINT_NAMES, LEG_SIDES
-from wheelleg_common.params import dataclass_from_params, read_project_params
-from wheelleg_common.settings import shared_settings
+from wheelleg_common.params import dataclass_from_params, read_project_params, spec
+from wheelleg_common.settings import shared_field, shared_settings
 from wheelleg_description.files import urdf_path as default_urdf_path
 from wheelleg_description.robot_model import RobotModel
 
@@ -57,15 +57,20 @@ class ImuNoise:
     acceleration (an acceleration-gated or kinematics-aided filter); its tilt error under
     sustained acceleration (a / g) is not modelled."""
 
-    gyro_noise_density: float  # white noise [rad/s/sqrt(Hz)]
-    gyro_bias: float  # std dev of the turn-on bias, per axis [rad/s]
-    gyro_bias_walk: float  # in-run bias random walk [rad/s/sqrt(s)]
-    gyro_range: float  # full scale: readings clip at +-range [rad/s]
-    accel_noise_density: float  # white noise [m/s^2/sqrt(Hz)]
-    accel_bias: float  # std dev of the turn-on bias, per axis [m/s^2]
-    accel_bias_walk: float  # in-run bias random walk [m/s^2/sqrt(s)]
-    accel_range: float  # full scale [m/s^2]
-    ahrs_time_constant: float  # 1 / natural frequency of the AHRS tilt correction [s]
+    gyro_noise_density: float = spec("gyro white noise density", "rad/s/sqrt(Hz)", low=0.0)
+    gyro_bias: float = spec("std dev of the gyro's turn-on bias, per axis", "rad/s", low=0.0)
+    gyro_bias_walk: float = spec("gyro in-run bias random walk", "rad/s/sqrt(s)", low=0.0)
+    gyro_range: float = spec("gyro full scale: readings clip at +-range", "rad/s", low=0.0)
+    accel_noise_density: float = spec("accelerometer white noise density",
+                                      "m/s^2/sqrt(Hz)", low=0.0)
+    accel_bias: float = spec("std dev of the accelerometer's turn-on bias, per axis",
+                             "m/s^2", low=0.0)
+    accel_bias_walk: float = spec("accelerometer in-run bias random walk", "m/s^2/sqrt(s)",
+                                  low=0.0)
+    accel_range: float = spec("accelerometer full scale: readings clip at +-range", "m/s^2",
+                              low=0.0)
+    ahrs_time_constant: float = spec(
+        "AHRS tilt correction: 1 / natural frequency of its gravity loop", "s", low=0.0)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -80,23 +85,33 @@ class SimConfig:
     """Parameters of the simulated world: ``world.*`` of config/sim.yaml, and gravity and
     the ground friction of the shared settings (config/robot.yaml)."""
 
-    physics_rate: float  # physics steps per second [Hz]
-    gravity: float  # magnitude of gravity, along -z of the world [m/s^2]
-    ground_friction: float  # Coulomb friction coefficient of the ground and obstacles [-]
-    initial_torso_height: float  # torso CoM height at the start, H0 [m]; 0 = derived
-    initial_wheel_x: float  # axle ahead of the hip at the start, torso frame [m] (used
-    #                          only with an initial_torso_height > 0)
-    imu_noise_model: str  # IMU_NOISE_MODELS: "ideal" or the name of an imu_<name> block
+    physics_rate: float = spec("physics steps per second; a whole multiple of the control "
+                               "rate", "Hz", low=0.0)
+    gravity: float = shared_field("gravity")  # along -z of the world [m/s^2]
+    ground_friction: float = shared_field("ground_friction")  # ground and obstacles [-]
+    initial_torso_height: float = spec(
+        "torso CoM height at the start, H0; 0 = derived from the URDF (the envelope's "
+        "stand height, the axles under the robot's CoM)", "m", low=0.0)
+    initial_wheel_x: float = spec(
+        "axle ahead of the hip at the start, torso frame; used as given only with an "
+        "initial_torso_height > 0, else derived", "m")
+    imu_noise_model: str = spec('IMU error model: "ideal" (none) or "bmi088" (the '
+                                "imu_bmi088 block)")
     imu_bmi088: ImuNoise  # Bosch BMI088 (config/sim.yaml: its data sheet values)
-    encoder_bits: int  # joint encoder resolution, 2 pi / 2^bits [rad]; 0 = exact
-    noise_seed: int  # seed of the sensor noise generators [-]
-    robot_spacing: float  # lateral distance between the lanes of several robots [m]
+    encoder_bits: int = spec("joint encoder resolution 2 pi / 2^bits; 0 = exact", "",
+                             low=0, high=32)
+    noise_seed: int = spec("seed of the sensor noise generators", "", low=0)
+    robot_spacing: float = spec("lateral distance between the lanes of several robots", "m",
+                                low=0.0)
     # Box obstacles, parallel lists. The one exception to "no defaults": ROS 2 cannot
     # type an empty list parameter, so "no obstacles" is written by leaving them out.
-    obstacle_x: tuple[float, ...] = ()  # near edge of each box ahead of the start [m]
-    obstacle_depth: tuple[float, ...] = ()  # box size along x [m]
-    obstacle_width: tuple[float, ...] = ()  # box size along y, centred on y = 0 [m]
-    obstacle_height: tuple[float, ...] = ()  # box size along z, standing on the ground [m]
+    obstacle_x: tuple[float, ...] = spec(
+        "near edge of each box ahead of the start", "m", low=0.0, default=())
+    obstacle_depth: tuple[float, ...] = spec("box size along x", "m", low=0.0, default=())
+    obstacle_width: tuple[float, ...] = spec("box size along y, centred on y = 0", "m",
+                                             low=0.0, default=())
+    obstacle_height: tuple[float, ...] = spec("box size along z, standing on the ground",
+                                              "m", low=0.0, default=())
 
     def __post_init__(self) -> None:
         _check(self.physics_rate > 0.0, "physics_rate must be > 0 Hz", self.physics_rate)

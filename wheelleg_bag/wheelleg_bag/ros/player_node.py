@@ -18,7 +18,6 @@ Parameters: ``config/player.yaml`` (see :class:`PlayerConfig`); ``--help``.
 
 from __future__ import annotations
 
-import importlib
 import sys
 import time
 
@@ -28,18 +27,18 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.publisher import Publisher
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 
-from wheelleg_bag import msgdefs
-from wheelleg_bag.playback import PlayerConfig, SimTimeline, select_for_robot, wall_offset
-from wheelleg_bag.qos import QosChoice, offer_for_recorded
-from wheelleg_bag.reader import Bag, BagError, RawMessage
+from wheelleg_bag.playback import (CLOCK, PlayerConfig, ReplayTimer, ResimSchedule,
+                                   bag_timeline, topics_to_play)
+from wheelleg_bag.qos import offer_for_recorded
+from wheelleg_bag.reader import Bag, BagError
+from wheelleg_bag.ros.conversions import message_class, qos_profile
 from wheelleg_common.params import ParameterError
 from wheelleg_ros.parameters import declare_config
+from wheelleg_ros.qos import reliable
 
-CLOCK = "/clock"
 ACK_TIMEOUT = 10.0  # [s] waiting for reliable subscribers to acknowledge at the end
 
 
@@ -68,29 +67,23 @@ time. Parameters (config/player.yaml):
 
 
 class PlayerNode(Node):
-    """Publishes recorded messages; the timing loops are below."""
+    """Publishes recorded messages when :mod:`wheelleg_bag.playback`'s schedules say."""
 
     def __init__(self) -> None:
         super().__init__("player")
         self.config = declare_config(self, PlayerConfig, "player parameters")
         self.bag = Bag(self.config.bag)
         try:
-            topics = select_for_robot(self.bag.topics, self.config.wanted_topics(),
-                                      self.config.namespace)
-        except ValueError:  # a bag of several robots and none chosen: the message names them
+            topics = topics_to_play(self.bag.topics, self.config)
+        except ValueError:  # none, or a bag of several robots and none chosen: named
             self.bag.close()
             raise
-        if self.config.clock:
-            topics = [t for t in topics if t != CLOCK]
-        if not topics:
-            self.bag.close()
-            raise ValueError(f"no topic of {self.config.bag} matches {self.config.wanted_topics()}")
         self.publishers_by_topic: dict[str, Publisher] = {}
         for name in topics:
             info = self.bag.topics[name]
             choice = offer_for_recorded(info.offered_qos_profiles)
             self.publishers_by_topic[name] = self.create_publisher(
-                _message_class(info.type), name, _qos(choice, self.config.qos_depth)
+                message_class(info.type), name, qos_profile(choice, self.config.qos_depth)
             )
             self.get_logger().info(f"{name} [{info.type}] {choice.describe()}")
         self.clock_pub: Publisher | None = None
@@ -114,26 +107,16 @@ class PlayerNode(Node):
         return sent
 
     def _play_once(self, rate: float, clock_hz: float) -> int:
-        start = time.monotonic()
-        first: int | None = None
-        next_clock = start
+        timer = ReplayTimer(time.monotonic(), rate, clock_hz)
         sent = 0
         for msg in self.bag.messages(self.publishers_by_topic):
-            if first is None:
-                first = msg.log_time_ns
-            due = start + wall_offset(msg.log_time_ns, first, rate)
             while rclpy.ok():
-                now = time.monotonic()
-                if clock_hz and now >= next_clock:
-                    # bag time, never past the message about to be sent (a late wake-up
-                    # would otherwise run the clock beyond the bag)
-                    bag_time = min(first + round((now - start) * rate * 1e9), msg.log_time_ns)
-                    self._publish_clock(bag_time)
-                    next_clock += 1.0 / clock_hz
-                if now >= due:
+                step = timer.step(time.monotonic(), msg.log_time_ns)
+                if step.clock_ns is not None:
+                    self._publish_clock(step.clock_ns)
+                if step.send:
                     break
-                wake = min(due, next_clock) if clock_hz else due
-                time.sleep(min(max(wake - now, 0.0), 0.05))
+                time.sleep(step.sleep)
             if not rclpy.ok():
                 break
             self.publishers_by_topic[msg.topic].publish(msg.data)
@@ -142,55 +125,32 @@ class PlayerNode(Node):
 
     def _publish_clock(self, bag_time_ns: int) -> None:
         if self.clock_pub is None:
-            self.clock_pub = self.create_publisher(Clock, CLOCK, 10)
+            self.clock_pub = self.create_publisher(Clock, CLOCK, reliable(10))
         self.clock_pub.publish(Clock(clock=Time(nanoseconds=bag_time_ns).to_msg()))
 
     def resimulate(self, executor: EventsExecutor) -> int:
         """Send each command when the live /clock reaches its recorded sim time."""
-        timeline = SimTimeline(
-            [(log_ns, c.clock.sec * 1_000_000_000 + c.clock.nanosec)
-             for _, log_ns, c in self.bag.decoded([CLOCK])]
-            if CLOCK in self.bag.topics else []
-        )
-        pending: list[tuple[int, RawMessage]] = [
-            (timeline.sim_time_at(m.log_time_ns), m) for m in self.bag.messages(self.publishers_by_topic)
-        ]
-        live = [-1]
+        schedule = ResimSchedule(bag_timeline(self.bag), (
+            (m.log_time_ns, m) for m in self.bag.messages(self.publishers_by_topic)))
+        live = [-1]  # the live /clock [ns]; -1 before the first
         self.create_subscription(
             Clock, CLOCK, lambda c: live.__setitem__(0, Time.from_msg(c.clock).nanoseconds),
-            QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE),
+            reliable(100),
         )
-        self.get_logger().info(f"re-simulating {len(pending)} commands on the live /clock")
-        sent = 0
-        while rclpy.ok() and sent < len(pending):
+        self.get_logger().info(f"re-simulating {len(schedule)} commands on the live /clock")
+        while rclpy.ok() and not schedule.done:
             executor.spin_once(timeout_sec=0.05)
-            while sent < len(pending) and live[0] >= pending[sent][0]:
-                sim_ns, msg = pending[sent]
+            for sim_ns, msg in schedule.due(live[0]):
                 self.publishers_by_topic[msg.topic].publish(msg.data)
                 self.get_logger().info(
                     f"t = {sim_ns * 1e-9:.3f} s (live {live[0] * 1e-9:.3f} s): {msg.topic}"
                 )
-                sent += 1
-        return sent
+        return schedule.sent
 
     def wait_for_acks(self) -> None:
         """Give reliable subscribers the time to take everything that was sent."""
         for pub in self.publishers_by_topic.values():
             pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT))
-
-
-def _message_class(type_name: str) -> type:
-    package, name = msgdefs.split_type(type_name)
-    return getattr(importlib.import_module(f"{package}.msg"), name)
-
-
-def _qos(choice: QosChoice, depth: int) -> QoSProfile:
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST,
-        depth=depth,
-        reliability=ReliabilityPolicy.RELIABLE if choice.reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if choice.transient_local else DurabilityPolicy.VOLATILE,
-    )
 
 
 def main(args: list[str] | None = None) -> int:

@@ -19,9 +19,11 @@ import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.publisher import Publisher
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from rclpy.subscription import Subscription
 from rclpy.utilities import remove_ros_args
+
+from wheelleg_ros.qos import reliable
 
 #: Exit codes of the tools.
 EXIT_OK = 0  # accepted / sent
@@ -30,7 +32,7 @@ EXIT_TIMEOUT = 2  # no planner matched, or no answer in time (also: bad usage)
 EXIT_INTERRUPTED = 130  # Ctrl-C
 
 #: Reliable, volatile: the QoS of the planner's command and status topics.
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+RELIABLE = reliable(10)
 
 EPILOG_COMMON = """\
 ROS arguments go after --ros-args, e.g. `--ros-args -r __ns:=/robot1` to talk to the

@@ -19,7 +19,6 @@ import math
 import sys
 from collections.abc import Sequence
 
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
@@ -35,6 +34,7 @@ from wheelleg_planner.ros.cli import (
     positive_float,
     run,
 )
+from wheelleg_ros.qos import best_effort
 
 PHASE_NAMES = {
     BodyReference.PHASE_STANCE: "stance",
@@ -133,7 +133,8 @@ def stamp_s(stamp) -> float:
 def describe_plan(status: JumpStatus) -> str:
     """The plan times of an ACCEPTED status, one line."""
     return (
-        f"H_pt {status.obstacle_height:.3f} m, takeoff at {stamp_s(status.takeoff_time):.3f} s, t01 {status.takeoff_duration:.4f} s, "
+        f"H_pt {status.obstacle_height:.3f} m, takeoff at {stamp_s(status.takeoff_time):.3f} s, "
+        f"t01 {status.takeoff_duration:.4f} s, "
         f"t12 {status.rise_duration:.4f} s, t23 {status.fall_duration:.4f} s, "
         f"buffer {status.buffer_duration:.3f} s, v1 {status.liftoff_speed:.3f} m/s, "
         f"v3 {status.touchdown_speed:.3f} m/s, apex {status.apex_height:.3f} m"
@@ -156,10 +157,7 @@ def _jump(cli: CliNode, args: argparse.Namespace) -> int:
     clocks: list[Clock] = []
     status_sub = node.create_subscription(JumpStatus, "jump_status", statuses.append, RELIABLE)
     # Best effort takes /clock from reliable and best-effort publishers alike.
-    node.create_subscription(
-        Clock, "/clock", clocks.append,
-        QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT),
-    )
+    node.create_subscription(Clock, "/clock", clocks.append, best_effort(1))
     pub = node.create_publisher(JumpCommand, "jump_command", RELIABLE)
     if not cli.wait_for_planner([pub], [status_sub], timeout=args.timeout):
         return fail(

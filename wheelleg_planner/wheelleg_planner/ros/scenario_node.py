@@ -6,8 +6,10 @@ commands go out ``lead_time`` s early, stamped with their due time: the planner 
 command stamped in the future until its clock gets there, so the jump starts on the
 same control tick as in the in-process loop, whatever the DDS latency. Commands wait
 until the planner's subscriptions are matched and it runs (its body_plan, transient
-local, has come; a command sent while it starts up can be lost) and /clock flows; the node logs "ready: planner matched, clock at T s" then, so
-that a launcher can start the controller (and with it sim time) after it. Exits once the scenario's duration has passed.
+local, has come; a command sent while it starts up can be lost) and /clock flows; the
+node logs "ready: planner matched, clock at T s" then, so that a launcher can start the
+controller (and with it sim time) after it. Exits once the scenario's duration has
+passed.
 
 /clock is read (without ``use_sim_time``: the player needs no ROS clock) through
 ``wheelleg_ros.sim_clock.SimClock``: a malformed stamp, a jump of more than
@@ -27,45 +29,41 @@ import math
 import sys
 import time
 from dataclasses import dataclass
-from typing import Callable
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from wheelleg_msgs.msg import BodyPlan, JumpCommand
 
 from wheelleg_common.input_faults import InputFaults
+from wheelleg_common.params import spec
+from wheelleg_common.scenario import Scenario
+from wheelleg_common.settings import shared_field
+from wheelleg_planner.ros.callback_guard import CallbackGuard
+from wheelleg_ros.diagnostics import diagnostic_array
+from wheelleg_ros.input_report import InputGuardParams, InputReport
 from wheelleg_ros.node_runner import run_node
 from wheelleg_ros.parameters import declare_config
-from wheelleg_common.scenario import Scenario
+from wheelleg_ros.qos import reliable, transient_local
 from wheelleg_ros.sim_clock import SimClock
-from wheelleg_ros.input_report import InputGuardParams, InputReport
-
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(
-    depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
-)
 
 
 @dataclass(frozen=True)
 class ScenarioNodeConfig(InputGuardParams):
-    """lead_time: how early jump commands are sent, stamped with their due time [s].
-    max_clock_jump, clock_resync_count: the /clock check [s of sim time, -]
-        (wheelleg_ros.sim_clock.SimClockConfig: max_jump, resync_count).
-    diagnostics_period, diagnostics_warn_hold: [s of wall time]
-        (input_report.DiagnosticsConfig: period, warn_hold)."""
+    """The scenario node's parameters (``config/scenario.yaml``); the /clock check and the
+    diagnostics timing are the shared settings of config/robot.yaml."""
 
-    lead_time: float
+    lead_time: float = spec("jump commands are sent this early, stamped with their due time",
+                            "s of sim time")
     scenario: Scenario
-    max_clock_jump: float
-    clock_resync_count: int
-    diagnostics_period: float
-    diagnostics_warn_hold: float
+    max_clock_jump: float = shared_field("max_clock_jump")
+    clock_resync_count: int = shared_field("clock_resync_count")
+    diagnostics_period: float = shared_field("diagnostics_period")
+    diagnostics_warn_hold: float = shared_field("diagnostics_warn_hold")
 
     def __post_init__(self) -> None:
         self.check_input_guard()
@@ -84,34 +82,24 @@ class ScenarioNode(Node):
         self.before_end = False  # an accepted clock has been before the scenario's end
         self.played = 0
         self.faults = InputFaults()
+        self.guard = CallbackGuard(self.get_logger(), self.faults)
         self.report = InputReport(self.faults, self.config.diagnostics.warn_hold)
         self.clock_wall = -math.inf  # [s, time.monotonic] of the last accepted /clock
-        self.pub_twist = self.create_publisher(Twist, "cmd_vel", RELIABLE)
-        self.pub_jump = self.create_publisher(JumpCommand, "jump_command", RELIABLE)
-        self.pub_diagnostics = self.create_publisher(DiagnosticArray, "diagnostics", RELIABLE)
+        self.pub_twist = self.create_publisher(Twist, "cmd_vel", reliable(10))
+        self.pub_jump = self.create_publisher(JumpCommand, "jump_command", reliable(10))
+        self.pub_diagnostics = self.create_publisher(DiagnosticArray, "diagnostics", reliable(10))
+        guard = self.guard.wrap
         self.sim_clock = SimClock(self, self.config.sim_clock, self.faults,
-                                  on_time=self._guard("/clock", self._on_clock), qos=RELIABLE,
-                                  on_resync=self._guard("/clock", self._on_resync),
+                                  on_time=guard("/clock", self._on_clock), qos=reliable(10),
+                                  on_resync=guard("/clock", self._on_resync),
                                   read_without_sim_time=True)
         self.matched = False
         self.planner_running = False
-        self.create_subscription(BodyPlan, "body_plan", self._guard("body_plan", self._on_plan),
-                                 LATCHED)
+        self.create_subscription(BodyPlan, "body_plan", guard("body_plan", self._on_plan),
+                                 transient_local(1))
         self.create_timer(self.config.diagnostics.period,
-                          self._guard("diagnostics", self._publish_diagnostics),
+                          guard("diagnostics", self._publish_diagnostics),
                           clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
-
-    def _guard(self, topic: str, callback: Callable) -> Callable:
-        """``callback`` that never raises: an exception is counted as a refused message
-        on ``topic`` of kind 'error' and logged (throttled)."""
-        def guarded(*args) -> None:
-            try:
-                callback(*args)
-            except Exception as exc:  # noqa: BLE001 - a callback must not end the node
-                line = self.faults.refuse(topic, "error", f"{type(exc).__name__}: {exc}")
-                if line is not None:
-                    self.get_logger().error(line)
-        return guarded
 
     def _planner_matched(self) -> bool:
         """The planner listens (both subscriptions matched) and runs: its body_plan came
@@ -182,12 +170,9 @@ class ScenarioNode(Node):
             "events_left": len(self.events) - self.next,
             "duration": f"{self.config.scenario.duration:g}",
         })
-        status = DiagnosticStatus(name=self.get_name(), hardware_id="wheelleg_planner",
-                                  message=report.message, level=bytes([report.level]))
-        status.values = [KeyValue(key=k, value=v) for k, v in report.values.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = Time(nanoseconds=self.now_ns or 0).to_msg()
-        self.pub_diagnostics.publish(msg)
+        self.pub_diagnostics.publish(diagnostic_array(
+            self.get_name(), "wheelleg_planner", report.level, report.message, report.values,
+            self.now_ns or 0))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,0 +1,68 @@
+"""Runs battery cases: one in this process (:func:`run_case`: prepare, play, judge; an
+exception becomes an ERROR result), or many in a pool of processes
+(:func:`run_battery`; each loop has its own PyBullet client)."""
+
+from __future__ import annotations
+
+import time
+import traceback
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
+from typing import Callable, Sequence
+
+from wheelleg_eval.battery.case import Case
+from wheelleg_eval.battery.catalogue import case_named
+from wheelleg_eval.battery.player import play
+from wheelleg_eval.battery.results import ERROR, CaseResult
+from wheelleg_eval.battery.verdict import verdict
+from wheelleg_eval.in_process_loop import LoopConfig
+
+
+def run_case(case: Case | str, base: LoopConfig | None = None) -> CaseResult:
+    """Play and judge one case (or the catalogue's case of that name) in the loop of
+    ``base`` (default: the project's files); exceptions become ERROR."""
+    if isinstance(case, str):
+        case = case_named(case)
+    start = time.perf_counter()
+    try:
+        base = base or LoopConfig.from_files()
+        if case.prepare is not None:
+            case = case.prepare(case, base)
+        run = play(case, base)
+        status, figures, notes = verdict(case, run)
+        notes = case.notes + notes
+        sim_time = float(run.t[-1]) if run.t.size else 0.0
+    except Exception as error:  # a case that cannot run is a result, not a crash
+        status, figures, sim_time = ERROR, (), 0.0
+        where = traceback.extract_tb(error.__traceback__)[-1]
+        notes = (" ".join(traceback.format_exception_only(type(error), error)).strip(),
+                 f"raised in {where.filename}:{where.lineno} ({where.name})")
+    return CaseResult(case.name, status, figures, notes, sim_time,
+                      time.perf_counter() - start)
+
+
+def run_battery(cases: Sequence[Case], jobs: int = 2,
+                progress: Callable[[CaseResult], None] | None = None) -> list[CaseResult]:
+    """Run ``cases`` (of the catalogue: the workers look them up by name) in ``jobs``
+    processes (1: in this process); results in case order. ``progress`` is called with
+    each result as it comes."""
+    names = [c.name for c in cases]
+    if jobs <= 1 or len(names) <= 1:
+        results = []
+        for name in names:
+            results.append(run_case(name))
+            if progress:
+                progress(results[-1])
+        return results
+    done: dict[str, CaseResult] = {}
+    with ProcessPoolExecutor(max_workers=min(jobs, len(names)),
+                             mp_context=get_context("spawn")) as pool:
+        # longest first: the slowest case does not start last
+        by_length = sorted(cases, key=lambda c: -c.duration)
+        futures = {pool.submit(run_case, c.name): c.name for c in by_length}
+        for future in as_completed(futures):
+            result = future.result()
+            done[result.name] = result
+            if progress:
+                progress(result)
+    return [done[name] for name in names]
