@@ -1,15 +1,12 @@
-"""The architecture as written down, checked: the layers contract (import-linter,
-``.importlinter``), every import declared in its package's package.xml, the nodes thin,
-every node parameter described, the README short, no issue numbers in code or docs."""
+"""The architecture as written down, checked: every import declared in its package's
+package.xml, the nodes thin, every node parameter described, the README short, no issue
+numbers in code or docs. (The layers contract, ``.importlinter``, is checked by
+``lint-imports``, the first step of scripts/test.sh.)"""
 
 from __future__ import annotations
 
-import dataclasses
 import importlib
 import re
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
@@ -29,16 +26,6 @@ NODE_CONFIGS = {
     "wheelleg_bag.ros.recorder_node": "RecorderConfig",
     "wheelleg_bag.ros.player_node": "PlayerConfig",
 }
-
-
-def test_the_layers_contract_holds():
-    """lint-imports keeps every contract of .importlinter: the layers (a package imports
-    only the packages below it), cores without ROS, nodes as leaves, no import circles."""
-    result = subprocess.run([str(Path(sys.executable).with_name("lint-imports"))], cwd=REPO,
-                            capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
-    assert "broken" not in result.stdout.split("Contracts:")[-1].split("\n")[0].replace(
-        "0 broken", ""), result.stdout
 
 
 @pytest.mark.parametrize("package", python_packages())

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import re
 import subprocess
-import time
 
 import pytest
 
 from wheelleg_bag.reader import Bag
+from wheelleg_msgs.msg import JumpStatus
+from wheelleg_ros.qos import reliable
 from wheelleg_common.params import config_dir, read_params_file
 from wheelleg_testing.support import NO_ROS2_CLI, REPO, IdleGraph, ros2_cli, ros2_run, ros2_until
 
@@ -24,9 +25,11 @@ CLI = ros2_cli()
 pytestmark = [pytest.mark.dds, pytest.mark.skipif(CLI is None, reason=NO_ROS2_CLI)]
 #: scripts/jump's H_pt for a 0.25 m top: top + the derived margin (config/planner.yaml).
 TOPIC_JUMPS = 2
+#: BodyReference.PHASE_STANCE: a jump's last phase change (the buffer has ended).
+STANCE = 0
 
 
-def test_readme_cli_recipes_are_answered_every_time(ros_domain, tmp_path):
+def test_readme_cli_recipes_are_answered_every_time(ros_domain, ros_client, tmp_path):
     """The graph idle; then, with the real CLI: topic/action lists, param get and a
     refused param set, drive and jump by topic (``--once -w 2 --keep-alive 1``: the
     planner and the recorder matched, and the writer alive 1 s to resend to a reader
@@ -63,10 +66,16 @@ def test_readme_cli_recipes_are_answered_every_time(ros_domain, tmp_path):
             assert "Goal accepted" in result and "accepted: true" in result, result
             clearance = float(re.search(r"apex_clearance: ([-0-9.e]+)", result).group(1))
             assert clearance >= 0.30, result
-            for _ in range(TOPIC_JUMPS):
+            statuses: list = []
+            ros_client.node.create_subscription(JumpStatus, "/jump_status", statuses.append,
+                                                reliable(100))
+            for k in range(TOPIC_JUMPS):
                 ros2_run(CLI, env, *publish, "/jump_command", "wheelleg_msgs/msg/JumpCommand",
                          "{obstacle_height: 0.25}")
-                time.sleep(2.0)  # the jump (about 1 s of sim time) before the next
+                # the jump ends (back in stance) before the next one is sent
+                ros_client.spin_until(lambda: any(
+                    s.event == JumpStatus.EVENT_PHASE_CHANGE and s.phase == STANCE
+                    and s.jump_id == 2 + k for s in statuses), 60.0, f"jump {2 + k} to end")
             speed = ros2_run(CLI, env, "topic", "echo", "--once", "--field", "forward_speed",
                              "/wbc/status")
             assert abs(float(speed.split()[0]) - 0.5) < 0.1, speed

@@ -12,6 +12,8 @@ import sys
 import pytest
 
 from wheelleg_bag.reader import Bag
+from wheelleg_msgs.msg import BodyReference
+from wheelleg_ros.qos import best_effort
 from wheelleg_testing.support import REPO, IdleGraph
 
 pytestmark = pytest.mark.dds
@@ -24,8 +26,12 @@ def readme_python() -> str:
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
-def test_the_readme_python_example_drives_and_jumps(ros_domain, tmp_path):
+def test_the_readme_python_example_drives_and_jumps(ros_domain, ros_client, tmp_path):
     with IdleGraph(ros_domain, tmp_path) as graph:
+        speeds: list[float] = []
+        ros_client.node.create_subscription(
+            BodyReference, "/body_reference", lambda m: speeds.append(m.forward_speed),
+            best_effort(10))
         example = tmp_path / "teleop.py"
         example.write_text(readme_python())
         run = subprocess.run([sys.executable, str(example)], env=graph.env, capture_output=True,
@@ -33,6 +39,10 @@ def test_the_readme_python_example_drives_and_jumps(ros_domain, tmp_path):
         assert run.returncode == 0, run.stdout + run.stderr
         assert re.search(r"jump 1: H_pt 0.343 m.*apex clearance 0\.3[4-9]\d m", run.stdout), \
             run.stdout + run.stderr
+        # the ramp to 1 m/s goes on after the jump: as long in wall time as the graph's
+        # real-time factor makes it
+        ros_client.spin_until(lambda: speeds and max(speeds) > 0.9, 60.0,
+                              "the reference speed to pass 0.9 m/s")
     bag = Bag(graph.bag())
     speeds = [m.forward_speed for _, _, m in bag.decoded(["/body_reference"])]
     assert max(speeds) > 0.9, "the example's cmd_vel (1 m/s) reached the planner"

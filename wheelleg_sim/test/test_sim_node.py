@@ -147,6 +147,7 @@ def _free_running(launch, ros_client, every: int):
     return node, client
 
 
+@pytest.mark.realtime
 def test_free_running_with_a_prompt_controller_is_fresh(launch, ros_client):
     """Free-running at 500 Hz with a test-side controller that answers each joint_states
     at once: the simulator steps in real time, >= 95 % of the periods are FRESH and
