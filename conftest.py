@@ -108,3 +108,13 @@ def robot_model(urdf_xml: str):
     from wheelleg_description.robot_model import RobotModel
 
     return RobotModel.from_urdf(urdf_xml)
+
+
+def pytest_sessionfinish(session, exitstatus) -> None:
+    """The controlling process removes the session's shared closed-loop runs
+    (wheelleg_eval/test/shared_runs.py: a folder named after this process)."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        import shutil
+
+        shutil.rmtree(Path(tempfile.gettempdir()) / f"wheelleg-shared-runs-{os.getpid()}",
+                      ignore_errors=True)

@@ -4,7 +4,7 @@
 /**:
   ros__parameters:
     # --- Node (wheelleg_sim/ros/sim_node.py; when it steps: wheelleg_sim/scheduler.py) --
-    # Command/state exchange rate [Hz]. DESIGN §5: control at 500 Hz (1 kHz possible);
+    # Command/state exchange rate [Hz]: control at 500 Hz (1 kHz possible);
     # physics_rate must be a whole multiple.
     control_rate: 500.0
     # Lockstep: publish the state of step k, step when the command for k arrives.

@@ -19,8 +19,8 @@ lower rates that lost some, if any: losses here are scheduling hiccups of a load
 tests do: wheelleg_bag/test/test_record_burst.py).
 
 Measured on this machine, 4 topics, depth 10, 3 runs per rate (see the module
-docstring of wheelleg_bag/recorder_node.py for the design): the recorder costs ~8-16
-us of CPU per message (EventsExecutor callbacks and the mcap library's per-message
+docstrings of wheelleg_bag/ros/recorder_node.py and wheelleg_bag/recorder_schedule.py
+for the design): the recorder costs ~8-16 us of CPU per message (EventsExecutor callbacks and the mcap library's per-message
 records: ~17-33 us), about 4 us of it in Fast DDS's receive thread.
 
 Usage: scripts/bench_recorder.py [--rates 5000,10000,15000,20000] [--runs 3]

@@ -15,7 +15,7 @@ metrics table (from the bag). Bootstraps the project venv on first use.
 Options:
   --duration S      sim time to run [s] (default: the scenario's duration; with --idle
                     0 = until stopped, Ctrl-C)
-  --urdf FILE       the robot to simulate and control (default: wheelleg_sim's
+  --urdf FILE       the robot to simulate and control (default: wheelleg_description's
                     wheelleg.urdf); the planner and the controller derive their
                     robot-dependent values from it (check it first: scripts/robot_check FILE)
   --idle            no scenario: the robot stands and waits for commands (cmd_vel,

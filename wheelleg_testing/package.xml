@@ -3,7 +3,7 @@
 <package format="3">
   <name>wheelleg_testing</name>
   <version>0.1.0</version>
-  <description>Test support of wheelleg (nodes in other processes, a test-side rclpy client, the ros2 CLI) and the repository's own checks: packaging, declared dependencies, the layers contract, colcon.</description>
+  <description>Test support of wheelleg: nodes in other processes, a test-side rclpy client and the real ros2 CLI for DDS tests, a simulator client, what each package imports (for the repository's checks in tests/). Of the wheelleg packages it depends on wheelleg_common only, so that any package's tests may use it.</description>
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 

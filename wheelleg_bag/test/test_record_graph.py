@@ -38,6 +38,7 @@ def _stamp_ns(topic: str, msg) -> int:
     return t.sec * 1_000_000_000 + t.nanosec
 
 
+@pytest.mark.slow
 def test_graph_run_is_recorded_completely(launch, ros_client, tmp_path: Path):
     """See the module docstring."""
     bag = tmp_path / "run"

@@ -29,6 +29,7 @@ TOPIC_JUMPS = 2
 STANCE = 0
 
 
+@pytest.mark.slow
 def test_readme_cli_recipes_are_answered_every_time(ros_domain, ros_client, tmp_path):
     """The graph idle; then, with the real CLI: topic/action lists, param get and a
     refused param set, drive and jump by topic (``--once -w 2 --keep-alive 1``: the

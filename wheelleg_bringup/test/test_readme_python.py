@@ -26,6 +26,7 @@ def readme_python() -> str:
     return re.search(r"```python\n(.*?)```", section, re.S).group(1)
 
 
+@pytest.mark.slow
 def test_the_readme_python_example_drives_and_jumps(ros_domain, ros_client, tmp_path):
     with IdleGraph(ros_domain, tmp_path) as graph:
         speeds: list[float] = []

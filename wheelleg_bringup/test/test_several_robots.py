@@ -126,6 +126,7 @@ def _start(tmp_path, domain: int, *args: str) -> subprocess.Popen:
                             start_new_session=True)
 
 
+@pytest.mark.slow
 @pytest.mark.dds
 def test_start_sh_runs_two_robots_in_one_world_and_refuses_a_second_graph(ros_domain, tmp_path):
     """start.sh --robots 2: one simulator, a controller per robot, one bag with both

@@ -38,6 +38,7 @@ def test_a_missing_urdf_is_a_configuration_error(ros_domain, tmp_path):
     assert "'urdf'" in result.stderr and "none.urdf" in result.stderr, result.stderr
 
 
+@pytest.mark.slow
 def test_start_sh_runs_a_scaled_robot(ros_domain, tmp_path):
     """start.sh --urdf with a 0.7x copy (lengths x 0.7, masses x 0.7^3, ...): the graph
     derives the robot's values from its robot_description and it stands and drives the

@@ -89,6 +89,7 @@ def _wait_until_gone(pids: list[int], timeout: float) -> list[int]:
     return left
 
 
+@pytest.mark.slow
 def test_start_sh_killed_with_sigkill_leaves_no_node_and_a_closed_bag(ros_domain, tmp_path):
     run = StartRun(tmp_path, ros_domain, "--duration", "100")
     try:
@@ -114,6 +115,7 @@ def test_start_sh_killed_with_sigkill_leaves_no_node_and_a_closed_bag(ros_domain
     print(report.summary())
 
 
+@pytest.mark.slow
 def test_recorder_killed_stops_start_sh_with_an_error(ros_domain, tmp_path):
     run = StartRun(tmp_path, ros_domain, "--duration", "100")
     try:

@@ -109,6 +109,7 @@ def test_progress_node_writes_nothing_off_a_terminal(monkeypatch):
     assert out.getvalue() == ""
 
 
+@pytest.mark.slow
 @pytest.mark.dds
 def test_default_run_on_a_terminal_progress_layout_topics_and_video(ros_domain, tmp_path):
     """One 3 s run of the default graph on a pseudo-terminal:

@@ -387,6 +387,7 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
     assert node.proc.poll() is None
 
 
+@pytest.mark.slow
 def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step(
         launch, ros_client, tmp_path):
     """The graph in lockstep at 1 m/s; the planner killed (SIGKILL) at t ~ 2 s: 0.5 s later

@@ -6,7 +6,7 @@ for the reference of each tick. It decides:
 
 **Which plans are the planner's.** The first plan's publisher is the planner. When the
 node takes each plan with its publisher's GID (rclpy jazzy's message info has none; the
-node takes body_plan through rcl, wheelleg_sim/command_inbox.py), only the planner's GID
+node takes body_plan through rcl, wheelleg_ros/gid_inbox.py), only the planner's GID
 plans; a new endpoint of the planner's node name is the planner restarted once the old
 one is silent or gone (judged again at each graph check until then). Without GIDs, plans
 are told apart by what they say: the planner's contract (wheelleg_msgs/BodyPlan) is that

@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
         text = scale_urdf(args.urdf.read_text(), args.scale, args.torso_mass, args.thigh,
                           args.shank)
     except (OSError, ValueError, ET.ParseError) as exc:
-        print(f"urdf_scaling: {exc}", file=sys.stderr)
+        print(f"scale_urdf: {exc}", file=sys.stderr)
         return 2
     if args.output is None:
         sys.stdout.write(text)

@@ -1,6 +1,6 @@
 """Closed loop: simulator + planner + estimator + whole-body controller in one process
-(in_process_loop.py). Each run is played once per module (cached) and shared by the tests
-that need it; the printed numbers are the measured ones quoted in the docstrings."""
+(in_process_loop.py). Each run is played once per test session (shared_runs.py) and
+shared by the tests that need it; the printed numbers are the measured ones quoted in the docstrings."""
 
 from __future__ import annotations
 
@@ -14,6 +14,8 @@ from wheelleg_common.reference import Phase
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_scenario
 from wheelleg_description.files import urdf_path
+from shared_runs import shared
+
 
 H0 = 0.85  # stand height [m]
 FLIGHT = int(Phase.FLIGHT)
@@ -40,16 +42,20 @@ RUNS = {
 _cache: dict[str, tuple[dict[str, np.ndarray], list]] = {}
 
 
+def _play(name: str):
+    scenario, changes = RUNS[name]
+    loop = InProcessLoop(_controller(**changes))
+    try:
+        trace = loop.run(scenario if scenario is not None else load_scenario())
+    finally:
+        loop.close()
+    return trace.arrays(), trace.events
+
+
 def run(name: str):
-    """(arrays, events) of run ``name``, played once."""
+    """(arrays, events) of run ``name``, played once per session (shared_runs)."""
     if name not in _cache:
-        scenario, changes = RUNS[name]
-        loop = InProcessLoop(_controller(**changes))
-        try:
-            trace = loop.run(scenario if scenario is not None else load_scenario())
-        finally:
-            loop.close()
-        _cache[name] = (trace.arrays(), trace.events)
+        _cache[name] = shared(f"test_closed_loop {name}", lambda: _play(name))
     return _cache[name]
 
 

@@ -183,7 +183,7 @@ def test_robot_check_prints_the_derivation_or_refuses(tmp_path, capsys):
 
 
 def test_scaled_copy_scales_every_quantity():
-    """urdf_scaling at s = 0.7: lengths x s, masses x s^3, wheel inertia x s^5, efforts
+    """scale_urdf at s = 0.7: lengths x s, masses x s^3, wheel inertia x s^5, efforts
     x s^4, velocity limits x s^-1/2."""
     g0, g = RobotModel.from_urdf(URDF), RobotModel.from_urdf(scale_urdf(URDF, 0.7))
     assert g.thigh_length == pytest.approx(0.35) and g.wheel_radius == pytest.approx(0.105)

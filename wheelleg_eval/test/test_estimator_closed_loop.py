@@ -10,6 +10,7 @@ from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
 
 
+
 @pytest.fixture(scope="module")
 def drive_trace():
     """2 s of the in-process loop, driving from rest toward 1 m/s."""

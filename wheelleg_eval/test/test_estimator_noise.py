@@ -1,6 +1,6 @@
 """The whole loop with real sensors and on slippery ground (in-process, paper scenario:
 0 -> 2 m/s, two 0.45 m jumps, 9 s): the estimator's filters against the simulator's
-ground truth. Each run is played once per module and shared."""
+ground truth. Each run is played once per test session and shared (shared_runs.py)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,8 @@ import pytest
 
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig, load_scenario
 from wheelleg_eval.metrics import compute_metrics, series_from_trace
+from shared_runs import shared
+
 
 SEEDS = range(5)
 _cache: dict[tuple, dict] = {}
@@ -18,34 +20,40 @@ _cache: dict[tuple, dict] = {}
 
 def run(model: str = "ideal", seed: int = 0, friction: float | None = None) -> dict:
     """The paper scenario with the IMU ``model``, noise ``seed`` and ground ``friction``:
-    metrics and per-tick (estimate, truth) of slip and speed."""
+    metrics and per-tick (estimate, truth) of slip and speed; played once per test
+    session (shared_runs)."""
     key = (model, seed, friction)
     if key not in _cache:
-        base = LoopConfig.from_files()
-        sim = dataclasses.replace(base.sim, imu_noise_model=model, noise_seed=seed,
-                                  **({} if friction is None else {"ground_friction": friction}))
-        loop = InProcessLoop(dataclasses.replace(base, sim=sim))
-        rows = []
-        scenario = load_scenario()
-        try:
-            trace = loop.run(scenario, on_tick=lambda s, ref, out: rows.append((
-                out.estimate.slip, out.estimate.slip_speed.copy(), out.estimate.contact,
-                s.wheel_slip.copy(), s.wheel_contact_force.copy(), out.estimate.forward_speed)))
-        finally:
-            loop.close()
-        a = trace.arrays()
-        g = loop.robot
-        metrics = compute_metrics(series_from_trace(a, g.torso_mass, 9.81, g.wheel_radius),
-                                  list(scenario.jump_clearances), np.array(g.effort_limits))
-        _cache[key] = dict(
-            metrics=metrics, t=a["t"], pitch=a["pitch"], speed=a["speed"],
-            flag=np.array([r[0] for r in rows]), slip_est=np.array([r[1] for r in rows]),
-            contact=np.array([r[2] for r in rows]), slip_true=np.array([r[3] for r in rows]),
-            load=np.array([r[4] for r in rows]), est_speed=np.array([r[5] for r in rows]),
-            config=base.controller.estimator)
+        _cache[key] = shared(f"test_estimator_noise {key}", lambda: _play(*key))
     return _cache[key]
 
 
+def _play(model: str, seed: int, friction: float | None) -> dict:
+    base = LoopConfig.from_files()
+    sim = dataclasses.replace(base.sim, imu_noise_model=model, noise_seed=seed,
+                              **({} if friction is None else {"ground_friction": friction}))
+    loop = InProcessLoop(dataclasses.replace(base, sim=sim))
+    rows = []
+    scenario = load_scenario()
+    try:
+        trace = loop.run(scenario, on_tick=lambda s, ref, out: rows.append((
+            out.estimate.slip, out.estimate.slip_speed.copy(), out.estimate.contact,
+            s.wheel_slip.copy(), s.wheel_contact_force.copy(), out.estimate.forward_speed)))
+    finally:
+        loop.close()
+    a = trace.arrays()
+    g = loop.robot
+    metrics = compute_metrics(series_from_trace(a, g.torso_mass, 9.81, g.wheel_radius),
+                              list(scenario.jump_clearances), np.array(g.effort_limits))
+    return dict(
+        metrics=metrics, t=a["t"], pitch=a["pitch"], speed=a["speed"],
+        flag=np.array([r[0] for r in rows]), slip_est=np.array([r[1] for r in rows]),
+        contact=np.array([r[2] for r in rows]), slip_true=np.array([r[3] for r in rows]),
+        load=np.array([r[4] for r in rows]), est_speed=np.array([r[5] for r in rows]),
+        config=base.controller.estimator)
+
+
+@pytest.mark.slow
 def test_paper_scenario_survives_the_bmi088_imu():
     """With the BMI088 preset (config/sim.yaml: white noise, per-run turn-on biases of 1 deg/s
     and 20 mg, AHRS orientation) the paper scenario does not fall for seeds 0-4: both

@@ -30,6 +30,7 @@ def scenario_file(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_graph_balances_and_matches_the_in_process_loop(launch, ros_client, scenario_file):
     """Over DDS in lockstep the robot stands at 0.85 m while driving at 0.5 m/s, and its
     ground-truth trajectory equals the in-process loop's (same cores, same order) to

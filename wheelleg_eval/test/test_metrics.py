@@ -1,4 +1,4 @@
-"""Tests of the run metrics (wheelleg_control/metrics.py): what a fallen run reports."""
+"""Tests of the run metrics (wheelleg_eval/metrics.py): what a fallen run reports."""
 
 from __future__ import annotations
 

@@ -19,6 +19,7 @@ from wheelleg_eval.metrics_report import main as metrics_main
 from wheelleg_bag.playback import select_for_robot
 from wheelleg_bag.reader import Bag
 
+
 ROBOT2 = Robot("/robot2", speed=0.7, height_offset=0.01, jump=0.35, fresh=390,
                dropped=tuple(range(100, 110)))
 

@@ -13,6 +13,7 @@ import pytest
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.scaled_run import run_robot
 
+
 _cache: dict[tuple, dict] = {}
 
 

@@ -20,6 +20,7 @@ from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_description.files import urdf_path
 
+
 HEIGHT = 0.85  # torso CoM [m]
 SPEED = 0.5  # forward speed [m/s]
 TICKS = 501  # 0 .. 1.000 s at 500 Hz: 1 s of ground truth

@@ -75,11 +75,14 @@ def test_wheel_bottom_matches_pybullet(roll, pitch, hip, knee) -> None:
         pybullet.disconnect(client)
 
 
-def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01) -> None:
+def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01,
+           joints_late: bool = False) -> None:
     """A synthetic jump at 100 Hz from 0.9 to 3.6 s: in the air from 1.31 to 1.90 s
     (wheel lowest point up to 0.45 m at 1.6 s, legs straight), speed 2.0 vs reference
-    2.0 + 0.05 after touchdown, pitch `tilt` at 1.5 s."""
+    2.0 + 0.05 after touchdown, pitch `tilt` at 1.5 s. joints_late: every joint state
+    arrives after all the statuses (a subscriber behind on joint_states)."""
     g = tracker.legs
+    late = []
     stand = g.torso_height_for_leg_length(g.leg_length)  # torso height, wheels on the ground
     for k in range(90, 361):
         t = k * dt
@@ -87,10 +90,16 @@ def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01) -> None:
         wheel = 0.45 * (1 - ((t - 1.6) / 0.3) ** 2) if airborne else 0.0
         ref = 2.0 + (0.05 if t >= 1.9 else 0.0)
         pitch = tilt if abs(t - 1.5) < 1e-9 else 0.0
-        tracker.on_joints(t, {"left_hip": 0.0, "left_knee": 0.0, "right_hip": 0.0,
-                              "right_knee": 0.0, "left_wheel": 3.0})
+        joints = {"left_hip": 0.0, "left_knee": 0.0, "right_hip": 0.0, "right_knee": 0.0,
+                  "left_wheel": 3.0}
+        if joints_late:
+            late.append((t, joints))
+        else:
+            tracker.on_joints(t, joints)
         tracker.on_status(StatusSample(t, stand + max(wheel, 0.0), 0.0, pitch, not airborne,
                                        not airborne, 2.0, ref))
+    for t, joints in late:
+        tracker.on_joints(t, joints)
 
 
 def test_tracker_measures_a_jump() -> None:
@@ -109,6 +118,14 @@ def test_tracker_measures_a_jump() -> None:
     assert out.max_tilt == pytest.approx(0.02)
     assert out.upright
     assert "landed at 1.900 s" in out.summary() and "apex clearance 0.450 m" in out.summary()
+
+
+def test_tracker_pairs_whatever_arrives_first() -> None:
+    """Joint states that arrive after their statuses (joint_states behind wbc/status)
+    give the same apex clearance: pairs are made when the clearance is read."""
+    tracker = JumpTracker(3, TIMES, CONFIG, legs())
+    flight(tracker, joints_late=True)
+    assert tracker.outcome().apex_clearance == pytest.approx(0.45, abs=1e-9)
 
 
 def test_tracker_not_upright_beyond_the_tilt() -> None:
@@ -184,7 +201,7 @@ def test_tracker_drops_bad_and_stale_input() -> None:
     tracker.on_status(StatusSample(1.5, 0.9, 0, 0, False, False, 2.0, 2.0))
     tracker.on_status(StatusSample(1.4, 0.9, 0, 0, False, False, 2.0, 2.0))
     tracker.on_joints(1.5, {"left_hip": 0.0})
-    assert len(tracker.samples) == 1 and not tracker.clearances
+    assert len(tracker.samples) == 1 and math.isnan(tracker.clearance(tracker.samples[0]))
 
 
 @pytest.mark.parametrize("name", ["landing_window", "upright_tilt", "feedback_period",

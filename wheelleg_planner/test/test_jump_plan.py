@@ -191,7 +191,7 @@ def _wheel_acceleration(plan, t, h=1e-6):
 
 
 def test_leg_factor_from_the_urdf(urdf_robot):
-    """PlannerRobot.from_geometry: kappa = 2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M
+    """RobotModel.leg_momentum_factor: kappa = 2 (m_thigh/4 + 3 m_shank/4 + m_wheel) / M
     = 2 (0.5 + 1.125 + 2.0) / 51.0 = 0.14216."""
     assert urdf_robot.leg_momentum_factor == pytest.approx(7.25 / 51.0, rel=1e-12)
 

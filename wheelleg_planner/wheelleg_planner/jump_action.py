@@ -14,6 +14,7 @@ them. Times are the planner core's [s] (sim time from 0 with use_sim_time).
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -35,8 +36,10 @@ MEASURED_FROM = (
 #: Feedback's phase names: before takeoff, the jump's phases, stance after the buffer.
 PHASE_NAMES = {Phase.TAKEOFF: "takeoff", Phase.FLIGHT: "flight", Phase.BUFFER: "buffer"}
 
-#: A joint state is paired with the wbc/status of the same stamp, else the nearest one
-#: within this [s] (the controller answers every state; its status is every 5th).
+#: A wbc/status is paired with the joint state of the same stamp, else the nearest one
+#: within this [s] (the controller answers every state; its status is every 5th). Pairs
+#: are made when the clearance is read, so the order the two topics arrive in does not
+#: matter.
 PAIR_TOLERANCE = 0.005
 
 #: Without wbc/status after the landing window, the result is given this long [s of the
@@ -171,8 +174,8 @@ class JumpTracker:
     phase: Phase = Phase.STANCE
     landed: bool = False  # the planner published the return to stance
     samples: list[StatusSample] = field(default_factory=list)
-    clearances: dict[int, float] = field(default_factory=dict)  # status index -> wheel bottom
     _joints: dict[int, tuple[float, float, float, float]] = field(default_factory=dict)
+    _joint_stamps: list[int] = field(default_factory=list)  # keys of _joints, sorted [ns]
     cutoff: float = math.inf  # the next jump's takeoff: the landing window ends there [s]
     _last_feedback: float = -math.inf
     _feedback_phase: str = ""
@@ -209,8 +212,10 @@ class JumpTracker:
             self._latest_joints = (t, q)
         if not self.times.takeoff - 0.1 <= t <= self.window_end() + 0.1:
             return
-        self._joints[round(t * 1e9)] = q
-        self._pair_pending()
+        key = round(t * 1e9)
+        if key not in self._joints:
+            bisect.insort(self._joint_stamps, key)
+        self._joints[key] = q
 
     def on_status(self, sample: StatusSample) -> None:
         """A wbc/status (its stamp as ``sample.time``); kept from takeoff to the window's
@@ -228,25 +233,18 @@ class JumpTracker:
         if self.samples and sample.time <= self.samples[-1].time:
             return  # a repeated (stale) status is not a tick
         self.samples.append(sample)
-        self._pair_pending()
 
-    def _pair_pending(self) -> None:
-        """The wheel clearance of the latest statuses (10 at most) that have a joint
-        state nearby and none yet."""
-        if not self._joints:
-            return
-        for index in range(len(self.samples) - 1, max(len(self.samples) - 11, -1), -1):
-            if index in self.clearances:
-                break
-            s = self.samples[index]
-            key = round(s.time * 1e9)
-            q = self._joints.get(key)
-            if q is None:
-                near = min(self._joints, key=lambda k: abs(k - key))
-                if abs(near - key) * 1e-9 > PAIR_TOLERANCE:
-                    continue
-                q = self._joints[near]
-            self.clearances[index] = wheel_clearance(self.legs, s, q)
+    def clearance(self, sample: StatusSample) -> float:
+        """The wheels' lowest point above the ground [m] at a status: with the joint state
+        of its stamp, else the nearest within PAIR_TOLERANCE (NaN if none is)."""
+        key = round(sample.time * 1e9)
+        stamps = self._joint_stamps
+        i = bisect.bisect_left(stamps, key)
+        near = [k for k in stamps[max(i - 1, 0):i + 1] if abs(k - key) * 1e-9 <= PAIR_TOLERANCE]
+        if not near:
+            return math.nan
+        nearest = min(near, key=lambda k: abs(k - key))
+        return wheel_clearance(self.legs, sample, self._joints[nearest])
 
     # -- output -----------------------------------------------------------------------
 
@@ -265,7 +263,7 @@ class JumpTracker:
         self._feedback_phase, self._last_feedback = name, t
         last, clearance = self._latest, math.nan
         if self.samples and last is self.samples[-1]:
-            clearance = self.clearances.get(len(self.samples) - 1, math.nan)
+            clearance = self.clearance(last)
         elif last is not None and self._latest_joints is not None \
                 and abs(self._latest_joints[0] - last.time) <= PAIR_TOLERANCE:
             # before takeoff (or a status the window left out)
@@ -329,7 +327,8 @@ class JumpTracker:
         if not airborne:
             airborne = [i for i, s in enumerate(self.samples)
                         if self.times.liftoff <= s.time <= self.times.touchdown]
-        heights = [self.clearances[i] for i in airborne if i in self.clearances]
+        heights = [h for h in (self.clearance(self.samples[i]) for i in airborne)
+                   if math.isfinite(h)]
         apex = max(heights) if heights else math.nan
         errors = [s.forward_speed - s.reference_speed for s in in_window
                   if math.isfinite(touchdown) and s.time >= touchdown]

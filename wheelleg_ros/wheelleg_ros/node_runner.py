@@ -102,11 +102,8 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
     except ValueError as exc:  # no project parameter file to fall back on
         print(f"{name}: configuration error: {exc}", file=sys.stderr)
         return 2
-    from wheelleg_ros.param_guard import refuse_parameter_changes
-
     try:
-        node = make_node()
-        refuse_parameter_changes(node)  # parameters are read at start: say so on a set
+        node = make_node()  # its parameters are read-only (wheelleg_ros.parameters)
     except ValueError as exc:  # ParameterError is a ValueError
         print(f"{name}: configuration error: {exc}", file=sys.stderr)
         rclpy.try_shutdown()

@@ -365,6 +365,7 @@ def _lockstep_run(launch, ros_client, duration: float, busy: int):
     return ticks, joints, summary
 
 
+@pytest.mark.slow
 def test_lockstep_trajectory_is_the_same_under_load(launch, ros_client):
     """Simulator + controller in lockstep, 1 s of sim time, on a quiet machine and with
     6 busy-loop processes (on this 2-core machine each process then gets ~1/4 of a

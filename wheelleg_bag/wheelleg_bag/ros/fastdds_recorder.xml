@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Fast DDS participant profile of the recorder (wheelleg_bag/recorder_node.py).
+<!-- Fast DDS participant profile of the recorder (wheelleg_bag/ros/recorder_node.py).
      The recorder announces itself every 0.2 s instead of Fast DDS's 3 s, so that a node
      started after it discovers it within a few tenths of a second (measured here: a new
      publisher matched the recorder in <= 0.45 s, against up to 2.5 s with the default),

@@ -31,6 +31,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
@@ -44,10 +45,10 @@ from wheelleg_planner.parameters import planner_for_urdf
 from wheelleg_planner.plan_clock import PlanClock, ReferenceSchedule
 from wheelleg_planner.planner import JumpDecision
 from wheelleg_planner.ros import conversions as convert
-from wheelleg_planner.ros.callback_guard import CallbackGuard
 from wheelleg_planner.ros.planner_params import PlannerNodeConfig
 from wheelleg_planner.session import PlannerSession
 from wheelleg_planner.velocity_command import VelocityAnswer, VelocityOutcome
+from wheelleg_ros.callback_guard import CallbackGuard
 from wheelleg_ros.diagnostics import diagnostic_array
 from wheelleg_ros.input_report import InputReport
 from wheelleg_ros.node_runner import run_node
@@ -94,12 +95,15 @@ class PlannerNode(Node):
         self.create_timer(c.diagnostics.period, guard.wrap("diagnostics", self._publish_diagnostics),
                           clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
         self.goals = GoalBook(c.action)
-        self.measuring: list = []  # the joint_states subscription, while goals are measured
-        # wbc/status (100 Hz) always: a goal's first feedback already carries the newest
-        # estimate (a subscription made then matches too late)
+        # wbc/status (100 Hz) and joint_states (500 Hz) always: a subscription made when a
+        # goal is accepted matches too late under load and misses the take-off; joint_states
+        # stays serialized (raw) and is decoded only while a goal is measured; both keep 1 s
+        # (a planner that lags under load loses no sample of a flight)
         self.create_subscription(WbcStatus, "wbc/status", guard.wrap(
             "wbc/status", lambda msg: self.goals.on_status(convert.status_sample(msg, self.clock))),
             reliable(100))
+        self.create_subscription(JointState, "joint_states", guard.wrap(
+            "joint_states", self._on_joint_states), reliable(500), raw=True)
         self.action_server = ActionServer(
             self, Jump, "jump", execute_callback=self._execute_goal,
             goal_callback=self._on_goal, handle_accepted_callback=self._on_goal_accepted,
@@ -230,8 +234,7 @@ class PlannerNode(Node):
 
     def _on_goal_accepted(self, handle) -> None:
         """Measure the accepted goal's jump from now on, then execute the goal."""
-        if self.goals.accept(handle.request, handle, Future()) is not None:
-            self._measure(True)
+        self.goals.accept(handle.request, handle, Future())
         handle.execute()
 
     async def _execute_goal(self, handle) -> Jump.Result:
@@ -248,16 +251,11 @@ class PlannerNode(Node):
         self.get_logger().warning(CANCEL_REFUSED)
         return CancelResponse.REJECT
 
-    def _measure(self, on: bool) -> None:
-        """Subscribe joint_states (500 Hz, on), or drop it (off)."""
-        if on and not self.measuring:
-            self.measuring = [self.create_subscription(
-                JointState, "joint_states", self.guard.wrap("joint_states", self._on_joint_states),
-                reliable(100))]
-        while not on and self.measuring:
-            self.destroy_subscription(self.measuring.pop())
-
-    def _on_joint_states(self, msg: JointState) -> None:
+    def _on_joint_states(self, raw: bytes) -> None:
+        """A serialized joint_states message: its positions, while a goal is measured."""
+        if not self.goals.measuring:
+            return
+        msg = deserialize_message(raw, JointState)
         positions = convert.joint_positions(msg)
         if positions is not None:
             self.goals.on_joints(self.clock.plan_time(convert.stamp_ns(msg.header.stamp)),
@@ -286,8 +284,6 @@ class PlannerNode(Node):
             goal.handle.abort()
             self.get_logger().warning(result.line)
         goal.waiter.set_result(convert.result_message(result, self.clock))
-        if not self.goals.measuring:
-            self._measure(False)
 
 
 def main(args: list[str] | None = None) -> int:

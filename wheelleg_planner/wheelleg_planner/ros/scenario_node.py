@@ -43,7 +43,7 @@ from wheelleg_common.input_faults import InputFaults
 from wheelleg_common.params import spec
 from wheelleg_common.scenario import Scenario
 from wheelleg_common.settings import shared_field
-from wheelleg_planner.ros.callback_guard import CallbackGuard
+from wheelleg_ros.callback_guard import CallbackGuard
 from wheelleg_ros.diagnostics import diagnostic_array
 from wheelleg_ros.input_report import InputGuardParams, InputReport
 from wheelleg_ros.node_runner import run_node

@@ -1,4 +1,4 @@
-"""Bad input never ends a planner-package node: refused messages counted and logged
+"""Bad input never ends a node: refused messages counted and logged
 (throttled, wheelleg_common.input_faults.InputFaults), callbacks that never raise."""
 
 from __future__ import annotations
