@@ -3,7 +3,7 @@
 <package format="3">
   <name>wheelleg_common</name>
   <version>0.1.0</version>
-  <description>Shared pieces of wheelleg without rclpy: parameter files, robot description parsing, joint names; plus the project's config files.</description>
+  <description>Shared pieces of wheelleg without rclpy: parameter specs and the robot-wide settings, joint names, plans and references, the clock guard, the jerk-limited ramp, scenarios, input faults; plus the project's config files.</description>
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 

@@ -3,7 +3,7 @@
 <package format="3">
   <name>wheelleg_sim</name>
   <version>0.1.0</version>
-  <description>PyBullet world of the wheelleg robot (URDF included) and its simulator node: /clock, joint_states, imu/data, ground_truth/odom, robot_description; torque commands on joint_commands, lockstep or real time.</description>
+  <description>PyBullet world of the wheelleg robot (the URDF of wheelleg_description) and its simulator node: /clock, joint_states, imu/data, ground_truth/odom, robot_description; torque commands on joint_commands, lockstep or real time.</description>
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 
