@@ -58,7 +58,8 @@ def ros_domain(monkeypatch: pytest.MonkeyPatch) -> Iterator[int]:
 
 @pytest.fixture
 def launch(ros_domain: int, tmp_path: Path, request) -> Iterator[Callable[..., object]]:
-    """``launch(module, *ros_args)`` starts a node in the test's domain; stopped at teardown.
+    """``launch(module, *ros_args, nice=0)`` starts a node in the test's domain (at CPU
+    priority ``nice``); stopped at teardown.
 
     On failure, the nodes' output is printed so the reason is in the test report.
     """
@@ -66,9 +67,9 @@ def launch(ros_domain: int, tmp_path: Path, request) -> Iterator[Callable[..., o
 
     started: list[NodeProcess] = []
 
-    def start(module: str, *ros_args: str) -> NodeProcess:
+    def start(module: str, *ros_args: str, nice: int = 0) -> NodeProcess:
         log = tmp_path / f"{module.rsplit('.', 1)[-1]}_{len(started)}.log"
-        node = NodeProcess(module, list(ros_args), log, dict(os.environ))
+        node = NodeProcess(module, list(ros_args), log, dict(os.environ), nice)
         started.append(node)
         return node
 

@@ -33,11 +33,24 @@
     # only the commander's (what is accepted: wheelleg_sim/command_intake.py).
     # false: publishers are not told apart (reported as such).
     attribute_commands: true
-    # Sim seconds per wall second [-], free-running (and lockstep without a commander).
-    # The simulator steps one control period per wall tick of 1 / (control_rate *
-    # real_time_factor) and never steps faster to catch up (a tick missed by more than
-    # a period = an overrun).
+    # Sim seconds per wall second [-]. Free-running: the simulator steps one control
+    # period per wall tick of 1 / (control_rate * real_time_factor) and never steps
+    # faster to catch up (a tick missed by more than a period = an overrun); > 0.
+    # Lockstep: paced at it (a step waits for its wall tick too; late steps are caught
+    # up, a schedule 0.1 s behind is re-anchored); 0 = as fast as the answers come
+    # (scripts/start.sh passes 0 for a scenario run, 1.0 for --idle); without a
+    # commander the simulator steps at it (at 1 if 0). 1.0 here: the node started on
+    # its own runs at real time, as Gazebo does.
     real_time_factor: 1.0
+    # Lockstep: sim time runs at most this far ahead of the sim time that the planner
+    # and the scenario player (the lockstep peers) report they have processed, on
+    # lockstep_progress (std_msgs/Header) [s of sim time]: what they send at a sim time
+    # (a jump command lead_time = 0.2 s ahead, its plan) is then in the graph before
+    # sim time reaches the point it is due at, whatever the machine's load
+    # (wheelleg_sim/lockstep_peers.py). 0.05 s = 5 /clock periods at clock_rate 100 Hz:
+    # a peer that keeps up never holds the world (it sees /clock every 10 ms); well
+    # below the scenario's lead_time. A hung peer is waited for up to lockstep_timeout.
+    peer_lag: 0.05
     # History of joint_states, imu/data, ground_truth/odom, /clock and diagnostics
     # [messages]: a reliable keep-last writer keeps the samples a subscriber has not
     # acknowledged only up to its depth (it never blocks; a stalled reader, e.g. the

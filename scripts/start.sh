@@ -24,6 +24,11 @@ Options:
   --no-flywheel     flywheel pitch control off in flight (paper Fig. 12 comparison)
   --free-running    step on the wall clock, as a robot runs (newest command held for
                     gate.hold_time; late and missing commands reported as deadlines)
+  --real-time-factor X
+                    sim s per wall s (lockstep: paced at X, 0 = as fast as possible;
+                    free-running: X > 0). Default: 0 for a scenario run in lockstep,
+                    1.0 for --idle (a person or another node drives the robot) and
+                    free-running
   --gui             open the PyBullet GUI (needs a display)
   --namespace NS    run every node in namespace NS (topics become NS/joint_states, ...)
   --robots N        N robots side by side in one world (one simulator, one /clock):
@@ -57,10 +62,12 @@ record=true  # --no-record
 robots=""  # --robots N
 idle=false  # --idle
 urdf=""  # --urdf FILE
+rtf=""  # --real-time-factor X
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs a value}"; shift 2 ;;
     --free-running) free=true; shift ;;
+    --real-time-factor) rtf="${2:?--real-time-factor needs a value}"; shift 2 ;;
     --controller) controller="${2:?--controller needs wbc or hold}"; shift 2 ;;
     --no-flywheel) flywheel=false; shift ;;
     --gui) gui=true; shift ;;
@@ -86,6 +93,20 @@ if [ -n "$robots" ]; then
     echo "start.sh: --robots and --namespace: choose one (--robots puts robot k in /robotk)" >&2
     exit 2
   fi
+fi
+
+if [ -n "$rtf" ]; then
+  if ! [[ "$rtf" =~ ^[0-9]+(\.[0-9]*)?$|^\.[0-9]+$ ]]; then
+    echo "start.sh: --real-time-factor needs a number >= 0, not '$rtf'" >&2; exit 2
+  fi
+  [[ "$rtf" == *.* ]] || rtf="$rtf.0"  # a double parameter: 1 -> 1.0
+  [[ "$rtf" == .* ]] && rtf="0$rtf"
+  if $free && [[ "$rtf" =~ ^[0.]+$ ]]; then
+    echo "start.sh: --free-running needs --real-time-factor > 0 (0 = as fast as possible is for lockstep)" >&2
+    exit 2
+  fi
+elif $idle || $free; then rtf=1.0  # someone drives the robot on the wall clock
+else rtf=0.0  # a scenario in lockstep: as fast as possible
 fi
 
 if [ -n "$urdf" ]; then
@@ -140,7 +161,7 @@ if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
 fi
 # Every node gets the shared settings (config/robot.yaml) first, then its own file.
 shared=(--params-file "$root/config/robot.yaml")
-sim_args=("${common[@]}" "${shared[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration")
+sim_args=("${common[@]}" "${shared[@]}" --params-file "$root/config/sim.yaml" -p "duration:=$duration" -p "real_time_factor:=$rtf")
 several && sim_args+=(-p "$(list_param robot_namespaces "${sim_robots[@]}")")
 [ -n "$urdf" ] && sim_args+=(-p "urdf:=$urdf")
 $free && sim_args+=(-p lockstep:=false)
@@ -259,15 +280,16 @@ rec_pid="" ; bag_dir=""
 trap 'cleanup' EXIT
 trap 'echo "[start] interrupted: stopping the nodes" >&2; cleanup; exit 130' INT TERM
 trap 'echo "[start] hangup (SIGHUP): stopping the nodes" >&2 || true; cleanup; exit 129' HUP
-# Nodes off the control loop (planner, scenario player) run at a lower CPU priority
-# (nice 19, the lowest), so that on a busy machine the simulator and the controller get
-# a core when a control period needs one (the planner speaks only when a command comes).
-# The recorder too when free-running (deadlines come first there; it has its
-# subscriptions' depth of slack, and what it loses is counted and reported). In
-# lockstep nothing waits on the wall clock and the recorder runs at normal priority: at
-# nice 19 on a busy machine (load 4 on 2 cores) its DDS threads starved for 0.2 s at a
-# time, and the simulator's writers (history 100) overwrote 142 ticks it never got.
-background=(nice -n 19)
+# Priorities. In lockstep every node runs at normal priority: the planner and the
+# scenario player are lockstep peers (the simulator runs at most peer_lag ahead of
+# them), and at nice 19 on a busy machine they starved and held the whole run back;
+# the recorder at nice 19 starved too (its DDS threads for 0.2 s at a time: the
+# simulator's writers overwrote ticks it never got). Free-running, deadlines come
+# first: the nodes off the control loop (planner, scenario player, recorder) run at
+# nice 19 (the lowest), so that the simulator and the controller get a core when a
+# period needs one (the recorder has its subscriptions' depth of slack; what it loses
+# is counted and reported).
+if $free; then background=(nice -n 19); else background=(); fi
 if $free; then rec_priority=(nice -n 19); else rec_priority=(); fi
 # A node is started (in the background: "hup_ignored ... &") with SIGHUP ignored: a closed
 # terminal or a dropped ssh session reaches this script, which stops the nodes in order

@@ -105,6 +105,7 @@ def test_the_nodes_have_their_usual_executable_names():
         "wheelleg_control": {"controller_node", "joint_hold_node"},
         "wheelleg_bag": {"recorder_node", "player_node"},
         "wheelleg_eval": {"bag", "metrics_report", "robot_check"},
+        "wheelleg_bringup": {"wheelleg_container"},
     }
     for package, names in expected.items():
         assert names <= set(console_scripts(package)), package

@@ -21,7 +21,11 @@
   <test_depend>wheelleg_description</test_depend>
   <test_depend>wheelleg_eval</test_depend>
   <test_depend>wheelleg_testing</test_depend>
+  <test_depend>builtin_interfaces</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
+  <test_depend>nav_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
+  <test_depend>std_msgs</test_depend>
   <test_depend>tf2_msgs</test_depend>
   <test_depend>python3-numpy</test_depend>
   <test_depend>python3-pybullet</test_depend>

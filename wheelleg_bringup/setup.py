@@ -14,9 +14,14 @@ setup(
         ("share/" + package_name + "/launch", sorted(glob("launch/*.launch.py"))),
     ],
     install_requires=["setuptools"],
+    entry_points={
+        "console_scripts": [
+            "wheelleg_container = wheelleg_bringup.container:main",
+        ],
+    },
     zip_safe=True,
     maintainer="wheelleg developers",
     maintainer_email="dev@wheelleg.invalid",
-    description="Launch files of the wheelleg graph (full ROS 2 Jazzy install).",
+    description="Launch files and the node container of the wheelleg graph.",
     license="Apache-2.0",
 )

@@ -19,6 +19,7 @@
   <exec_depend>python3-pybullet</exec_depend>
   <!-- mcap, mcap-ros2-support, rosbags, imageio have no rosdep keys: pip (requirements.txt). -->
   <test_depend>wheelleg_testing</test_depend>
+  <test_depend>wheelleg_msgs</test_depend>
   <test_depend>nav_msgs</test_depend>
   <test_depend>rclpy</test_depend>
   <test_depend>python3-pytest</test_depend>

@@ -12,8 +12,8 @@ true), ``record`` (false) and ``bag`` (the recorder's output folder; default
 config/recorder.yaml's). Parameters: the project's files (config/*.yaml, installed in
 share/wheelleg_common/config); the simulator's ``duration`` is 0 (until stopped).
 
-Order: the recorder first (if any), the rest once it says "ready: recording"; the planner
-at nice 19. The launch ends when the simulator, the controller or the recorder ends.
+Order: the recorder first (if any), the rest once it says "ready: recording"; all at
+normal priority (the planner is a lockstep peer). The launch ends when the simulator, the controller or the recorder ends.
 What it does NOT do, and scripts/start.sh does (use start.sh for reproducible, recorded
 runs): hold the simulator until the recorder has matched the controller (the bag may
 miss the first commands), stop the nodes in order with a SIGKILL deadline naming the
@@ -33,7 +33,6 @@ from wheelleg_bringup.project import (after_log_line, is_true, params_file, proj
                                       shared_params_file,
                                       shared_params_file)
 
-BACKGROUND = "nice -n 19"  # nodes off the control loop (scripts/start.sh)
 
 
 def _graph(context, *_args, **_kwargs):
@@ -49,7 +48,7 @@ def _graph(context, *_args, **_kwargs):
         parameters=[shared_params_file(), params_file("simulator"), {"duration": 0.0}])
     planner = Node(
         package="wheelleg_planner", executable="planner_node", name="planner",
-        namespace=namespace, output="screen", prefix=BACKGROUND,
+        namespace=namespace, output="screen",
         parameters=[shared_params_file(), params_file("planner"), {"use_sim_time": use_sim_time}])
     controller = Node(
         package="wheelleg_control", executable="controller_node", name="controller",

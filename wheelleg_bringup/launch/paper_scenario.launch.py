@@ -8,7 +8,8 @@ simulator, planner, controller, scenario player and (``record:=true``) the recor
 Arguments: ``namespace`` (of every node, "" = none), ``use_sim_time`` (the planner's,
 true; the controller and the scenario player work from stamps and /clock without it, as
 in scripts/start.sh), ``duration`` (sim time [s] after which the simulator ends the run;
-default the scenario's), ``record`` (true) and ``bag`` (the recorder's output folder,
+default the scenario's), ``real_time_factor`` (the simulator's pace, sim s per wall s;
+0 = as fast as possible, the default of a scenario run), ``record`` (true) and ``bag`` (the recorder's output folder,
 strftime codes allowed; default config/recorder.yaml's, relative to the working
 directory). Parameters: the project's files (config/*.yaml, installed in
 share/wheelleg_common/config), with only these arguments on top.
@@ -17,8 +18,8 @@ Order, as scripts/start.sh: the recorder first; the planner, the simulator (lock
 waits for the first command) and the scenario player once the recorder says "ready:
 recording"; the controller (whose first command starts sim time) once the scenario
 player says "ready: planner matched", so that the first commands reach the planner in
-time. The planner and the scenario player run at nice 19 (off the control loop). The
-launch ends when the simulator reaches ``duration`` (or the controller or the recorder
+time. All at normal priority (the planner and the scenario player are lockstep peers:
+the simulator waits for them when they lag). The launch ends when the simulator reaches ``duration`` (or the controller or the recorder
 ends): every node gets SIGINT and the recorder closes its bag.
 
 What this launch file does NOT do, and scripts/start.sh does (use start.sh for
@@ -48,7 +49,6 @@ from wheelleg_bringup.project import (after_log_line, is_true, params_file, proj
                                       shared_params_file,
                                       scenario_duration)
 
-BACKGROUND = "nice -n 19"  # nodes off the control loop (scripts/start.sh)
 
 
 def _graph(context, *_args, **_kwargs):
@@ -56,20 +56,22 @@ def _graph(context, *_args, **_kwargs):
     namespace = LaunchConfiguration("namespace").perform(context)
     use_sim_time = is_true(LaunchConfiguration("use_sim_time").perform(context))
     duration = float(LaunchConfiguration("duration").perform(context))
+    rtf = float(LaunchConfiguration("real_time_factor").perform(context))
     record = is_true(LaunchConfiguration("record").perform(context))
     bag = LaunchConfiguration("bag").perform(context)
 
     simulator = Node(
         package="wheelleg_sim", executable="sim_node", name="simulator",
         namespace=namespace, output="screen",
-        parameters=[shared_params_file(), params_file("simulator"), {"duration": duration}])
+        parameters=[shared_params_file(), params_file("simulator"),
+                    {"duration": duration, "real_time_factor": rtf}])
     planner = Node(
         package="wheelleg_planner", executable="planner_node", name="planner",
-        namespace=namespace, output="screen", prefix=BACKGROUND,
+        namespace=namespace, output="screen",
         parameters=[shared_params_file(), params_file("planner"), {"use_sim_time": use_sim_time}])
     scenario = Node(
         package="wheelleg_planner", executable="scenario_node", name="scenario",
-        namespace=namespace, output="screen", prefix=BACKGROUND,
+        namespace=namespace, output="screen",
         parameters=[shared_params_file(), params_file("scenario")])
     controller = Node(
         package="wheelleg_control", executable="controller_node", name="controller",
@@ -106,6 +108,8 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("duration", default_value=str(scenario_duration()),
                               description="sim time [s] after which the run ends "
                                           "(config/scenario.yaml's scenario.duration)"),
+        DeclareLaunchArgument("real_time_factor", default_value="0.0",
+                              description="sim s per wall s (0 = as fast as possible)"),
         DeclareLaunchArgument("record", default_value="true",
                               description="record every topic to a bag (wheelleg_bag)"),
         DeclareLaunchArgument("bag", default_value=str(project_value("recorder", "output")),

@@ -390,7 +390,9 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
 @pytest.mark.slow
 def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step(
         launch, ros_client, tmp_path):
-    """The graph in lockstep at 1 m/s; the planner killed (SIGKILL) at t ~ 2 s: 0.5 s later
+    """The graph in lockstep at 1 m/s; the planner killed (SIGKILL) at t ~ 2 s: sim time
+    stands still while the simulator waits for the dead peer (its endpoint lingers in the
+    graph) up to lockstep_timeout (5 s), then goes on without it; 0.5 s of sim time later
     the controller stops the robot itself (ERROR: speed reference down to 0 within the
     planner's 0.8 m/s^2 / 1.6 m/s^3), the robot stays up; the planner restarted and told
     0.5 m/s: the controller follows it again, with no step in the speed, height or yaw
@@ -426,7 +428,7 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
     planner.proc.send_signal(signal.SIGKILL)
     killed_at = sim_t()
     ros_client.spin_until(lambda: rig.status[-1].level == rig.WbcStatus.LEVEL_ERROR
-                          and "controlled stop" in rig.status[-1].message, 10.0,
+                          and "controlled stop" in rig.status[-1].message, 20.0,
                           "the controlled stop")
     stop_seen = sim_t()
     assert "[ERROR]" in controller.output() and "planner silent" in controller.output()

@@ -151,6 +151,83 @@ def run_node(make_node: Callable[[], N], name: str, description: str,
     return 0
 
 
+def run_composed(labels: list[str], makers: list[Callable[[], object]],
+                 args: list[str]) -> int:
+    """Several nodes in one process, on one EventsExecutor in this thread (a container):
+    rclpy initialised with ``args`` (ROS arguments for every node), the nodes made by
+    ``makers`` in order (``labels`` name them in the log). A node with ``compose`` and
+    ``run`` (the simulator's main loop) drives the executor until its run ends;
+    otherwise the executor spins until a signal, or until every node that can finish
+    (a ``finished`` attribute) has. Exit codes as :func:`run_node`; 1 also if an
+    exception escaped a callback (the line names the container's nodes)."""
+    stop = _install_signal_handlers(interrupt_first=False)
+    watch_parent()
+    if parent_gone():
+        print("container: the process that started it has ended: not starting",
+              file=sys.stderr)
+        return 1
+
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+    from rclpy.logging import get_logger
+    from rclpy.signals import SignalHandlerOptions
+
+    rclpy.init(args=["container", "--ros-args", *args] if args else ["container"],
+               signal_handler_options=SignalHandlerOptions.NO)
+    nodes: list = []
+    try:
+        for label, make in zip(labels, makers):
+            nodes.append(make())
+    except ValueError as exc:  # ParameterError is a ValueError
+        print(f"container: {label}: configuration error: {exc}", file=sys.stderr)
+        for node in nodes:
+            node.destroy_node()
+        rclpy.try_shutdown()
+        return 2
+    gc.collect()
+    gc.freeze()  # as run_node: the start-up heap out of the cyclic collector's reach
+    executor = EventsExecutor()
+    for node in nodes:
+        executor.add_node(node)
+    driver = next((n for n in nodes if hasattr(n, "compose") and hasattr(n, "run")), None)
+    finite = [n for n in nodes if hasattr(n, "finished")]
+    log = get_logger("container")
+    log.info(f"{len(nodes)} nodes in one process, one executor: "
+             + ", ".join(n.get_fully_qualified_name() for n in nodes))
+    status = 0
+    try:
+        if driver is not None:
+            driver.compose(executor)
+            driver.install_signal_handlers()
+            try:
+                driver.run()
+            finally:
+                driver.finish()
+        else:
+            while not stop and rclpy.ok() and not (
+                    finite and len(finite) == len(nodes) and all(n.finished for n in finite)):
+                executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception as exc:  # noqa: BLE001 - a node's callback raised: all of us end
+        log.error(f"{type(exc).__name__} in a callback: {exc}; the container ends with "
+                  f"its nodes {', '.join(n.get_fully_qualified_name() for n in nodes)}")
+        status = 1
+    finally:
+        executor.shutdown()
+        for node in nodes:
+            _wait_for_acks(node, ACK_WAIT / len(nodes))
+        for node in reversed(nodes):
+            node.destroy_node()
+        rclpy.try_shutdown()
+        del nodes, driver, finite, executor
+        gc.unfreeze()
+        gc.collect()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return status
+
+
 def init_rclpy(name: str, args: list[str] | None = None, **init_kwargs: object) -> None:
     """``rclpy.init`` for the node ``name`` with its command line (``sys.argv`` if
     ``args`` is None, else ``args`` without a program name), where a command line with no

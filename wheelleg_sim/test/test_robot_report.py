@@ -29,6 +29,7 @@ KEYS = [
     "window_command_age_median", "window_command_age_max", "window_real_time_factor",
     "warn_ratio", "error_ratio", "clock_rate", "robots", "command_source", "held_since",
     "safe_since", "safe_stretches", "answer_wait_max", "lockstep_timeout",
+    "real_time_factor_target",
     "joint_commands_publishers", "publishers", "commander", "commands_attributable",
     "commands_foreign", "commands_stale", "clamped_commands", "commands_applied",
     "commands_held", "safe_commands", "commands_rejected", "last_problem",

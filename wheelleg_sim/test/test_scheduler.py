@@ -20,6 +20,10 @@ ZERO = [0.0] * 6
 
 
 def robots_and_scheduler(config, n: int = 1, **changes):
+    """``n`` robots and the scheduler of ``config`` with ``changes``; lockstep unpaced
+    (real_time_factor 0) unless the changes say otherwise."""
+    if changes.get("lockstep", True):
+        changes.setdefault("real_time_factor", 0.0)
     config = dataclasses.replace(config, **changes)
     robots = [CommandIntake(config, f"robot{k}/joint_commands", True, LIMITS,
                             f"/robot{k}") for k in range(n)]
@@ -178,3 +182,99 @@ def test_clock_goes_out_at_clock_rate_and_with_the_start_state(node_config, cloc
             sent.append(sched.now_ns // 1_000_000)
         sched.step_ends()
     assert sent == expected
+
+
+def peer_scheduler(node_config, **changes):
+    """One robot, lockstep, with the planner as a peer in the graph (peer_lag 0.05 s) that
+    has reported the start (sim time 0)."""
+    robots, sched = robots_and_scheduler(node_config, **changes)
+    sched.peers.graph_seen(0, ["/planner"])
+    sched.peers.heard(0, "/planner", 0, 0)
+    sched.begin(0.0)
+    answer(robots[0], sched)
+    return robots[0], sched
+
+
+def test_lockstep_runs_at_most_peer_lag_ahead_of_a_peer(node_config):
+    """Sim time may run peer_lag (0.05 s = 25 periods) ahead of the planner's progress,
+    no further: then the step waits for its next report (bounded by lockstep_timeout)."""
+    robot, sched = peer_scheduler(node_config)
+    lag_periods = round(node_config.peer_lag * node_config.control_rate)
+    wall = 0.0
+    for _ in range(lag_periods):
+        assert sched.next(wall) == Step()
+        step(sched, wall)
+        answer(robot, sched, wall)
+        wall += 0.001
+    action = sched.next(wall)
+    assert waits(action, wall - 0.001 + node_config.lockstep_timeout), action
+    sched.peers.heard(0, "/planner", 0, 10_000_000)  # it handled /clock 0.01 s
+    assert sched.next(wall) == Step()
+
+
+def test_a_peer_that_holds_the_world_for_lockstep_timeout_goes_silent(node_config):
+    # /clock every period, peer_lag one period: every step needs the peer's report
+    robot, sched = peer_scheduler(node_config, peer_lag=0.002, clock_rate=0.0)
+    timeout = node_config.lockstep_timeout
+    assert sched.next(0.0) == Step(), "to one period: as far as a peer at 0 lets it"
+    step(sched, 0.0)
+    answer(robot, sched, 0.0)
+    stall = sched.next(STALL_REPORT)
+    assert isinstance(stall, Wait) and "waiting 1.0 s" in stall.notices[0].text
+    assert sched.next(STALL_REPORT + 0.1).notices == (), "the stall is reported once"
+    late = sched.next(timeout)
+    assert isinstance(late, Step) and late.notices[0].remember
+    assert "/planner reported no progress past 0.000 s" in late.notices[0].text, late
+    step(sched, timeout)
+    answer(robot, sched, timeout)
+    assert sched.next(timeout) == Step(), "silent: it holds nothing"
+    assert sched.peers.waits == 1 and sched.peers.wait_max == pytest.approx(timeout)
+
+
+def test_paced_lockstep_steps_on_wall_ticks_and_catches_up_a_late_one(node_config):
+    """real_time_factor 1: one step per 2 ms of wall time; an answer 1 ms late is caught
+    up (the average holds), a schedule more than MAX_BEHIND behind is re-anchored."""
+    robots, sched = robots_and_scheduler(node_config, real_time_factor=1.0)
+    (robot,) = robots
+    period = node_config.wall_period
+    sched.begin(0.0)
+    answer(robot, sched)
+    assert sched.next(0.0) == Step()
+    step(sched, 0.0)
+    answer(robot, sched, 0.0005)
+    assert waits(sched.next(0.0005), period), "waits for its tick"
+    step(sched, period + 0.001)  # stepped 1 ms late
+    answer(robot, sched, period + 0.0012)
+    assert waits(sched.next(period + 0.0012), 2 * period), "on the schedule: caught up"
+    step(sched, 2 * period + 0.5)  # a stall of 0.5 s
+    answer(robot, sched, 2 * period + 0.5)
+    assert waits(sched.next(2 * period + 0.5), 3 * period + 0.5), "re-anchored, no burst"
+
+
+def test_lockstep_unpaced_steps_as_fast_as_the_answers_come(node_config):
+    robots, sched = robots_and_scheduler(node_config, real_time_factor=0.0)
+    sched.begin(0.0)
+    for k in range(5):
+        answer(robots[0], sched, 1e-6 * k)
+        assert sched.next(1e-6 * k) == Step()
+        step(sched, 1e-6 * k)
+
+
+def test_lockstep_sim_time_starts_once_every_peer_in_the_graph_reported(node_config):
+    """Every robot has commanded, but the scenario player (in the graph) has not reported:
+    sim time waits, /clock alone goes out every start_state_period, a WARN after
+    STALL_REPORT; its first report starts sim time."""
+    robots, sched = robots_and_scheduler(node_config)
+    sched.peers.graph_seen(0, ["/scenario"])
+    period = node_config.start_state_period
+    sched.begin(0.0)
+    answer(robots[0], sched)
+    first = sched.next(0.0)
+    assert isinstance(first, Wait) and not sched.started and first.republish == ()
+    assert not first.clock, "the start state just went out"
+    assert sched.next(period).clock, "/clock again"
+    stall = sched.next(STALL_REPORT + period)
+    assert "/scenario" in stall.notices[0].text
+    assert sched.next(STALL_REPORT + 1.5 * period).notices == (), "said once"
+    sched.peers.heard(0, "/scenario", 0, 0)
+    assert sched.next(2.0) == Step() and sched.started

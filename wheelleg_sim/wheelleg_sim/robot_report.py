@@ -218,6 +218,8 @@ class RobotReport:
             # Lockstep: the longest wait for an answer and the time-out [s wall].
             "answer_wait_max": f"{r.answer_wait_max:.3f}",
             "lockstep_timeout": f"{c.lockstep_timeout:g}",
+            # The pace asked for (real_time_factor; 0 = lockstep as fast as possible).
+            "real_time_factor_target": f"{c.real_time_factor:g}",
             # One commander: the publishers of joint_commands and the claimed one.
             **r.commander.values(),
             # Refused commands: per "<topic> <kind>" (stamp, size, names, non-finite,

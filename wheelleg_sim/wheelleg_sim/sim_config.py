@@ -6,6 +6,7 @@ description (the latched JSON of ``/world_description``)."""
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 
 from wheelleg_common.params import flat_values, spec, unchecked
@@ -49,8 +50,13 @@ class SimNodeConfig:
         "take each command with its publisher's GID and apply only the commander's "
         "(false: publishers are not told apart)")
     real_time_factor: float = spec(
-        "sim seconds per wall second: free-running, and lockstep without a commander",
+        "sim seconds per wall second: free-running (> 0); lockstep paced at it, 0 = as fast "
+        "as the answers come (without a commander: at it, 1 if 0)",
         "s of sim time per s of wall time", low=0.0)
+    peer_lag: float = spec(
+        "lockstep: how far sim time may run ahead of the progress the planner and the "
+        "scenario player report on lockstep_progress (below their lead time)",
+        "s of sim time", low=0.0)
     publisher_depth: int = spec(
         "history of the state, /clock and diagnostics publishers", "messages", low=1)
     clock_rate: float = spec(
@@ -92,12 +98,23 @@ class SimNodeConfig:
                 raise ValueError(f"{name} must be > 0 s, got {getattr(self, name)}")
         if not self.publisher_depth >= 1:
             raise ValueError(f"publisher_depth must be >= 1, got {self.publisher_depth}")
-        if not self.real_time_factor > 0:
-            raise ValueError(f"real_time_factor must be > 0, got {self.real_time_factor}")
+        if not self.real_time_factor >= 0:
+            raise ValueError(f"real_time_factor must be >= 0, got {self.real_time_factor}")
+        if not self.lockstep and not self.real_time_factor > 0:
+            raise ValueError("free-running needs real_time_factor > 0 (0 = as fast as "
+                             "possible is for lockstep)")
         if not self.clock_rate >= 0:
             raise ValueError(f"clock_rate must be >= 0 Hz, got {self.clock_rate}")
         if not self.duration >= 0:
             raise ValueError(f"duration must be >= 0 s, got {self.duration}")
+        if not math.isfinite(self.peer_lag):
+            raise ValueError(f"peer_lag must be a finite time [s], got {self.peer_lag}")
+        clock_period = (self.clock_period_ns or self.period_ns) * 1e-9
+        if self.peer_lag < clock_period - 1e-12:
+            raise ValueError(
+                f"peer_lag {self.peer_lag:g} s must be at least the /clock period "
+                f"{clock_period:g} s: a peer reports the last /clock it saw, and sim time "
+                "could never get ahead of it by less")
         check_robot_namespaces(self.robot_namespaces)
 
     @property
@@ -138,8 +155,21 @@ class SimNodeConfig:
 
     @property
     def wall_period(self) -> float:
-        """Wall time of one control period at real_time_factor [s]."""
-        return 1.0 / (self.control_rate * self.real_time_factor)
+        """Wall time of one control period at real_time_factor [s]; 0 with 0 (lockstep as
+        fast as possible)."""
+        rtf = self.real_time_factor
+        return 1.0 / (self.control_rate * rtf) if rtf > 0 else 0.0
+
+    @property
+    def idle_wall_period(self) -> float:
+        """Lockstep without a commander: the wall time of one period [s] (at
+        real_time_factor, at real time if that is 0)."""
+        return 1.0 / (self.control_rate * (self.real_time_factor or 1.0))
+
+    @property
+    def peer_lag_ns(self) -> int:
+        """peer_lag [ns]."""
+        return round(self.peer_lag * 1e9)
 
     @property
     def mode(self) -> str:

@@ -5,6 +5,7 @@ Used by the repository's conftest.py fixtures; imports rclpy only when a client 
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import time
@@ -15,9 +16,11 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 class NodeProcess:
-    """A node started with ``python -m <module> --ros-args ...``; output kept in a file."""
+    """A node started with ``python -m <module> --ros-args ...``; output kept in a file;
+    ``nice``: its CPU priority (start.sh runs the planner and the scenario player at 19)."""
 
-    def __init__(self, module: str, ros_args: list[str], log_path: Path, env: dict[str, str]):
+    def __init__(self, module: str, ros_args: list[str], log_path: Path, env: dict[str, str],
+                 nice: int = 0):
         self.module = module
         self.log_path = log_path
         self._log = open(log_path, "w")
@@ -27,6 +30,7 @@ class NodeProcess:
             stderr=subprocess.STDOUT,
             env=env,
             cwd=REPO,
+            preexec_fn=(lambda: os.nice(nice)) if nice else None,
         )
 
     def output(self) -> str:

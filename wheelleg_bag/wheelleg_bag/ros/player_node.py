@@ -69,8 +69,8 @@ time. Parameters (config/player.yaml):
 class PlayerNode(Node):
     """Publishes recorded messages when :mod:`wheelleg_bag.playback`'s schedules say."""
 
-    def __init__(self) -> None:
-        super().__init__("player")
+    def __init__(self, **node_options: object) -> None:
+        super().__init__("player", **node_options)  # options: a container's cli_args
         self.config = declare_config(self, PlayerConfig, "player parameters")
         self.bag = Bag(self.config.bag)
         try:

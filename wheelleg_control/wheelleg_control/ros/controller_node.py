@@ -97,8 +97,8 @@ LATCHED = qos.transient_local(1)
 class ControllerNode(Node):
     """ROS glue around :class:`ControllerSession` (its :class:`SessionOutputs`)."""
 
-    def __init__(self) -> None:
-        super().__init__("controller")
+    def __init__(self, **node_options: object) -> None:
+        super().__init__("controller", **node_options)  # options: a container's cli_args
         self.config = declare_config(self, ControllerNodeConfig, "controller parameters")
         c = self.config
         depth = qos.reliable(c.publisher_depth)

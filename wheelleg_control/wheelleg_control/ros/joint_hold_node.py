@@ -23,8 +23,8 @@ from wheelleg_ros.parameters import declare_config
 class JointHoldNode(Node):
     """ROS glue around :class:`JointHoldSession`."""
 
-    def __init__(self) -> None:
-        super().__init__("joint_hold")
+    def __init__(self, **node_options: object) -> None:
+        super().__init__("joint_hold", **node_options)  # options: a container's cli_args
         self.config = declare_config(self, JointHoldConfig, "joint_hold parameters")
         self.session = JointHoldSession(self.config)
         self.pub = self.create_publisher(JointState, "joint_commands", qos.reliable(10))

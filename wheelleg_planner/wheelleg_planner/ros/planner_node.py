@@ -5,8 +5,9 @@ or TwistStamped with ``cmd_vel_stamped``) and ``robot_description`` (the URDF pl
 for). Publishes ``body_plan`` (wheelleg_msgs/BodyPlan, transient local: the references as
 piecewise cubics, whenever a command changes them), ``body_reference`` (the plan sampled
 at ``reference_rate``, for people and plots), ``jump_status`` (every accepted or rejected
-command, each phase change once the clock has passed it) and ``diagnostics`` (status
-``planner``: refused inputs and counts). Commands take effect ``command_lead`` s after
+command, each phase change once the clock has passed it), ``diagnostics`` (status
+``planner``: refused inputs and counts) and, on sim time, ``lockstep_progress`` (the
+/clock tick handled: a lockstep simulator runs at most ``peer_lag`` ahead of it). Commands take effect ``command_lead`` s after
 the clock (the latest ``/clock`` with ``use_sim_time``), a jump stamped ahead at its
 stamp; bad input is refused, never fatal. The rules: wheelleg_planner.session.
 
@@ -51,6 +52,7 @@ from wheelleg_planner.velocity_command import VelocityAnswer, VelocityOutcome
 from wheelleg_ros.callback_guard import CallbackGuard
 from wheelleg_ros.diagnostics import diagnostic_array
 from wheelleg_ros.input_report import InputReport
+from wheelleg_ros.lockstep_progress import ProgressReporter
 from wheelleg_ros.node_runner import run_node
 from wheelleg_ros.parameters import declare_config
 from wheelleg_ros.plan_message import plan_to_message, reference_message
@@ -61,8 +63,8 @@ from wheelleg_ros.sim_clock import SimClock
 class PlannerNode(Node):
     """ROS glue around :class:`wheelleg_planner.session.PlannerSession`."""
 
-    def __init__(self) -> None:
-        super().__init__("planner")
+    def __init__(self, **node_options: object) -> None:
+        super().__init__("planner", **node_options)  # options: a container's cli_args
         c = self.config = declare_config(self, PlannerNodeConfig, "planner parameters")
         self.faults = InputFaults()  # refused inputs: counted, logged throttled
         self.guard = guard = CallbackGuard(self.get_logger(), self.faults)
@@ -72,6 +74,8 @@ class PlannerNode(Node):
                                   on_time=guard.wrap("/clock", self._on_clock), qos=reliable(10),
                                   on_resync=guard.wrap("/clock", self._on_resync))
         self.sim_time = sim = self.sim_clock.enabled
+        # a lockstep peer: the simulator runs at most peer_lag ahead of the ticks handled
+        self.progress = ProgressReporter(self) if sim else None
         # Plan times are seconds from an origin: 0 on sim time, the start on wall time.
         self.clock = PlanClock(sim, 0 if sim else self._wall_ns(), c.command_lead, self._wall_ns)
         self.session = PlannerSession(
@@ -151,6 +155,7 @@ class PlannerNode(Node):
         self.clock_wall = time.monotonic()
         if self.clock.on_clock(t_ns):
             self._tick(t_ns)
+        self.progress.report(self.clock.clock_ns)
 
     def _on_resync(self, old_ns: int, new_ns: int) -> None:
         """/clock followed to a timeline of its own: back, the plan starts again."""

@@ -11,6 +11,11 @@ node logs "ready: planner matched, clock at T s" then, so that a launcher can st
 controller (and with it sim time) after it. Exits once the scenario's duration has
 passed.
 
+A lockstep peer: after each /clock tick, once ready, it reports on ``lockstep_progress``
+that every command due by then (jumps: by then + lead_time) is out, and "done" at its
+exit; a lockstep simulator runs at most ``peer_lag`` ahead of it (before it is ready,
+not beyond ``peer_lag``), so that the commands are on time whatever the load.
+
 /clock is read (without ``use_sim_time``: the player needs no ROS clock) through
 ``wheelleg_ros.sim_clock.SimClock``: a malformed stamp, a jump of more than
 ``max_clock_jump`` or a step back is refused, counted and logged (throttled), and the
@@ -46,6 +51,7 @@ from wheelleg_common.settings import shared_field
 from wheelleg_ros.callback_guard import CallbackGuard
 from wheelleg_ros.diagnostics import diagnostic_array
 from wheelleg_ros.input_report import InputGuardParams, InputReport
+from wheelleg_ros.lockstep_progress import ProgressReporter
 from wheelleg_ros.node_runner import run_node
 from wheelleg_ros.parameters import declare_config
 from wheelleg_ros.qos import reliable, transient_local
@@ -72,8 +78,8 @@ class ScenarioNodeConfig(InputGuardParams):
 class ScenarioNode(Node):
     """Publishes the scenario's commands as sim time passes."""
 
-    def __init__(self) -> None:
-        super().__init__("scenario")
+    def __init__(self, **node_options: object) -> None:
+        super().__init__("scenario", **node_options)  # options: a container's cli_args
         self.config = declare_config(self, ScenarioNodeConfig, "scenario parameters")
         self.events = self.config.scenario.events()
         self.next = 0
@@ -88,6 +94,7 @@ class ScenarioNode(Node):
         self.pub_twist = self.create_publisher(Twist, "cmd_vel", reliable(10))
         self.pub_jump = self.create_publisher(JumpCommand, "jump_command", reliable(10))
         self.pub_diagnostics = self.create_publisher(DiagnosticArray, "diagnostics", reliable(10))
+        self.progress = ProgressReporter(self)  # a lockstep peer (see the module docstring)
         guard = self.guard.wrap
         self.sim_clock = SimClock(self, self.config.sim_clock, self.faults,
                                   on_time=guard("/clock", self._on_clock), qos=reliable(10),
@@ -152,11 +159,13 @@ class ScenarioNode(Node):
                 self.get_logger().info(f"t={now:.3f} s: jump H_pt {value:g} m due at {due:g} s")
         if now < self.config.scenario.duration:
             self.before_end = True
+            self.progress.report(t_ns)  # every command due by now + lead_time is out
         elif self.before_end:  # reached from before the end, not one far-future tick
             self.finished = True
             self.get_logger().info(f"t={now:.3f} s: the scenario's end: exiting")
             self._publish_diagnostics()  # the totals, for the recorder and other readers
             self.pub_diagnostics.wait_for_all_acked(Duration(seconds=0.5))
+            self.progress.done()
 
     def _publish_diagnostics(self) -> None:
         not_ready = None

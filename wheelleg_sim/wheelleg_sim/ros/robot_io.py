@@ -3,6 +3,10 @@
 accepted, which command each period gets) and :class:`wheelleg_sim.robot_report.RobotReport`
 (what its diagnostics say).
 
+It also takes the robot's ``lockstep_progress`` (std_msgs/Header: the sim time the
+robot's planner and scenario player have processed) into the simulator's
+:class:`wheelleg_sim.lockstep_peers.PeerBarrier`.
+
 A simulator node hosts one :class:`RobotIO` per robot of its world. Topic names are
 ``<namespace>/joint_states`` etc., relative to the node's namespace: with the namespace
 "" (one robot) exactly the names of a single-robot graph, so that ``--namespace`` (or
@@ -23,9 +27,10 @@ from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import String
+from std_msgs.msg import Header, String
 
 from wheelleg_common.joints import JOINT_NAMES
+from wheelleg_common.lockstep import PROGRESS_TOPIC
 from wheelleg_common.levels import ERROR, OK, WARN
 from wheelleg_common.publisher_id import gid_bytes
 from wheelleg_common.rotations import quat_to_matrix
@@ -34,6 +39,7 @@ from wheelleg_ros.gid_inbox import CommandInbox
 from wheelleg_ros.qos import reliable, transient_local
 from wheelleg_sim.command_intake import CommandIntake, PeriodCommand, Receipt
 from wheelleg_sim.commander import Publisher
+from wheelleg_sim.lockstep_peers import PeerBarrier
 from wheelleg_sim.robot_report import HARDWARE_ID, RobotReport, SimStatus
 from wheelleg_sim.sim_config import SimNodeConfig
 from wheelleg_sim.world import SimRobot, SimState
@@ -41,6 +47,8 @@ from wheelleg_sim.world import SimRobot, SimState
 #: joint_commands: the main loop takes every waiting command at each turn.
 COMMAND_DEPTH = 100
 COMMAND_TOPIC = "joint_commands"
+#: lockstep_progress: two peers at 100 Hz, taken at each turn of the main loop.
+PROGRESS_DEPTH = 100
 
 
 def _node_name(namespace: str, name: str) -> str:
@@ -58,13 +66,15 @@ class RobotIO:
     ``namespace``: "" for the node's own (one robot), else e.g. "robot2" (no slashes).
     ``frame_prefix``: put before the frame ids (REP-105 ``odom``, ``base_link``,
     ``imu_link``), e.g. "robot2/" (robot_state_publisher's convention), "" for one robot.
-    ``sim_status``: the simulator's status now, for the diagnostics.
+    ``sim_status``: the simulator's status now, for the diagnostics; ``peers``: the
+    simulator's lockstep peers, this robot's reported as robot ``index``.
     """
 
     def __init__(self, node: Node, config: SimNodeConfig, robot: SimRobot, namespace: str,
                  frame_prefix: str, urdf_text: str,
-                 sim_status: Callable[[], SimStatus]) -> None:
+                 sim_status: Callable[[], SimStatus], peers: PeerBarrier, index: int) -> None:
         self.node = node
+        self.peers, self.index = peers, index
         self.robot = robot
         self.namespace = namespace
         self.config = c = config
@@ -89,6 +99,9 @@ class RobotIO:
         self.commands = CommandIntake(c, self.command_topic, self.inbox.attributable,
                                       robot.model.effort_limits, self.label)
         self.report = RobotReport(self.commands)
+        self.progress_topic = prefix + PROGRESS_TOPIC
+        self.progress_inbox = CommandInbox(node, Header, self.progress_topic,
+                                           reliable(PROGRESS_DEPTH), attribute=False)
         self._init_messages(frame_prefix)
         if not self.inbox.attributable:
             self.log(WARN, f"{self.command_topic}: publishers cannot be told apart "
@@ -96,8 +109,9 @@ class RobotIO:
                            "reported, its commands cannot be refused")
 
     def close(self) -> None:
-        """Destroy the raw subscription (before the node)."""
+        """Destroy the raw subscriptions (before the node)."""
         self.inbox.close()
+        self.progress_inbox.close()
 
     # -- logging --------------------------------------------------------------------
 
@@ -140,6 +154,30 @@ class RobotIO:
                     "internal", f"{type(exc).__name__}: {exc}", time.monotonic()), None)
         return n
 
+    def doorbells(self) -> list[tuple[type, str, object]]:
+        """(type, topic, QoS) of the subscriptions taken by the main loop itself."""
+        return [(JointState, self.command_topic, reliable(COMMAND_DEPTH)),
+                (Header, self.progress_topic, reliable(PROGRESS_DEPTH))]
+
+    def take_progress(self) -> int:
+        """Take every waiting lockstep_progress report into the peers; how many."""
+        n = 0
+        for msg, _, error in self.progress_inbox.take():
+            n += 1
+            if msg is None:
+                self.log(WARN, f"{self.progress_topic}: {error}")
+                continue
+            known = (self.index, msg.frame_id) in self.peers.peers
+            peer = self.peers.heard(self.index, msg.frame_id, msg.stamp.sec, msg.stamp.nanosec)
+            if not known:
+                self._peer_line(peer.name)
+        return n
+
+    def _peer_line(self, name: str) -> None:
+        if self.config.lockstep:
+            self.log(OK, f"lockstep peer {name}: sim time runs at most "
+                         f"{self.config.peer_lag:g} s ahead of its progress")
+
     def _carry_out(self, receipt: Receipt, gid: bytes | None) -> None:
         """Log, report, claim and settle as ``receipt`` says."""
         for level, line in receipt.lines:
@@ -168,6 +206,13 @@ class RobotIO:
             self.log(level, line)
         if lines:
             self.publish_diagnostics(force=True)
+        try:
+            infos = self.node.get_publishers_info_by_topic(self.progress_topic)
+        except Exception:  # the context is going down
+            return
+        for peer in self.peers.graph_seen(
+                self.index, [_node_name(i.node_namespace, i.node_name) for i in infos]):
+            self._peer_line(peer.name)
 
     # -- the command of a period ----------------------------------------------------
 
@@ -255,13 +300,19 @@ class RobotIO:
         line = self.report.deadline_line(sim, wall, final)
         if line is not None:
             self.log(*line)
+        values = {**status.values, "lockstep_peers": self.peers.describe(self.index),
+                  "peer_waits": self.peers.waits,
+                  "peer_wait_max": f"{self.peers.wait_max:.4f}"}
         self.pub_diag.publish(diagnostic_array(status.name, HARDWARE_ID, status.level,
-                                               status.message, status.values, sim.now_ns))
+                                               status.message, values, sim.now_ns))
 
     def finish(self) -> None:
         """At exit: the summary lines and one last diagnostics message with the totals."""
         self.log(OK, self.report.deadline_summary())
         self.log(OK, self.report.input_summary())
+        if self.config.lockstep:
+            self.log(OK, f"lockstep peers: {self.peers.describe(self.index)}; the peers held "
+                         f"{self.peers.waits} steps, the longest {self.peers.wait_max:.3f} s")
         try:
             self.publish_diagnostics(force=True, final=True)
             # Give the recorder and other readers the totals before the node goes.

@@ -5,9 +5,11 @@ Publishes ``/clock``, ``joint_states``, ``imu/data``, ``ground_truth/odom``,
 takes torques on ``joint_commands`` (sensor_msgs/JointState, effort by joint name).
 
 Lockstep (default): the node publishes the state of step k stamped with sim time t_k
-and steps only when the command stamped t_k arrives (a commander that hangs is waited
-for up to ``lockstep_timeout``; a robot without a commander gets the held, then the
-safe command at real time). Free-running (``lockstep: false``): one step per wall tick
+and steps only when the command stamped t_k arrives, at most ``peer_lag`` ahead of the
+sim time its lockstep peers (planner, scenario player) report on ``lockstep_progress``,
+and paced at ``real_time_factor`` (0 = as fast as possible); a commander or peer that
+hangs is waited for up to ``lockstep_timeout``; a robot without a commander gets the
+held, then the safe command at real time. Free-running (``lockstep: false``): one step per wall tick
 (control_rate x real_time_factor) with the newest valid command, never faster to catch
 up. Both: sim time starts once every robot has sent a valid command (the start state
 is republished every ``start_state_period`` until then). When to step:
@@ -54,6 +56,7 @@ from wheelleg_ros.parameters import declare_config
 from wheelleg_ros.qos import TF_STATIC, reliable, transient_local
 from wheelleg_sim.clock_watch import ClockWatch
 from wheelleg_sim.input_pacer import InputPacer
+from wheelleg_sim.lockstep_peers import PeerBarrier
 from wheelleg_sim.robot_report import SimStatus
 from wheelleg_sim.ros.robot_io import RobotIO
 from wheelleg_sim.scheduler import Step, make_scheduler
@@ -70,8 +73,8 @@ class SimulatorNode(Node):
     ``/clock``, one :class:`wheelleg_sim.ros.robot_io.RobotIO` per robot, stepped as
     :class:`wheelleg_sim.scheduler.Scheduler` says."""
 
-    def __init__(self) -> None:
-        super().__init__("simulator")
+    def __init__(self, **node_options: object) -> None:
+        super().__init__("simulator", **node_options)  # options: a container's cli_args
         self.config = declare_config(self, SimNodeConfig, "simulator parameters")
         c = self.config
         urdf = Path(c.urdf).expanduser().resolve() if c.urdf else urdf_path()
@@ -82,23 +85,26 @@ class SimulatorNode(Node):
         self.world = SimWorld(world, str(urdf), gui=c.gui, robots=len(namespaces))
         urdf_text = urdf.read_text()
         several = len(namespaces) > 1
+        self.peers = PeerBarrier(c.peer_lag_ns)
         self.robots = [
             RobotIO(self, c, robot, ns, f"{ns}/" if several else "", urdf_text,
-                    self.sim_status)
-            for robot, ns in zip(self.world.robots, namespaces)
+                    self.sim_status, self.peers, i)
+            for i, (robot, ns) in enumerate(zip(self.world.robots, namespaces))
         ]
-        self.scheduler = make_scheduler(c, [io.commands for io in self.robots])
+        self.scheduler = make_scheduler(c, [io.commands for io in self.robots], self.peers)
         self.pacer = InputPacer(c.graph_check_period)
         self.clocks = ClockWatch()  # other nodes publishing /clock (another simulator)
         self.pub_clock = self.create_publisher(Clock, "/clock", reliable(c.publisher_depth))
         self._clock_msg = Clock()
-        self.waiter = InboxWaiter([r.inbox for r in self.robots], self.context)
+        self.waiter = InboxWaiter([r.inbox for r in self.robots]
+                                  + [r.progress_inbox for r in self.robots], self.context)
         self.pub_world = self.create_publisher(String, WORLD_TOPIC, transient_local(1))
         self.pub_world.publish(String(data=world_description(world, namespaces)))
         if several:
             self._publish_lanes()
         self.stop_requested = False
         self.spin_executor = None  # the node's executor, set by main (parameter services)
+        self.composed = False  # other nodes share the executor (compose)
         robots = (f", {len(namespaces)} robots ({', '.join(r.label for r in self.robots)}), "
                   f"{world.robot_spacing:g} m apart" if several else "")
         self.get_logger().info(
@@ -142,6 +148,17 @@ class SimulatorNode(Node):
     def _running(self) -> bool:
         return rclpy.ok() and not self.scheduler.done and not self.stop_requested
 
+    def compose(self, executor) -> None:
+        """Share ``executor`` with the other nodes of this process (a container): the
+        main loop's waits spin it, so that their callbacks run between the steps, in
+        this thread. Each robot's joint_commands and lockstep_progress get a doorbell
+        (a raw subscription whose callback does nothing) that ends a wait when one comes
+        from outside; the messages are still taken with their publisher (the inboxes)."""
+        self.spin_executor, self.composed = executor, True
+        for io in self.robots:
+            for msg_type, topic, qos in io.doorbells():
+                self.create_subscription(msg_type, topic, lambda _raw: None, qos, raw=True)
+
     # -- input ----------------------------------------------------------------------
 
     def wait_inputs(self, until: float) -> None:
@@ -154,11 +171,15 @@ class SimulatorNode(Node):
             self.robots[i].check_graph()
         if chores.clocks:
             self.check_clock_publishers()
-        if chores.service:
+        if chores.service and not self.composed:
             self.spin_executor.spin_once(timeout_sec=0.0)
         timeout = self.pacer.timeout(now, until, self.scheduler.robots)
-        if self.take_commands() == 0 and timeout > 0 and self.waiter.wait(timeout):
-            self.take_commands()
+        if self.take_commands() == 0 and timeout > 0:
+            if self.composed:  # one callback of this process's nodes, or a doorbell
+                self.spin_executor.spin_once(timeout_sec=timeout)
+                self.take_commands()
+            elif self.waiter.wait(timeout):
+                self.take_commands()
         self.publish_diagnostics()
 
     def check_clock_publishers(self) -> None:
@@ -177,9 +198,10 @@ class SimulatorNode(Node):
         self.clocks.others = others
 
     def take_commands(self) -> int:
-        """Handle every waiting joint_commands message of every robot; how many."""
+        """Handle every waiting joint_commands and lockstep_progress message of every
+        robot; how many."""
         now_ns = self.scheduler.now_ns
-        return sum(io.take_commands(now_ns) for io in self.robots)
+        return sum(io.take_commands(now_ns) + io.take_progress() for io in self.robots)
 
     # -- stepping -------------------------------------------------------------------
 
@@ -233,9 +255,10 @@ class SimulatorNode(Node):
             if isinstance(action, Step):
                 self.step()
                 continue
-            if action.republish:
+            if action.republish or action.clock:
                 # the start state again, until a controller answers (a robot that has
-                # answered gets no second copy: its answer would be a stale one)
+                # answered gets no second copy: its answer would be a stale one); /clock
+                # alone while sim time waits for its lockstep peers
                 self.publish_state([self.robots[i] for i in action.republish])
             self.wait_inputs(action.until)
 
