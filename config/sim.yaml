@@ -51,6 +51,11 @@
     # a peer that keeps up never holds the world (it sees /clock every 10 ms); well
     # below the scenario's lead_time. A hung peer is waited for up to lockstep_timeout.
     peer_lag: 0.05
+    # Lockstep: the peers sim time waits for before it starts, whether the graph shows
+    # them yet or not (discovery can take seconds), comma-separated node names in each
+    # robot's namespace, e.g. "planner,scenario" (scripts/start.sh passes the nodes it
+    # starts); "" = only the peers found in the graph.
+    lockstep_peers: ""
     # History of joint_states, imu/data, ground_truth/odom, /clock and diagnostics
     # [messages]: a reliable keep-last writer keeps the samples a subscriber has not
     # acknowledged only up to its depth (it never blocks; a stalled reader, e.g. the

@@ -1,29 +1,36 @@
 #!/usr/bin/env python3
 """Benchmark of the node graph against the bare rclpy lockstep floor, side by side.
 
-(a) Floor: two processes of this script, EventsExecutor, reliable QoS: one publishes
+(a) Floors: two processes of this script, EventsExecutor, reliable QoS: one publishes
     /clock, joint_states (6 joints) and imu/data each period and waits for the answer,
     the other answers each joint state with one JointState of its stamp. Nothing else:
-    the least a lockstep exchange of these messages costs in rclpy over DDS here.
+    the least a lockstep exchange of these messages costs in rclpy over DDS here. And
+    the one-process floor: the same two nodes in one process on one EventsExecutor (the
+    answer computed in the publisher's thread), what composition can reach.
 (b) The graph as scripts/start.sh runs it in lockstep: recorder (on, to a temporary
     bag), planner, simulator (``-p control_rate:=R``), scenario player, then the
-    whole-body controller once the player logs "ready: planner matched" (recorder,
-    planner and player at nice 19, the controller and the player without sim time, as
-    start.sh starts them), on the paper's
+    whole-body controller once the player logs "ready: planner matched" (all at normal
+    priority, the controller and the player without sim time, as start.sh starts them);
+    and composed (``start.sh --compose``): recorder, planner and scenario player, then
+    the simulator and the controller in one wheelleg_container; on the paper's
     scenario (config/scenario.yaml), in a ROS_DOMAIN_ID of its own with LOCALHOST
     discovery. Timed from the first /clock with sim time > 0 to the simulator's
     "reached duration" log line (bench_sim.ClockWatch). Each node's CPU time (user +
     system, /proc/<pid>/stat, sampled every 50 ms) over that window, per control period:
     where the time goes, per process.
-(c) Optionally (``--free-running``) the same graph free-running at 500 Hz: the
-    simulator's deadline summary line (fresh / late / safe periods, command age).
+(c) Optionally (``--free-running``) both layouts free-running at each rate (planner,
+    player and recorder at nice 19, as start.sh runs them): the simulator's deadline
+    summary line (fresh / late / safe periods, command age).
+(d) Optionally (``--hogs N``) everything beside N busy-loop processes (``while :; do
+    :; done``, nice 0), started before the first case and stopped after the last.
 
 Printed: wall time per control period, its multiple of the floor (same run of this
 script), real-time factor; per-process CPU per period. Speed is measured, not asserted:
 this checks nothing.
 
 Usage: .venv/bin/python scripts/bench_graph.py [--quick] [--runs N] [--rates 500,1000]
-           [--duration S] [--no-record] [--free-running] [--domain-id N] [--keep DIR]
+           [--duration S] [--no-record] [--free-running] [--hogs N] [--layouts L]
+           [--domain-id N] [--keep DIR]
 """
 
 from __future__ import annotations
@@ -133,6 +140,82 @@ def floor_answer() -> None:
         rclpy.try_shutdown()
 
 
+def floor_one_process(periods: int, period_ns: int) -> None:
+    """The one-process floor: the floor's two nodes in this process, one EventsExecutor:
+    the answer is computed inside the publisher's spin, in the same thread."""
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
+
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    rclpy.init()
+    sim, answerer = rclpy.create_node("floor_sim"), rclpy.create_node("floor_answer")
+    pub_clock = sim.create_publisher(Clock, "/clock", qos)
+    pub_state = sim.create_publisher(JointState, "joint_states", qos)
+    pub_imu = sim.create_publisher(Imu, "imu/data", qos)
+    answered = [False]
+    sim.create_subscription(JointState, "joint_commands",
+                            lambda _m: answered.__setitem__(0, True), qos)
+    pub = answerer.create_publisher(JointState, "joint_commands", qos)
+
+    def on_state(msg: JointState) -> None:
+        out = JointState()
+        out.header.stamp = msg.header.stamp
+        out.name = NAMES
+        out.effort = [0.0] * 6
+        pub.publish(out)
+
+    answerer.create_subscription(JointState, "joint_states", on_state, qos)
+    answerer.create_subscription(Imu, "imu/data", lambda _m: None, qos)
+    executor = EventsExecutor()
+    executor.add_node(sim)
+    executor.add_node(answerer)
+    end = time.monotonic() + 0.5  # discovery settles
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+    print("start", flush=True)
+    state, imu, clock = JointState(), Imu(), Clock()
+    state.name = NAMES
+    start = time.perf_counter()
+    for k in range(periods):
+        sec, nsec = divmod(k * period_ns, 1_000_000_000)
+        for stamp in (clock.clock, state.header.stamp, imu.header.stamp):
+            stamp.sec, stamp.nanosec = sec, nsec
+        state.position = [0.1 * k] * 6
+        state.velocity = [0.2] * 6
+        state.effort = [0.3] * 6
+        answered[0] = False
+        pub_clock.publish(clock)
+        pub_state.publish(state)
+        pub_imu.publish(imu)
+        while not answered[0]:
+            executor.spin_once(timeout_sec=1.0)
+    wall = time.perf_counter() - start
+    print(f"floor {periods} {wall:.6f}", flush=True)
+    executor.shutdown()
+    rclpy.try_shutdown()
+
+
+def floor_one_run(periods: int, period_ns: int) -> dict[str, float]:
+    """One run of the one-process floor in a subprocess: wall and CPU per period [s]."""
+    proc = subprocess.Popen([sys.executable, __file__, "--floor-one", str(periods),
+                             str(period_ns)], env=dict(os.environ), stdout=subprocess.PIPE,
+                            text=True)
+    if proc.stdout.readline().strip() != "start":
+        raise RuntimeError("one-process floor: did not start")
+    cpu = CpuMeter({"floor": proc.pid})
+    while proc.poll() is None:
+        cpu.sample()
+        time.sleep(0.05)
+    fields = proc.stdout.read().split()
+    if len(fields) != 3 or fields[0] != "floor":
+        raise RuntimeError(f"one-process floor failed: {fields!r}")
+    return {"period": float(fields[2]) / periods,
+            "cpu": {k: v / periods for k, v in cpu.totals().items()}}
+
+
 def floor_run(periods: int, period_ns: int) -> dict[str, float]:
     """One floor run in two subprocesses: wall per period [s] and CPU per period [s]."""
     env = dict(os.environ)
@@ -189,39 +272,54 @@ def _cpu_seconds(pid: int) -> float | None:
 # -- (b), (c) the graph ---------------------------------------------------------------------
 
 def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, lockstep: bool,
-              logdir: Path, tag: str) -> dict:
-    """The start.sh graph at ``rate``; timed by ``watch``; CPU per node."""
+              logdir: Path, tag: str, composed: bool = False) -> dict:
+    """The start.sh graph at ``rate`` (``composed``: the simulator and the controller in
+    one wheelleg_container, as ``start.sh --compose``); timed by ``watch``; CPU per
+    process (composed: the container's in the simulator's column)."""
     from wheelleg_testing.support import NodeProcess
 
     env = dict(os.environ)
     cfg = ROOT / "config"
+    shared = ["--params-file", str(cfg / "robot.yaml")]
     sim_time = ["-p", "use_sim_time:=true"]
-    nodes: dict[str, NodeProcess] = {}
+    nodes: dict[str, object] = {}
+    background = not lockstep  # as start.sh: free-running, the rest at nice 19
 
-    def start(module: str, name: str, *args: str, background: bool = False) -> NodeProcess:
-        nodes[name] = NodeProcess(module, list(args), logdir / f"{tag}_{name}.log", env)
-        if background:  # as start.sh: nodes off the control loop at the lowest priority
-            os.setpriority(os.PRIO_PROCESS, nodes[name].proc.pid, 19)
+    def start(module: str, name: str, *args: str, off_loop: bool = False) -> NodeProcess:
+        nodes[name] = NodeProcess(module, [*shared, *args], logdir / f"{tag}_{name}.log", env,
+                                  nice=19 if off_loop and background else 0)
         return nodes[name]
 
+    sim_args = ["--params-file", str(cfg / "sim.yaml"), "-p", f"duration:={duration}",
+                "-p", f"control_rate:={rate}", "-p", "real_time_factor:=" + ("0.0" if lockstep else "1.0"),
+                "-p", f"lockstep:={'true' if lockstep else 'false'}",
+                "-p", "lockstep_peers:=planner,scenario"]
     watch.subscribe()
     try:
         if record:
             recorder = start("wheelleg_bag.ros.recorder_node", "recorder", "--params-file",
                              str(cfg / "recorder.yaml"), "-p", f"output:={logdir / f'{tag}_bag'}",
-                             background=True)
+                             off_loop=True)
             wait_for_line(recorder, "ready: recording", 60.0)
         start("wheelleg_planner.ros.planner_node", "planner",
-              "--params-file", str(cfg / "planner.yaml"), *sim_time, background=True)
-        sim = start("wheelleg_sim.ros.sim_node", "simulator", "--params-file", str(cfg / "sim.yaml"),
-                    "-p", f"duration:={duration}", "-p", f"control_rate:={rate}",
-                    "-p", f"lockstep:={'true' if lockstep else 'false'}")
-        player = start("wheelleg_planner.ros.scenario_node", "scenario",
-                       "--params-file", str(cfg / "scenario.yaml"), background=True)
-        watch.wait_first_clock(sim)
-        wait_for_line(player, "ready: planner matched", 60.0, watch)
-        start("wheelleg_control.ros.controller_node", "controller",
-              "--params-file", str(cfg / "controller.yaml"))
+              "--params-file", str(cfg / "planner.yaml"), *sim_time, off_loop=True)
+        if composed:
+            player = start("wheelleg_planner.ros.scenario_node", "scenario",
+                           "--params-file", str(cfg / "scenario.yaml"), off_loop=True)
+            sim = ContainerProcess(
+                ["--node", "sim", "--ros-args", *shared, *sim_args, "--node", "controller",
+                 "--ros-args", *shared, "--params-file", str(cfg / "controller.yaml")],
+                logdir / f"{tag}_simulator.log", env)
+            nodes["simulator"] = sim
+            watch.wait_first_clock(sim)
+        else:
+            sim = start("wheelleg_sim.ros.sim_node", "simulator", *sim_args)
+            player = start("wheelleg_planner.ros.scenario_node", "scenario",
+                           "--params-file", str(cfg / "scenario.yaml"), off_loop=True)
+            watch.wait_first_clock(sim)
+            wait_for_line(player, "ready: planner matched", 60.0, watch)
+            start("wheelleg_control.ros.controller_node", "controller",
+                  "--params-file", str(cfg / "controller.yaml"))
         watch.spin_until(lambda: any(t > 0 for t, _ in watch.samples)
                          or sim.proc.poll() is not None, 60.0, "the first control step")
         cpu = CpuMeter({name: node.proc.pid for name, node in nodes.items()})
@@ -240,13 +338,44 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
     return result
 
 
+class ContainerProcess:
+    """``python -m wheelleg_bringup.container ARGS``, as a NodeProcess (output in a file)."""
+
+    module = "wheelleg_bringup.container"
+
+    def __init__(self, args: list[str], log_path: Path, env: dict[str, str]) -> None:
+        self.log_path = log_path
+        self._log = open(log_path, "w")
+        self.proc = subprocess.Popen([sys.executable, "-m", self.module, *args],
+                                     stdout=self._log, stderr=subprocess.STDOUT, env=env,
+                                     cwd=ROOT)
+
+    def output(self) -> str:
+        if not self._log.closed:
+            self._log.flush()
+        return self.log_path.read_text()
+
+    def stop(self, timeout: float = 10.0) -> int:
+        if self.proc.poll() is None:
+            self.proc.send_signal(2)
+            try:
+                self.proc.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description="Node-graph benchmark: wall time per control period of the lockstep "
-                    "graph (recorder on) as a multiple of the bare rclpy lockstep floor, "
-                    "real-time factors, CPU per process. Prints tables; checks nothing.")
+                    "graph (recorder on), separate processes and composed, as multiples of "
+                    "the bare rclpy lockstep floors (two processes, one process); real-time "
+                    "factors, CPU per process, free-running deadlines. Prints tables; "
+                    "checks nothing.")
     parser.add_argument("--quick", action="store_true",
-                        help="smoke run (~30 s): 2 s of sim time, 1 run, 500 Hz only")
+                        help="smoke run (~1 min): 2 s of sim time, 1 run, 500 Hz only")
     parser.add_argument("--runs", type=int, default=None, help="runs per case (default 2)")
     parser.add_argument("--rates", default=None,
                         help="control rates of the graph runs [Hz] (default 500,1000)")
@@ -254,12 +383,18 @@ def main(argv: list[str] | None = None) -> int:
                         help="sim time of every graph run [s] (default: the scenario's, 9 s)")
     parser.add_argument("--no-record", action="store_true", help="graph runs without recorder")
     parser.add_argument("--free-running", action="store_true",
-                        help="also one free-running graph run at 500 Hz (deadline summary)")
+                        help="also the free-running graph at each rate, each layout")
+    parser.add_argument("--layouts", default="separate,composed",
+                        help="graph layouts: separate (a process per node) and/or composed "
+                             "(simulator + controller in one container)")
+    parser.add_argument("--hogs", type=int, default=0,
+                        help="busy-loop processes running beside every case (default 0)")
     parser.add_argument("--domain-id", type=int, default=None,
                         help="ROS_DOMAIN_ID (default: random in 201-232)")
     parser.add_argument("--keep", type=Path, default=None, help="keep logs and bags here")
     parser.add_argument("--floor-sim", nargs=2, type=int, help=argparse.SUPPRESS)
     parser.add_argument("--floor-answer", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--floor-one", nargs=2, type=int, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.floor_sim:
         floor_sim(*args.floor_sim)
@@ -267,84 +402,119 @@ def main(argv: list[str] | None = None) -> int:
     if args.floor_answer:
         floor_answer()
         return 0
+    if args.floor_one:
+        floor_one_process(*args.floor_one)
+        return 0
 
     from wheelleg_eval.in_process_loop import load_scenario
 
     runs = args.runs or (1 if args.quick else 2)
     rates = [float(r) for r in (args.rates or ("500" if args.quick else "500,1000")).split(",")]
+    layouts = [name.strip() for name in args.layouts.split(",") if name.strip()]
+    if not set(layouts) <= {"separate", "composed"} or not layouts:
+        parser.error("--layouts: separate and/or composed")
     duration = args.duration or (2.0 if args.quick else load_scenario().duration)
     record = not args.no_record
     print(machine_line(), flush=True)
     domain = pick_domain(args.domain_id)
     print(f"ROS_DOMAIN_ID={domain}, discovery LOCALHOST; {runs} run(s) per case, "
-          f"{duration:g} s of sim time, recorder {'on' if record else 'off'}", flush=True)
+          f"{duration:g} s of sim time, recorder {'on' if record else 'off'}, "
+          f"{args.hogs} CPU hog(s) beside", flush=True)
     started = time.monotonic()
     tmp = None if args.keep else tempfile.TemporaryDirectory(prefix="bench_graph_")
     logdir = args.keep or Path(tmp.name)
     logdir.mkdir(parents=True, exist_ok=True)
     floors: list[dict] = []
-    graphs: dict[float, list[dict]] = {}
-    free: dict | None = None
+    floors_one: list[dict] = []
+    graphs: dict[tuple[str, float], list[dict]] = {}
+    free: dict[tuple[str, float], dict] = {}
     watch = ClockWatch()
-    bar = Progress("bench_graph", total=runs * (1 + len(rates)) + int(args.free_running),
-                   unit="runs")
+    cases = runs * (2 + len(rates) * len(layouts))
+    cases += len(rates) * len(layouts) if args.free_running else 0
+    bar = Progress("bench_graph", total=cases, unit="runs")
+    hogs = [subprocess.Popen(["sh", "-c", "while :; do :; done"]) for _ in range(args.hogs)]
     try:
         for i in range(runs):  # interleaved: a drift of the machine's load touches all alike
             periods = round(duration * 500)
             bar.update(text=f"floor run {i + 1}", force=True)
             floors.append(floor_run(periods, 2_000_000))
-            bar.update(bar.done + 1)
-            bar.echo(f"  floor run {i + 1}: {floors[-1]['period'] * 1e6:.0f} us per period")
+            floors_one.append(floor_one_run(periods, 2_000_000))
+            bar.update(bar.done + 2)
+            bar.echo(f"  floor run {i + 1}: {floors[-1]['period'] * 1e6:.0f} us per period "
+                     f"(two processes), {floors_one[-1]['period'] * 1e6:.0f} us (one process)")
             for rate in rates:
-                bar.update(text=f"graph {rate:g} Hz run {i + 1}", force=True)
-                r = graph_run(watch, rate, duration, record, True, logdir, f"{rate:g}Hz_{i}")
-                graphs.setdefault(rate, []).append(r)
-                bar.update(bar.done + 1)
-                bar.echo(f"  graph {rate:g} Hz run {i + 1}: "
-                         f"{r['wall'] / r['periods'] * 1e6:.0f} us per period, "
-                         f"RTF {r['rtf']:.2f} ({r['timeouts']} lockstep time-outs)")
+                for layout in layouts:
+                    bar.update(text=f"graph {layout} {rate:g} Hz run {i + 1}", force=True)
+                    r = graph_run(watch, rate, duration, record, True, logdir,
+                                  f"{layout}_{rate:g}Hz_{i}", composed=layout == "composed")
+                    graphs.setdefault((layout, rate), []).append(r)
+                    bar.update(bar.done + 1)
+                    bar.echo(f"  graph {layout} {rate:g} Hz run {i + 1}: "
+                             f"{r['wall'] / r['periods'] * 1e6:.0f} us per period, "
+                             f"RTF {r['rtf']:.2f} ({r['timeouts']} lockstep time-outs)")
         if args.free_running:
-            bar.update(text="free-running 500 Hz", force=True)
-            free = graph_run(watch, 500.0, duration, record, False, logdir, "free")
-            bar.update(bar.done + 1)
-            bar.echo(f"  free-running 500 Hz: {free['deadline']}")
+            for rate in rates:
+                for layout in layouts:
+                    bar.update(text=f"free-running {layout} {rate:g} Hz", force=True)
+                    free[(layout, rate)] = graph_run(
+                        watch, rate, duration, record, False, logdir,
+                        f"free_{layout}_{rate:g}", composed=layout == "composed")
+                    bar.update(bar.done + 1)
+                    bar.echo(f"  free-running {layout} {rate:g} Hz: "
+                             f"{free[(layout, rate)]['deadline']}")
     finally:
+        for hog in hogs:
+            hog.kill()
+            hog.wait()
         bar.close()
         watch.close()
         if tmp is not None:
             tmp.cleanup()
 
     floor_us = statistics.median(f["period"] for f in floors) * 1e6
-    rows = [["bare rclpy lockstep floor (3 msgs out, 1 back)", str(len(floors)),
-             f"{floor_us:.0f}", "1.0", f"{2000 / floor_us:.2f} / {1000 / floor_us:.2f}"]]
-    for rate, results in graphs.items():
+    one_us = statistics.median(f["period"] for f in floors_one) * 1e6
+    rows = [["bare rclpy lockstep floor, two processes (3 msgs out, 1 back)",
+             str(len(floors)), f"{floor_us:.0f}", "1.0", f"{floor_us / one_us:.1f}",
+             f"{2000 / floor_us:.2f} / {1000 / floor_us:.2f}"],
+            ["bare rclpy lockstep floor, one process, one executor", str(len(floors_one)),
+             f"{one_us:.0f}", f"{one_us / floor_us:.2f}", "1.0",
+             f"{2000 / one_us:.2f} / {1000 / one_us:.2f}"]]
+    for (layout, rate), results in graphs.items():
         per = statistics.median(r["wall"] / r["periods"] for r in results) * 1e6
         rtf = statistics.median(r["rtf"] for r in results)
-        rows.append([f"graph {rate:g} Hz, lockstep, recorder {'on' if record else 'off'}",
-                     str(len(results)), f"{per:.0f}", f"{per / floor_us:.1f}", f"{rtf:.2f}"])
+        rows.append([f"graph {rate:g} Hz, lockstep, {layout}, recorder "
+                     f"{'on' if record else 'off'}", str(len(results)), f"{per:.0f}",
+                     f"{per / floor_us:.1f}", f"{per / one_us:.1f}", f"{rtf:.2f}"])
     print()
     print(f"bench_graph: wall time per control period (median of runs); RTF = sim s / wall s "
-          f"(floor: at 500 Hz / 1 kHz)")
-    print(format_table(["case", "runs", "wall per period [us]", "x floor", "RTF"], rows))
+          f"(floors: at 500 Hz / 1 kHz); {args.hogs} CPU hog(s) beside")
+    print(format_table(["case", "runs", "wall per period [us]", "x floor", "x 1-proc floor",
+                        "RTF"], rows))
     names = ["simulator", "controller", "planner", "scenario", "recorder"]
-    cpu_rows = [["floor", f"{statistics.median(f['cpu']['floor sim'] for f in floors) * 1e6:.0f}",
+    cpu_rows = [["floor, two processes",
+                 f"{statistics.median(f['cpu']['floor sim'] for f in floors) * 1e6:.0f}",
                  f"{statistics.median(f['cpu']['floor answer'] for f in floors) * 1e6:.0f}",
-                 "", "", "", ""]]
-    for rate, results in graphs.items():
+                 "", "", "", ""],
+                ["floor, one process",
+                 f"{statistics.median(f['cpu']['floor'] for f in floors_one) * 1e6:.0f}",
+                 "(in it)", "", "", "", ""]]
+    for (layout, rate), results in graphs.items():
         cells = []
         for name in names:
             values = [r["cpu"].get(name) for r in results if name in r["cpu"]]
             cells.append(f"{statistics.median(v / r['periods'] for v, r in zip(values, results)) * 1e6:.0f}"
-                         if values else "")
+                         if values else ("(in sim)" if layout == "composed" else ""))
         total = statistics.median(sum(r["cpu"].values()) / r["periods"] for r in results) * 1e6
-        cpu_rows.append([f"graph {rate:g} Hz", *cells, f"{total:.0f}"])
+        cpu_rows.append([f"graph {rate:g} Hz {layout}", *cells, f"{total:.0f}"])
     print()
-    print("CPU time per control period and process [us] (user + system; floor: its two "
-          "processes in the simulator and controller columns)")
+    print("CPU time per control period and process [us] (user + system; composed: the "
+          "simulator's column is the container's)")
     print(format_table(["case", *names, "all"], cpu_rows))
-    if free is not None:
+    if free:
         print()
-        print(f"free-running 500 Hz, recorder {'on' if record else 'off'}: {free['deadline']}")
+        print(f"free-running, recorder {'on' if record else 'off'}, {args.hogs} CPU hog(s):")
+        for (layout, rate), r in free.items():
+            print(f"  {rate:g} Hz {layout}: {r['deadline']}")
     print(f"(total {time.monotonic() - started:.0f} s; load average {os.getloadavg()[0]:.2f} "
           "(1 min) at the end)")
     return 0

@@ -24,6 +24,10 @@ Options:
   --no-flywheel     flywheel pitch control off in flight (paper Fig. 12 comparison)
   --free-running    step on the wall clock, as a robot runs (newest command held for
                     gate.hold_time; late and missing commands reported as deadlines)
+  --compose         the simulator and the controller in one process, on one executor
+                    (wheelleg_container: the same nodes, names, parameters and topics;
+                    measured faster, see docs/architecture.md); the default for one robot
+  --separate        every node in a process of its own (always with --robots N)
   --real-time-factor X
                     sim s per wall s (lockstep: paced at X, 0 = as fast as possible;
                     free-running: X > 0). Default: 0 for a scenario run in lockstep,
@@ -63,11 +67,14 @@ robots=""  # --robots N
 idle=false  # --idle
 urdf=""  # --urdf FILE
 rtf=""  # --real-time-factor X
+compose=true  # --separate: false (one robot: the simulator and the controller in one process)
 while [ $# -gt 0 ]; do
   case "$1" in
     --duration) duration="${2:?--duration needs a value}"; shift 2 ;;
     --free-running) free=true; shift ;;
     --real-time-factor) rtf="${2:?--real-time-factor needs a value}"; shift 2 ;;
+    --separate) compose=false; shift ;;
+    --compose) compose=true; shift ;;
     --controller) controller="${2:?--controller needs wbc or hold}"; shift 2 ;;
     --no-flywheel) flywheel=false; shift ;;
     --gui) gui=true; shift ;;
@@ -95,6 +102,8 @@ if [ -n "$robots" ]; then
   fi
 fi
 
+# Several robots: a process per node (the container holds one node of each kind).
+[ -n "$robots" ] && compose=false
 if [ -n "$rtf" ]; then
   if ! [[ "$rtf" =~ ^[0-9]+(\.[0-9]*)?$|^\.[0-9]+$ ]]; then
     echo "start.sh: --real-time-factor needs a number >= 0, not '$rtf'" >&2; exit 2
@@ -165,6 +174,8 @@ sim_args=("${common[@]}" "${shared[@]}" --params-file "$root/config/sim.yaml" -p
 several && sim_args+=(-p "$(list_param robot_namespaces "${sim_robots[@]}")")
 [ -n "$urdf" ] && sim_args+=(-p "urdf:=$urdf")
 $free && sim_args+=(-p lockstep:=false)
+# Lockstep: sim time starts once the lockstep peers this script starts have reported.
+if $idle; then sim_args+=(-p lockstep_peers:=planner); else sim_args+=(-p lockstep_peers:=planner,scenario); fi
 $gui && sim_args+=(-p gui:=true)
 sim_time=(-p use_sim_time:=true)
 # The controller and the scenario player need no ROS clock (the controller answers each
@@ -233,7 +244,7 @@ progress_pid=""
 progress_start() {
   [ -t 1 ] && [ "$controller" = wbc ] || return 0
   # shellcheck disable=SC2046  # ros_args: words on purpose
-  hup_ignored "${background[@]}" python -m wheelleg_bringup.run_progress --duration "$duration" \
+  hup_ignored nice -n 19 python -m wheelleg_bringup.run_progress --duration "$duration" \
     $(ros_args "${robot_ns[0]}") 2>"$run_dir/progress.log" &
   progress_pid=$!
 }
@@ -330,17 +341,33 @@ for r in "${robot_ns[@]}"; do
   start_node "$(robot_name "$r" planner)" "$(robot_dir "$r")/planner.log" \
     wheelleg_planner.ros.planner_node $(ros_args "$r") "${planner_args[@]}"
 done
-hup_ignored python -m wheelleg_sim.ros.sim_node "${sim_args[@]}" > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
-sim_pid=$!
-pids+=($sim_pid) ; names+=(simulator) ; logs+=("$run_dir/simulator.log")
+start_simulator() {  # the simulator's process (with --compose: and the controller's)
+  if $compose; then
+    local kind=controller
+    [ "$controller" = hold ] && kind=joint_hold
+    # shellcheck disable=SC2046
+    hup_ignored python -m wheelleg_bringup.container --node sim "${sim_args[@]}" \
+      --node "$kind" $(ros_args "${robot_ns[0]}") "${ctl_args[@]}" \
+      > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
+  else
+    hup_ignored python -m wheelleg_sim.ros.sim_node "${sim_args[@]}" > >(hup_ignored tee "$run_dir/simulator.log") 2>&1 &
+  fi
+  sim_pid=$!
+  pids+=($sim_pid) ; logs+=("$run_dir/simulator.log")
+  if $compose; then names+=("simulator and controller (one process)"); else names+=(simulator); fi
+}
+$compose || start_simulator
 $idle || for r in "${robot_ns[@]}"; do
   # shellcheck disable=SC2046
   start_node "$(robot_name "$r" "scenario player")" "$(robot_dir "$r")/scenario.log" \
     wheelleg_planner.ros.scenario_node $(ros_args "$r") "${scenario_args[@]}"
 done
+# --compose: the controller answers the start state at once; sim time starts once the
+# planner and the scenario player (lockstep peers, in the graph by now) have reported.
+$compose && start_simulator
 # Sim time starts with the controllers' first commands. Before that each scenario player
 # must reach its planner and see /clock, or its first commands would be lost.
-$idle || for r in "${robot_ns[@]}"; do
+$idle || $compose || for r in "${robot_ns[@]}"; do
   for _ in $(seq 300); do
     grep -q "ready: planner matched" "$(robot_dir "$r")/scenario.log" && break
     kill -0 "$sim_pid" 2>/dev/null || break
@@ -364,7 +391,7 @@ matched_by_recorder() {  # topic (full name): the recorder has matched a publish
   grep -qE ": $1: [1-9][0-9]* publisher\(s\) matched" "$run_dir/recorder.log"
 }
 gate=()
-if $record; then
+if $record && ! $compose; then  # composed: sim time waits for the peers' first reports
   for r in "${robot_ns[@]}"; do
     for topic in joint_commands wbc/status; do
       [ "$controller" = hold ] && [ "$topic" = wbc/status ] && continue
@@ -374,7 +401,7 @@ if $record; then
 fi
 [ ${#gate[@]} -gt 0 ] && hold_sim
 ctl_pids=()
-for r in "${robot_ns[@]}"; do
+$compose || for r in "${robot_ns[@]}"; do
   log="$(robot_dir "$r")/controller.log"
   # shellcheck disable=SC2046
   hup_ignored python -m "$ctl_module" $(ros_args "$r") "${ctl_args[@]}" \

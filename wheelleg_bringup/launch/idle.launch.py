@@ -45,7 +45,7 @@ def _graph(context, *_args, **_kwargs):
     simulator = Node(
         package="wheelleg_sim", executable="sim_node", name="simulator",
         namespace=namespace, output="screen",
-        parameters=[shared_params_file(), params_file("simulator"), {"duration": 0.0}])
+        parameters=[shared_params_file(), params_file("simulator"), {"duration": 0.0, "lockstep_peers": "planner"}])
     planner = Node(
         package="wheelleg_planner", executable="planner_node", name="planner",
         namespace=namespace, output="screen",

@@ -64,7 +64,8 @@ def _graph(context, *_args, **_kwargs):
         package="wheelleg_sim", executable="sim_node", name="simulator",
         namespace=namespace, output="screen",
         parameters=[shared_params_file(), params_file("simulator"),
-                    {"duration": duration, "real_time_factor": rtf}])
+                    {"duration": duration, "real_time_factor": rtf,
+                     "lockstep_peers": "planner,scenario"}])
     planner = Node(
         package="wheelleg_planner", executable="planner_node", name="planner",
         namespace=namespace, output="screen",

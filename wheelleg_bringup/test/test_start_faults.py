@@ -96,7 +96,8 @@ def test_start_sh_killed_with_sigkill_leaves_no_node_and_a_closed_bag(ros_domain
         run.wait_for("claims joint_commands", "simulator.log")  # sim time runs
         time.sleep(1.0)  # a second of the run
         nodes = [p for p in run.children() if "python" in Path(f"/proc/{p}/cmdline").read_text()]
-        assert len(nodes) == 5, run.text()  # recorder, planner, simulator, player, controller
+        # recorder, planner, scenario player, the simulator and the controller (composed)
+        assert len(nodes) == 4, run.text()
         run.proc.send_signal(signal.SIGKILL)
         run.proc.wait(timeout=10)
         left = _wait_until_gone(nodes, 8.0)

@@ -59,3 +59,15 @@ def test_peers_of_each_robot_are_kept_apart():
 def test_a_negative_lag_is_refused():
     with pytest.raises(ValueError, match="lag"):
         PeerBarrier(-1)
+
+
+def test_an_expected_peer_is_awaited_before_the_graph_shows_it_until_it_reports():
+    barrier = PeerBarrier(LAG)
+    barrier.expect(0, "/scenario")
+    assert [p.name for p in barrier.unreported()] == ["/scenario"]
+    barrier.graph_seen(0, [])  # not in the graph yet (discovery): still awaited
+    assert [p.name for p in barrier.unreported()] == ["/scenario"]
+    barrier.heard(0, "/scenario", 0, 0)
+    assert barrier.unreported() == []
+    barrier.graph_seen(0, [])  # it left the graph after reporting: no longer awaited
+    assert barrier.holding(10**9) == []

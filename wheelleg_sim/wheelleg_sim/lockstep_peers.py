@@ -12,7 +12,9 @@ one. A peer that keeps up (at ``lag``, 5 /clock periods) never holds the world, 
 per-period path stays simulator <-> controller.
 
 A peer is awaited while its publisher is in the ROS graph (or it was heard since the
-last look at the graph, which discovery may lag) and until it says it is done. One that
+last look at the graph, which discovery may lag) and until it says it is done; a peer
+named in ``lockstep_peers`` also before the graph shows it, until its first report
+(sim time does not start before: discovery of a new node can take seconds). One that
 holds the world for ``lockstep_timeout`` (hung: alive in the graph, not answering; killed,
 until DDS notices) is silent: it holds nothing until it is heard again. Times: sim time
 in ns, wall time in s (monotonic), passed in.
@@ -39,11 +41,13 @@ class Peer:
     heard: bool = False  # it reported since the last look at the graph
     silent: bool = False  # it held the world for lockstep_timeout; until heard again
     done: bool = False  # it said it is done
+    expected: bool = False  # named in lockstep_peers: awaited until its first report
 
     @property
     def awaited(self) -> bool:
         """The world waits for it when it lags."""
-        return (self.in_graph or self.heard) and not self.silent and not self.done
+        return ((self.in_graph or self.heard or (self.expected and self.progress_ns is None))
+                and not self.silent and not self.done)
 
     def progress_text(self) -> str:
         """'1.230 s', 'done' or 'none yet'."""
@@ -70,6 +74,11 @@ class PeerBarrier:
         if key not in self.peers:
             self.peers[key] = Peer(name, robot)
         return self.peers[key]
+
+    def expect(self, robot: int, name: str) -> None:
+        """``name`` (fully qualified) is awaited on robot ``robot`` until it reports,
+        whether the graph shows it yet or not."""
+        self._peer(robot, name).expected = True
 
     def heard(self, robot: int, name: str, stamp_sec: int, stamp_nanosec: int) -> Peer:
         """``name`` reported progress (a stamp) on robot ``robot``'s topic."""

@@ -57,6 +57,10 @@ class SimNodeConfig:
         "lockstep: how far sim time may run ahead of the progress the planner and the "
         "scenario player report on lockstep_progress (below their lead time)",
         "s of sim time", low=0.0)
+    lockstep_peers: str = spec(
+        "lockstep: the peers sim time waits for before it starts, comma-separated node "
+        "names in each robot's namespace (start.sh: \"planner,scenario\"); \"\" = only "
+        "those found in the graph")
     publisher_depth: int = spec(
         "history of the state, /clock and diagnostics publishers", "messages", low=1)
     clock_rate: float = spec(
@@ -165,6 +169,11 @@ class SimNodeConfig:
         """Lockstep without a commander: the wall time of one period [s] (at
         real_time_factor, at real time if that is 0)."""
         return 1.0 / (self.control_rate * (self.real_time_factor or 1.0))
+
+    @property
+    def expected_peers(self) -> tuple[str, ...]:
+        """lockstep_peers as node names."""
+        return tuple(n.strip() for n in self.lockstep_peers.split(",") if n.strip())
 
     @property
     def peer_lag_ns(self) -> int:

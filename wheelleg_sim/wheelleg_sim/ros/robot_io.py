@@ -102,6 +102,10 @@ class RobotIO:
         self.progress_topic = prefix + PROGRESS_TOPIC
         self.progress_inbox = CommandInbox(node, Header, self.progress_topic,
                                            reliable(PROGRESS_DEPTH), attribute=False)
+        if c.lockstep:
+            base = node.get_namespace().rstrip("/") + (f"/{namespace}" if namespace else "")
+            for name in c.expected_peers:
+                peers.expect(index, f"{base}/{name}")
         self._init_messages(frame_prefix)
         if not self.inbox.attributable:
             self.log(WARN, f"{self.command_topic}: publishers cannot be told apart "
