@@ -303,11 +303,17 @@ def test_bad_plans_are_refused_with_the_reason_and_the_plan_kept(launch, ros_cli
     assert node.proc.poll() is None
 
 
+#: [s] Fast DDS's heartbeat period of its builtin discovery writers: a lost endpoint
+#: announcement reaches another participant this much later.
+DISCOVERY_RESEND = 3.0
+
+
 @pytest.mark.parametrize("attribute", [True, False], ids=["by_gid", "by_content"])
 def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attribute):
     """A second node publishing body_plan: ERROR in the log, on diagnostics and in
-    wbc/status within 1 s, naming both nodes; its absurd plans and a plausible one that
-    does not continue the planner's are refused (by GID: even a copy of the planner's
+    wbc/status within 1 s of the controller's participant seeing it (which may be one
+    discovery resend after the test's), naming both nodes; its absurd plans and a
+    plausible one that does not continue the planner's are refused (by GID: even a copy of the planner's
     plan); the planner's next plan is tracked."""
     from wheelleg_ros.plan_message import plan_to_message
     from wheelleg_testing.support import RosClient
@@ -333,7 +339,7 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
                            10.0, "the rogue in the graph")
         start = time.monotonic()
         named = "2 publishers on body_plan: /wheelleg_test_client, /rogue_planner"
-        rig.ros.spin_until(lambda: named in node.output(), 5.0, "the ERROR line")
+        rig.ros.spin_until(lambda: named in node.output(), 8.0, "the ERROR line")
         detected = time.monotonic() - start
         line = [x for x in node.output().splitlines() if named in x][0]
         assert "[ERROR]" in line and "/wheelleg_test_client" in line and "/rogue_planner" in line
@@ -343,7 +349,10 @@ def test_a_rogue_planner_is_reported_and_cannot_drive(launch, ros_client, attrib
         detected_diag = time.monotonic() - start
         print(f"rogue in the test's graph {start - created:.2f} s after its creation; "
               f"reported {detected:.2f} s (log), {detected_diag:.2f} s (diagnostics) later")
-        assert detected_diag < 1.0
+        # graph_period 0.5 s + a status, and the controller's own participant may learn of
+        # the endpoint one resend of the builtin discovery writers (3 s) after the test's
+        # when a discovery packet is lost on a loaded machine
+        assert detected_diag < 1.0 + DISCOVERY_RESEND
         rig.good_tick("the rogue's arrival")
         status = rig.status[-1]
         assert status.level == rig.WbcStatus.LEVEL_ERROR and "/rogue_planner" in status.message
