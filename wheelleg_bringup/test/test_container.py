@@ -81,7 +81,8 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
         Odometry, "ground_truth/odom", odom.append,
         QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
     # The test is a lockstep peer too: sim time starts once it has matched the odometry
-    # (it reports "done" then), so that it records every tick.
+    # and its graph shows the four nodes (it reports "done" then), so that it records
+    # every tick and sees every name.
     progress = ros_client.node.create_publisher(Header, PROGRESS_TOPIC, QoSProfile(
         depth=10, reliability=ReliabilityPolicy.RELIABLE))
     scenario = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario_file))
@@ -95,11 +96,13 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
          "--node", "controller"],
         stdout=log, stderr=subprocess.STDOUT, env=dict(os.environ), cwd=REPO)
     seen: set[str] = set()  # the graph's node names while the container runs
+    expected = {"/simulator", "/planner", "/controller", "/scenario"}
 
     def ended() -> bool:
         seen.update(f"{ns.rstrip('/')}/{n}"
                     for n, ns in ros_client.node.get_node_names_and_namespaces())
-        if sub.get_publisher_count() > 0:
+        # the test is a lockstep peer: sim time waits for it until the graph shows all
+        if sub.get_publisher_count() > 0 and expected <= seen:
             progress.publish(Header(frame_id="/wheelleg_test_client",
                                     stamp=Time(sec=DONE_SEC)))
         return container.poll() is not None
@@ -113,7 +116,7 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
             container.send_signal(signal.SIGINT)
             container.wait(timeout=20)
         log.close()
-    assert {"/simulator", "/planner", "/controller", "/scenario"} <= seen, seen
+    assert expected <= seen, seen
     text = (tmp_path / "container.log").read_text()
     assert "3 nodes in one process, one executor: /simulator, /planner, /controller" in text
     ros_client.spin_until(lambda: odom and odom[-1].header.stamp.sec >= 1, 10.0, "odometry")

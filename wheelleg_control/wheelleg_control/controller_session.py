@@ -413,8 +413,11 @@ class ControllerSession:
         if self.status_note:
             level, text = max(level, WARN), join(text, self.status_note)
             self.status_note = ""
-        support = self.controller.robot.torso_mass * self.controller.config.gravity
-        self.out.publish_status(TickStatus(stamp, level, text or "ok", out, reference, support))
+        robot, e = self.controller.robot, out.estimate
+        support = robot.torso_mass * self.controller.config.gravity
+        clearance = robot.wheel_clearance(e.height, e.roll, e.pitch, m.q)
+        self.out.publish_status(TickStatus(stamp, level, text or "ok", out, reference, support,
+                                           clearance))
 
     def _safe(self, stamp_ns: int | None = None, text: str | None = None) -> None:
         """Safe command (zero wheels, hip/knee damping) and an error status; without

@@ -36,9 +36,10 @@ def stale_text(stale_timeout: float) -> str:
 @dataclass(frozen=True)
 class TickStatus:
     """One wbc/status: the state stamp it answers [ns], level and message; with the tick's
-    ``output``, the ``reference`` it tracked and ``gravity_support`` m_b g [N] (added to
+    ``output``, the ``reference`` it tracked, ``gravity_support`` m_b g [N] (added to
     F_z in stance: the message carries the wrench the legs must apply, as the paper's
-    Fig. 8); without (None), the safe command's status."""
+    Fig. 8) and ``wheel_clearance`` [m] (RobotModel.wheel_clearance of the estimate and
+    the answered joint angles); without (None), the safe command's status."""
 
     stamp_ns: int
     level: int
@@ -46,6 +47,7 @@ class TickStatus:
     output: ControlOutput | None = None
     reference: BodyReferenceSample | None = None
     gravity_support: float = 0.0
+    wheel_clearance: float = math.nan
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,10 @@ from wheelleg_common.settings import EnvelopeSettings
 from wheelleg_description.envelope import RobotEnvelope
 from wheelleg_description.urdf_reader import read_urdf
 
+#: Indices in JOINT_NAMES of (hip, knee) per side (0 left, 1 right).
+_HIP_KNEE = tuple((JOINT_NAMES.index(f"{side}_hip"), JOINT_NAMES.index(f"{side}_knee"))
+                  for side in ("left", "right"))
+
 Vec3 = tuple[float, float, float]
 
 
@@ -209,6 +213,13 @@ class RobotModel:
         up = (-math.sin(pitch), math.cos(pitch) * math.sin(roll),
               math.cos(pitch) * math.cos(roll))
         return torso_height + up[0] * x + up[1] * y + up[2] * z - self.wheel_radius
+
+    def wheel_clearance(self, torso_height: float, roll: float, pitch: float,
+                        q: "np.ndarray | tuple[float, ...]") -> float:
+        """The lower wheel's lowest point above flat ground [m] (:meth:`wheel_bottom_height`
+        of both sides) at joint positions ``q`` [rad] in JOINT_NAMES order."""
+        return min(self.wheel_bottom_height(torso_height, roll, pitch, q[hip], q[knee], side)
+                   for side, (hip, knee) in enumerate(_HIP_KNEE))
 
     def torso_height_for_leg_length(self, leg_length: float) -> float:
         """Torso CoM height [m] above flat ground with the torso level, the wheel touching

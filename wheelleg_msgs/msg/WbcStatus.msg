@@ -40,6 +40,10 @@ float64 pitch                 # [rad]
 float64 yaw                   # [rad]
 float64 pitch_rate            # [rad/s]
 float64 yaw_rate              # [rad/s]
+# The lower wheel's lowest point above flat ground [m]: this estimate's torso height,
+# roll and pitch with the joint angles of the answered state (the leg kinematics of
+# the URDF); about 0 in stance.
+float64 wheel_clearance
 
 # The reference this tick tracked, sampled from the planner's body_plan at the
 # state's stamp (header.stamp = that stamp).

@@ -1,7 +1,8 @@
 """wheelleg_planner.jump_action, the `jump` action's core: the goal is JumpCommand's
 fields, the wheels' lowest point from the estimate and the joint angles agrees with
-PyBullet's kinematics of the URDF, and a tracker fed a synthetic jump reports its phases,
-liftoff, touchdown, apex clearance, landing speed error and tilt."""
+PyBullet's kinematics of the URDF, and a tracker fed a synthetic jump (wbc/status, which
+carries the controller's wheel clearance) reports its phases, liftoff, touchdown, apex
+clearance, landing speed error and tilt."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import pytest
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.jump_action import (
     GOAL_FIELDS, STATUS_GRACE, JumpActionConfig, JumpTimes, JumpTracker, StatusSample,
-    command_fields, wheel_clearance)
+    command_fields)
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_description.files import urdf_path
 
@@ -75,14 +76,11 @@ def test_wheel_bottom_matches_pybullet(roll, pitch, hip, knee) -> None:
         pybullet.disconnect(client)
 
 
-def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01,
-           joints_late: bool = False) -> None:
+def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01) -> None:
     """A synthetic jump at 100 Hz from 0.9 to 3.6 s: in the air from 1.31 to 1.90 s
     (wheel lowest point up to 0.45 m at 1.6 s, legs straight), speed 2.0 vs reference
-    2.0 + 0.05 after touchdown, pitch `tilt` at 1.5 s. joints_late: every joint state
-    arrives after all the statuses (a subscriber behind on joint_states)."""
-    g = tracker.legs
-    late = []
+    2.0 + 0.05 after touchdown, pitch `tilt` at 1.5 s."""
+    g = legs()
     stand = g.torso_height_for_leg_length(g.leg_length)  # torso height, wheels on the ground
     for k in range(90, 361):
         t = k * dt
@@ -90,23 +88,15 @@ def flight(tracker: JumpTracker, tilt: float = 0.02, dt: float = 0.01,
         wheel = 0.45 * (1 - ((t - 1.6) / 0.3) ** 2) if airborne else 0.0
         ref = 2.0 + (0.05 if t >= 1.9 else 0.0)
         pitch = tilt if abs(t - 1.5) < 1e-9 else 0.0
-        joints = {"left_hip": 0.0, "left_knee": 0.0, "right_hip": 0.0, "right_knee": 0.0,
-                  "left_wheel": 3.0}
-        if joints_late:
-            late.append((t, joints))
-        else:
-            tracker.on_joints(t, joints)
         tracker.on_status(StatusSample(t, stand + max(wheel, 0.0), 0.0, pitch, not airborne,
-                                       not airborne, 2.0, ref))
-    for t, joints in late:
-        tracker.on_joints(t, joints)
+                                       not airborne, 2.0, ref, max(wheel, 0.0)))
 
 
 def test_tracker_measures_a_jump() -> None:
     """Liftoff and touchdown are the first status without and then with contact; the
     apex clearance is the highest lower-wheel point in the air; the landing speed error
     is the RMS over the window after touchdown; the tilt is the largest |pitch|."""
-    tracker = JumpTracker(3, TIMES, CONFIG, legs())
+    tracker = JumpTracker(3, TIMES, CONFIG)
     flight(tracker)
     out = tracker.outcome()
     assert out.measured
@@ -120,17 +110,9 @@ def test_tracker_measures_a_jump() -> None:
     assert "landed at 1.900 s" in out.summary() and "apex clearance 0.450 m" in out.summary()
 
 
-def test_tracker_pairs_whatever_arrives_first() -> None:
-    """Joint states that arrive after their statuses (joint_states behind wbc/status)
-    give the same apex clearance: pairs are made when the clearance is read."""
-    tracker = JumpTracker(3, TIMES, CONFIG, legs())
-    flight(tracker, joints_late=True)
-    assert tracker.outcome().apex_clearance == pytest.approx(0.45, abs=1e-9)
-
-
 def test_tracker_not_upright_beyond_the_tilt() -> None:
     """A pitch of 0.6 rad (above action_upright_tilt 0.5) in flight: not upright."""
-    tracker = JumpTracker(1, TIMES, CONFIG, legs())
+    tracker = JumpTracker(1, TIMES, CONFIG)
     flight(tracker, tilt=0.6)
     assert not tracker.outcome().upright
     assert "NOT upright" in tracker.outcome().summary()
@@ -140,7 +122,7 @@ def test_tracker_due_and_feedback() -> None:
     """The result is due once the planner published the return to stance and a status
     of touchdown + landing_window came in; feedback comes on every phase change and then
     every feedback_period, with the phase's name."""
-    tracker = JumpTracker(2, TIMES, CONFIG, legs())
+    tracker = JumpTracker(2, TIMES, CONFIG)
     assert tracker.feedback(0.95).phase_name == "waiting"
     assert tracker.feedback(0.99) is None  # within the period, same phase
     tracker.on_phase(Phase.TAKEOFF)
@@ -163,15 +145,12 @@ def test_tracker_due_and_feedback() -> None:
 
 def test_feedback_before_takeoff_carries_the_newest_estimate() -> None:
     """While a goal waits for its takeoff (1.0 s) the feedback already gives the robot's
-    newest estimate: torso height, speed and the wheels' clearance (0 on the ground, from
-    the status and the joint state of the same stamp); the result still counts only the
-    statuses from takeoff on."""
-    tracker = JumpTracker(4, TIMES, CONFIG, legs())
-    g = tracker.legs
+    newest estimate: torso height, speed and the wheels' clearance (the status's); the
+    result still counts only the statuses from takeoff on."""
+    tracker = JumpTracker(4, TIMES, CONFIG)
+    g = legs()
     stand = g.torso_height_for_leg_length(g.leg_length)
-    tracker.on_joints(0.5, {"left_hip": 0.0, "left_knee": 0.0, "right_hip": 0.0,
-                            "right_knee": 0.0})
-    tracker.on_status(StatusSample(0.5, stand, 0.0, 0.0, True, True, 1.2, 1.2))
+    tracker.on_status(StatusSample(0.5, stand, 0.0, 0.0, True, True, 1.2, 1.2, 0.0))
     fb = tracker.feedback(0.52)
     assert fb.phase_name == "waiting"
     assert (fb.torso_height, fb.forward_speed) == (stand, 1.2)
@@ -184,7 +163,7 @@ def test_feedback_before_takeoff_carries_the_newest_estimate() -> None:
 def test_tracker_without_status() -> None:
     """No wbc/status at all (no controller): nothing measured (NaN), due STATUS_GRACE
     after the planned touchdown + window once landed."""
-    tracker = JumpTracker(1, TIMES, CONFIG, legs())
+    tracker = JumpTracker(1, TIMES, CONFIG)
     tracker.on_phase(Phase.STANCE)
     assert not tracker.due(2.9 + STATUS_GRACE - 0.01)
     assert tracker.due(2.9 + STATUS_GRACE)
@@ -194,14 +173,14 @@ def test_tracker_without_status() -> None:
 
 
 def test_tracker_drops_bad_and_stale_input() -> None:
-    """NaN statuses, a status repeating an earlier stamp and joint states without the
-    leg joints are ignored."""
-    tracker = JumpTracker(1, TIMES, CONFIG, legs())
+    """NaN statuses and a status repeating an earlier stamp are ignored; a status
+    without a clearance (NaN) is a sample, but no apex."""
+    tracker = JumpTracker(1, TIMES, CONFIG)
     tracker.on_status(StatusSample(1.5, math.nan, 0, 0, False, False, 2.0, 2.0))
     tracker.on_status(StatusSample(1.5, 0.9, 0, 0, False, False, 2.0, 2.0))
     tracker.on_status(StatusSample(1.4, 0.9, 0, 0, False, False, 2.0, 2.0))
-    tracker.on_joints(1.5, {"left_hip": 0.0})
-    assert len(tracker.samples) == 1 and math.isnan(tracker.clearance(tracker.samples[0]))
+    assert len(tracker.samples) == 1 and math.isnan(tracker.samples[0].wheel_clearance)
+    assert math.isnan(tracker.outcome().apex_clearance)
 
 
 @pytest.mark.parametrize("name", ["landing_window", "upright_tilt", "feedback_period",
@@ -218,10 +197,10 @@ def test_next_jump_cuts_the_landing_window() -> None:
     """A second jump taking off at 2.5 s (its flight in the samples from 3.0 s): the
     window ends at 2.5 s, the apex and the speed error are this jump's (no second
     flight counted), the summary says where it was cut."""
-    tracker = JumpTracker(1, TIMES, CONFIG, legs())
+    tracker = JumpTracker(1, TIMES, CONFIG)
     flight(tracker)
     tracker.on_next_jump(2.5)
-    g = tracker.legs
+    g = legs()
     stand = g.torso_height_for_leg_length(g.leg_length)
     for k in range(300, 330):  # the other jump: higher, in the air, with a speed error
         tracker.on_status(StatusSample(k * 0.01, stand + 0.6, 0.0, 0.3, False, False, 1.0, 2.0))

@@ -29,9 +29,7 @@ def status(t: float, pitch: float = 0.0, contact: bool = True) -> StatusSample:
 
 
 def book(robot) -> GoalBook:
-    goals = GoalBook(CONFIG)
-    goals.robot = robot
-    return goals
+    return GoalBook(CONFIG)
 
 
 def test_only_an_accepted_jump_makes_an_accepted_goal(config, robot):
@@ -41,7 +39,7 @@ def test_only_an_accepted_jump_makes_an_accepted_goal(config, robot):
     goals = book(robot)
     request, handle = object(), object()
     assert not goals.offer(request, JumpDecision(False, "why not", None, 0))
-    assert goals.accept(request, handle, None) is None and not goals.measuring
+    assert goals.accept(request, handle, None) is None and not goals.active()
     goals.on_status(status(0.5))
     decision = accepted(config, robot)
     assert goals.offer(request, decision)
@@ -49,7 +47,7 @@ def test_only_an_accepted_jump_makes_an_accepted_goal(config, robot):
     assert goals.offer(request, decision)
     goal = goals.accept(request, handle, "waiter")
     assert goal is not None and goal.jump_id == 1 and goal.waiter == "waiter"
-    assert goals.measuring and goals.active() == [goal] and goals.is_active(goal)
+    assert goals.active() == [goal] and goals.is_active(goal)
     assert goal.tracker.feedback(0.6).torso_height == 0.85, "the estimate at acceptance"
     assert goals.started(handle) is goal and goals.started(handle) is None
 
@@ -68,7 +66,7 @@ def test_result_succeeded_or_aborted(config, robot):
     for t in (takeoff + 0.01, touchdown + 0.01):
         goals.on_status(status(t, pitch=0.7))
     _, result = goals.finish(1)
-    assert not result.succeeded and not goals.measuring and not goals.is_active(goal)
+    assert not result.succeeded and not goals.active() and not goals.is_active(goal)
     assert result.reason.startswith("the robot did not stay upright; jump 1: H_pt 0.450 m")
     assert result.line.startswith("jump goal 1 aborted: the robot did not stay upright; ")
     assert result.planned_clearance == pytest.approx(0.45)

@@ -6,20 +6,17 @@ A goal is a JumpCommand stamped 0 (the planner node sends it through the same pa
 jump, a :class:`JumpTracker` follows it: the node feeds it the planned phase changes,
 ``wbc/status`` (the controller's estimate: torso CoM height above the ground,
 IMU-integrated in flight; roll, pitch; wheel contacts; forward speed and the reference it
-tracked) and ``joint_states`` (hip and knee angles); never ground truth. The wheels'
-lowest points come from the torso height, the attitude and the joint angles through the
-robot's leg kinematics (:func:`wheel_clearance`, the RobotModel), as the estimator computes
-them. Times are the planner core's [s] (sim time from 0 with use_sim_time).
+tracked; the wheel clearance, which the controller computes from that estimate and the
+joint angles of the state it answered through the robot's leg kinematics,
+RobotModel.wheel_clearance); never ground truth. Times are the planner core's [s] (sim
+time from 0 with use_sim_time).
 """
 
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass, field
-from typing import Mapping
 
-from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.jump_plan import Phase
 
 #: The goal's fields, JumpCommand's without the header (same names, meanings and units).
@@ -30,17 +27,12 @@ GOAL_FIELDS: tuple[str, ...] = (
 #: What the result's measured values come from (Jump.Result.measured_from).
 MEASURED_FROM = (
     "wbc/status estimate (torso CoM height above the ground, IMU-integrated in flight; "
-    "roll, pitch; wheel contacts; forward speed vs its reference) and joint_states (hip, "
-    "knee angles) through the planner's leg geometry; no ground truth")
+    "roll, pitch; wheel contacts; forward speed vs its reference; the wheel clearance from "
+    "that estimate and the answered joint angles through the leg kinematics); no ground "
+    "truth")
 
 #: Feedback's phase names: before takeoff, the jump's phases, stance after the buffer.
 PHASE_NAMES = {Phase.TAKEOFF: "takeoff", Phase.FLIGHT: "flight", Phase.BUFFER: "buffer"}
-
-#: A wbc/status is paired with the joint state of the same stamp, else the nearest one
-#: within this [s] (the controller answers every state; its status is every 5th). Pairs
-#: are made when the clearance is read, so the order the two topics arrive in does not
-#: matter.
-PAIR_TOLERANCE = 0.005
 
 #: Without wbc/status after the landing window, the result is given this long [s of the
 #: planner's clock] after the window's end (the status lags the clock a little).
@@ -80,7 +72,8 @@ def command_fields(goal: object) -> dict[str, float | bool]:
 
 @dataclass(frozen=True)
 class StatusSample:
-    """What one wbc/status says [s, m, rad, m/s]."""
+    """What one wbc/status says [s, m, rad, m/s]; ``wheel_clearance``: the lower wheel's
+    lowest point above the ground [m] (NaN if the status has none)."""
 
     time: float
     torso_height: float
@@ -90,18 +83,7 @@ class StatusSample:
     right_contact: bool
     forward_speed: float
     reference_speed: float
-
-
-
-def wheel_clearance(robot: RobotModel, sample: StatusSample,
-                    q: tuple[float, float, float, float]) -> float:
-    """The wheel clearance [m]: the lower wheel's lowest point above the ground, from a
-    status's estimate and the joint angles q = (left hip, left knee, right hip, right
-    knee) [rad] of the same time (RobotModel.wheel_bottom_height, as the estimator's
-    flight estimate)."""
-    return min(
-        robot.wheel_bottom_height(sample.torso_height, sample.roll, sample.pitch, q[0], q[1], 0),
-        robot.wheel_bottom_height(sample.torso_height, sample.roll, sample.pitch, q[2], q[3], 1))
+    wheel_clearance: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -170,17 +152,13 @@ class JumpTracker:
     jump_id: int
     times: JumpTimes
     config: JumpActionConfig
-    legs: RobotModel
     phase: Phase = Phase.STANCE
     landed: bool = False  # the planner published the return to stance
     samples: list[StatusSample] = field(default_factory=list)
-    _joints: dict[int, tuple[float, float, float, float]] = field(default_factory=dict)
-    _joint_stamps: list[int] = field(default_factory=list)  # keys of _joints, sorted [ns]
     cutoff: float = math.inf  # the next jump's takeoff: the landing window ends there [s]
     _last_feedback: float = -math.inf
     _feedback_phase: str = ""
     _latest: StatusSample | None = None  # newest finite status, any time (for feedback)
-    _latest_joints: tuple[float, tuple[float, float, float, float]] | None = None  # (t, q)
 
     # -- input ------------------------------------------------------------------------
 
@@ -195,27 +173,6 @@ class JumpTracker:
         window ends there (what follows is the other jump's)."""
         self.cutoff = min(self.cutoff, takeoff)
         self.samples = [s for s in self.samples if s.time < self.cutoff]
-
-    def on_joints(self, t: float, positions: Mapping[str, float]) -> None:
-        """A joint state at t [s] (by name; needs {left,right}_{hip,knee}); kept while the
-        jump and its landing window last, paired with the status of the same time (the
-        newest one is kept for the feedback at any time)."""
-        try:
-            q = (positions["left_hip"], positions["left_knee"],
-                 positions["right_hip"], positions["right_knee"])
-        except KeyError:
-            return
-        if not all(math.isfinite(v) for v in q):
-            return
-        q = tuple(float(v) for v in q)
-        if self._latest_joints is None or t >= self._latest_joints[0]:
-            self._latest_joints = (t, q)
-        if not self.times.takeoff - 0.1 <= t <= self.window_end() + 0.1:
-            return
-        key = round(t * 1e9)
-        if key not in self._joints:
-            bisect.insort(self._joint_stamps, key)
-        self._joints[key] = q
 
     def on_status(self, sample: StatusSample) -> None:
         """A wbc/status (its stamp as ``sample.time``); kept from takeoff to the window's
@@ -234,18 +191,6 @@ class JumpTracker:
             return  # a repeated (stale) status is not a tick
         self.samples.append(sample)
 
-    def clearance(self, sample: StatusSample) -> float:
-        """The wheels' lowest point above the ground [m] at a status: with the joint state
-        of its stamp, else the nearest within PAIR_TOLERANCE (NaN if none is)."""
-        key = round(sample.time * 1e9)
-        stamps = self._joint_stamps
-        i = bisect.bisect_left(stamps, key)
-        near = [k for k in stamps[max(i - 1, 0):i + 1] if abs(k - key) * 1e-9 <= PAIR_TOLERANCE]
-        if not near:
-            return math.nan
-        nearest = min(near, key=lambda k: abs(k - key))
-        return wheel_clearance(self.legs, sample, self._joints[nearest])
-
     # -- output -----------------------------------------------------------------------
 
     def phase_name(self) -> str:
@@ -261,18 +206,12 @@ class JumpTracker:
         if name == self._feedback_phase and t - self._last_feedback < self.config.feedback_period:
             return None
         self._feedback_phase, self._last_feedback = name, t
-        last, clearance = self._latest, math.nan
-        if self.samples and last is self.samples[-1]:
-            clearance = self.clearance(last)
-        elif last is not None and self._latest_joints is not None \
-                and abs(self._latest_joints[0] - last.time) <= PAIR_TOLERANCE:
-            # before takeoff (or a status the window left out)
-            clearance = wheel_clearance(self.legs, last, self._latest_joints[1])
+        last = self._latest
         return Feedback(
             phase=int(Phase.STANCE if self.landed else self.phase), phase_name=name,
             jump_id=self.jump_id, time_since_takeoff=t - self.times.takeoff,
             torso_height=last.torso_height if last else math.nan,
-            wheel_clearance=clearance,
+            wheel_clearance=last.wheel_clearance if last else math.nan,
             forward_speed=last.forward_speed if last else math.nan)
 
     def touchdown(self) -> tuple[float, float]:
@@ -327,7 +266,7 @@ class JumpTracker:
         if not airborne:
             airborne = [i for i, s in enumerate(self.samples)
                         if self.times.liftoff <= s.time <= self.times.touchdown]
-        heights = [h for h in (self.clearance(self.samples[i]) for i in airborne)
+        heights = [h for h in (self.samples[i].wheel_clearance for i in airborne)
                    if math.isfinite(h)]
         apex = max(heights) if heights else math.nan
         errors = [s.forward_speed - s.reference_speed for s in in_window

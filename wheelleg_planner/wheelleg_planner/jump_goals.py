@@ -14,9 +14,8 @@ opaquely. Times are the planner core's [s].
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
-from wheelleg_description.robot_model import RobotModel
 from wheelleg_planner.jump_action import (JumpActionConfig, JumpTimes, JumpTracker, Outcome,
                                           StatusSample)
 from wheelleg_planner.jump_plan import Phase
@@ -61,16 +60,10 @@ class GoalBook:
 
     def __init__(self, config: JumpActionConfig) -> None:
         self.config = config
-        self.robot: RobotModel | None = None  # whose legs measure the wheel clearance
         self.latest_status: StatusSample | None = None  # the newest wbc/status
         self.goals: dict[int, JumpGoal] = {}  # by jump id, while measured
         self._offer: tuple[object, JumpDecision] | None = None  # the request being accepted
         self._starting: dict[int, JumpGoal] = {}  # by id(handle): not yet executing
-
-    @property
-    def measuring(self) -> bool:
-        """Whether a goal's jump is being measured (joint_states is needed)."""
-        return bool(self.goals)
 
     def offer(self, request: object, decision: JumpDecision) -> bool:
         """The planner's decision on the jump of the goal ``request``: True to accept the
@@ -86,7 +79,7 @@ class GoalBook:
             return None
         decision = offer[1]
         tracker = JumpTracker(decision.jump_id, JumpTimes(*decision.plan.boundaries()),
-                              self.config, self.robot)
+                              self.config)
         if self.latest_status is not None:
             tracker.on_status(self.latest_status)  # the estimate now, for the first feedback
         goal = JumpGoal(handle, waiter, tracker, decision)
@@ -113,11 +106,6 @@ class GoalBook:
         self.latest_status = sample
         for goal in self.goals.values():
             goal.tracker.on_status(sample)
-
-    def on_joints(self, t: float, positions: Mapping[str, float]) -> None:
-        """A joint state at ``t`` [s] (positions [rad] by joint name)."""
-        for goal in self.goals.values():
-            goal.tracker.on_joints(t, positions)
 
     def on_next_jump(self, takeoff: float) -> None:
         """Another jump was accepted, taking off at ``takeoff`` [s]: the landing windows

@@ -86,6 +86,7 @@ def status_message(status: TickStatus, frame_id: str) -> WbcStatus:
     msg.forward_speed = e.forward_speed
     msg.roll, msg.pitch, msg.yaw = e.roll, e.pitch, e.yaw
     msg.pitch_rate, msg.yaw_rate = e.pitch_rate, e.yaw_rate
+    msg.wheel_clearance = float(status.wheel_clearance)
     reference_message(status.reference, status.stamp_ns, frame_id, msg.reference)
     msg.joint_names = _NAMES
     msg.joint_torques = array.array("d", out.torques)

@@ -1,5 +1,5 @@
 """The planner node's messages <-> its core types: jump commands and goals, cmd_vel,
-jump_status, the jump action's feedback and result, wbc/status and joint_states."""
+jump_status, the jump action's feedback and result, wbc/status."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import math
 
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.time import Time
-from sensor_msgs.msg import JointState
 from wheelleg_msgs.action import Jump
 from wheelleg_msgs.msg import JumpCommand, JumpStatus, WbcStatus
 
@@ -98,11 +97,4 @@ def status_sample(msg: WbcStatus, clock: PlanClock) -> StatusSample:
         time=clock.plan_time(stamp_ns(msg.header.stamp)), torso_height=msg.torso_height,
         roll=msg.roll, pitch=msg.pitch, left_contact=msg.left_contact,
         right_contact=msg.right_contact, forward_speed=msg.forward_speed,
-        reference_speed=msg.reference.forward_speed)
-
-
-def joint_positions(msg: JointState) -> dict[str, float] | None:
-    """A joint state's positions [rad] by name; None if the sizes differ."""
-    if len(msg.name) != len(msg.position):
-        return None
-    return dict(zip(msg.name, msg.position))
+        reference_speed=msg.reference.forward_speed, wheel_clearance=msg.wheel_clearance)

@@ -32,9 +32,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
-from rclpy.serialization import deserialize_message
 from rclpy.task import Future
-from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from wheelleg_msgs.action import Jump
 from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus, WbcStatus
@@ -99,15 +97,12 @@ class PlannerNode(Node):
         self.create_timer(c.diagnostics.period, guard.wrap("diagnostics", self._publish_diagnostics),
                           clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
         self.goals = GoalBook(c.action)
-        # wbc/status (100 Hz) and joint_states (500 Hz) always: a subscription made when a
-        # goal is accepted matches too late under load and misses the take-off; joint_states
-        # stays serialized (raw) and is decoded only while a goal is measured; both keep 1 s
-        # (a planner that lags under load loses no sample of a flight)
+        # wbc/status (100 Hz; its wheel clearance is the controller's) always: a subscription
+        # made when a goal is accepted matches too late under load and misses the take-off;
+        # 1 s of depth (a planner that lags under load loses no sample of a flight)
         self.create_subscription(WbcStatus, "wbc/status", guard.wrap(
             "wbc/status", lambda msg: self.goals.on_status(convert.status_sample(msg, self.clock))),
             reliable(100))
-        self.create_subscription(JointState, "joint_states", guard.wrap(
-            "joint_states", self._on_joint_states), reliable(500), raw=True)
         self.action_server = ActionServer(
             self, Jump, "jump", execute_callback=self._execute_goal,
             goal_callback=self._on_goal, handle_accepted_callback=self._on_goal_accepted,
@@ -141,7 +136,6 @@ class PlannerNode(Node):
             self.guard.refuse("robot_description", "value",
                               f"cannot use robot_description: {type(exc).__name__}: {exc}")
             return
-        self.goals.robot = robot
         self.get_logger().info(self.session.describe())
         if not self.sim_time:
             self._publish_plan()
@@ -255,16 +249,6 @@ class PlannerNode(Node):
     def _on_cancel(self, handle) -> CancelResponse:
         self.get_logger().warning(CANCEL_REFUSED)
         return CancelResponse.REJECT
-
-    def _on_joint_states(self, raw: bytes) -> None:
-        """A serialized joint_states message: its positions, while a goal is measured."""
-        if not self.goals.measuring:
-            return
-        msg = deserialize_message(raw, JointState)
-        positions = convert.joint_positions(msg)
-        if positions is not None:
-            self.goals.on_joints(self.clock.plan_time(convert.stamp_ns(msg.header.stamp)),
-                                 positions)
 
     def _goal_feedback(self, goal: JumpGoal, t: float) -> None:
         feedback = goal.tracker.feedback(t)
