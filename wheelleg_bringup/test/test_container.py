@@ -80,9 +80,9 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
     sub = ros_client.node.create_subscription(
         Odometry, "ground_truth/odom", odom.append,
         QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
-    # The test is a lockstep peer too: sim time starts once it has matched the odometry
-    # and its graph shows the four nodes (it reports "done" then), so that it records
-    # every tick and sees every name.
+    # The test is a lockstep peer too (named in lockstep_peers: sim time waits for its
+    # first report): it reports "done" once it has matched the odometry and its graph
+    # shows the four nodes, so that it records every tick and sees every name.
     progress = ros_client.node.create_publisher(Header, PROGRESS_TOPIC, QoSProfile(
         depth=10, reliability=ReliabilityPolicy.RELIABLE))
     scenario = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario_file))
@@ -91,6 +91,7 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
         [sys.executable, "-m", "wheelleg_bringup.container",
          "--node", "sim", "--ros-args", *project_params("sim.yaml"),
          "-p", f"duration:={duration}", "-p", "real_time_factor:=0.0",
+         "-p", "lockstep_peers:=planner,scenario,wheelleg_test_client",
          "--node", "planner", "--ros-args", *project_params("planner.yaml"),
          "-p", "use_sim_time:=true",
          "--node", "controller"],
