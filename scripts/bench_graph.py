@@ -56,6 +56,36 @@ TICKS_PER_S = os.sysconf("SC_CLK_TCK")
 
 # -- (a) the floor --------------------------------------------------------------------------
 
+def floor_periods(executor, publishers, answered: list[bool], periods: int,
+                  period_ns: int) -> None:
+    """The timed floor loop: per period, /clock, joint_states and imu/data out
+    (``publishers`` in that order), then spin until the answer came (``answered[0]``);
+    prints "start" before and "floor <periods> <wall s>" after."""
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
+
+    pub_clock, pub_state, pub_imu = publishers
+    print("start", flush=True)
+    state, imu, clock = JointState(), Imu(), Clock()
+    state.name = NAMES
+    start = time.perf_counter()
+    for k in range(periods):
+        sec, nsec = divmod(k * period_ns, 1_000_000_000)
+        for stamp in (clock.clock, state.header.stamp, imu.header.stamp):
+            stamp.sec, stamp.nanosec = sec, nsec
+        state.position = [0.1 * k] * 6
+        state.velocity = [0.2] * 6
+        state.effort = [0.3] * 6
+        answered[0] = False
+        pub_clock.publish(clock)
+        pub_state.publish(state)
+        pub_imu.publish(imu)
+        while not answered[0]:
+            executor.spin_once(timeout_sec=1.0)
+    wall = time.perf_counter() - start
+    print(f"floor {periods} {wall:.6f}", flush=True)
+
+
 def floor_sim(periods: int, period_ns: int) -> None:
     """Floor process 1: publish /clock + joint_states + imu/data, wait for the answer."""
     import rclpy
@@ -81,25 +111,7 @@ def floor_sim(periods: int, period_ns: int) -> None:
             sys.exit("floor: the answerer did not match within 30 s")
         executor.spin_once(timeout_sec=0.05)
     time.sleep(0.5)  # discovery settles
-    print("start", flush=True)
-    state, imu, clock = JointState(), Imu(), Clock()
-    state.name = NAMES
-    start = time.perf_counter()
-    for k in range(periods):
-        sec, nsec = divmod(k * period_ns, 1_000_000_000)
-        for stamp in (clock.clock, state.header.stamp, imu.header.stamp):
-            stamp.sec, stamp.nanosec = sec, nsec
-        state.position = [0.1 * k] * 6
-        state.velocity = [0.2] * 6
-        state.effort = [0.3] * 6
-        answered[0] = False
-        pub_clock.publish(clock)
-        pub_state.publish(state)
-        pub_imu.publish(imu)
-        while not answered[0]:
-            executor.spin_once(timeout_sec=1.0)
-    wall = time.perf_counter() - start
-    print(f"floor {periods} {wall:.6f}", flush=True)
+    floor_periods(executor, (pub_clock, pub_state, pub_imu), answered, periods, period_ns)
     executor.shutdown()
     node.destroy_node()
     rclpy.try_shutdown()
@@ -175,25 +187,7 @@ def floor_one_process(periods: int, period_ns: int) -> None:
     end = time.monotonic() + 0.5  # discovery settles
     while time.monotonic() < end:
         executor.spin_once(timeout_sec=0.05)
-    print("start", flush=True)
-    state, imu, clock = JointState(), Imu(), Clock()
-    state.name = NAMES
-    start = time.perf_counter()
-    for k in range(periods):
-        sec, nsec = divmod(k * period_ns, 1_000_000_000)
-        for stamp in (clock.clock, state.header.stamp, imu.header.stamp):
-            stamp.sec, stamp.nanosec = sec, nsec
-        state.position = [0.1 * k] * 6
-        state.velocity = [0.2] * 6
-        state.effort = [0.3] * 6
-        answered[0] = False
-        pub_clock.publish(clock)
-        pub_state.publish(state)
-        pub_imu.publish(imu)
-        while not answered[0]:
-            executor.spin_once(timeout_sec=1.0)
-    wall = time.perf_counter() - start
-    print(f"floor {periods} {wall:.6f}", flush=True)
+    floor_periods(executor, (pub_clock, pub_state, pub_imu), answered, periods, period_ns)
     executor.shutdown()
     rclpy.try_shutdown()
 
@@ -306,10 +300,11 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
         if composed:
             player = start("wheelleg_planner.ros.scenario_node", "scenario",
                            "--params-file", str(cfg / "scenario.yaml"), off_loop=True)
-            sim = ContainerProcess(
+            sim = NodeProcess(
+                "wheelleg_bringup.container",
                 ["--node", "sim", "--ros-args", *shared, *sim_args, "--node", "controller",
                  "--ros-args", *shared, "--params-file", str(cfg / "controller.yaml")],
-                logdir / f"{tag}_simulator.log", env)
+                logdir / f"{tag}_simulator.log", env, plain=True)
             nodes["simulator"] = sim
             watch.wait_first_clock(sim)
         else:
@@ -336,35 +331,6 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
         watch.unsubscribe()
     result["periods"] = result["sim"] * rate
     return result
-
-
-class ContainerProcess:
-    """``python -m wheelleg_bringup.container ARGS``, as a NodeProcess (output in a file)."""
-
-    module = "wheelleg_bringup.container"
-
-    def __init__(self, args: list[str], log_path: Path, env: dict[str, str]) -> None:
-        self.log_path = log_path
-        self._log = open(log_path, "w")
-        self.proc = subprocess.Popen([sys.executable, "-m", self.module, *args],
-                                     stdout=self._log, stderr=subprocess.STDOUT, env=env,
-                                     cwd=ROOT)
-
-    def output(self) -> str:
-        if not self._log.closed:
-            self._log.flush()
-        return self.log_path.read_text()
-
-    def stop(self, timeout: float = 10.0) -> int:
-        if self.proc.poll() is None:
-            self.proc.send_signal(2)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        self._log.close()
-        return self.proc.returncode
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -14,7 +14,7 @@ import pytest
 
 from wheelleg_bringup.container import main, parse
 from wheelleg_common.scenario import Scenario
-from wheelleg_testing.support import REPO, project_params
+from wheelleg_testing.support import REPO, project_params, write_scenario
 
 
 def test_the_short_form_gives_each_kind_no_arguments_and_the_rest_to_all():
@@ -71,11 +71,7 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
     from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
 
     duration = 1.6
-    scenario_file = tmp_path / "scenario.yaml"
-    scenario_file.write_text(
-        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    scenario:\n"
-        f"      duration: {duration}\n      speed_command_times: [0.0]\n"
-        "      speed_commands: [0.5]\n      jump_times: [0.4]\n      jump_clearances: [0.3]\n")
+    scenario_file = write_scenario(tmp_path / "scenario.yaml", duration, 0.5, 0.4, 0.3)
     odom: list = []
     sub = ros_client.node.create_subscription(
         Odometry, "ground_truth/odom", odom.append,

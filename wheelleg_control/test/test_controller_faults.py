@@ -28,7 +28,7 @@ from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.joints import JOINT_NAMES
 
 from wheelleg_description.files import urdf_path
-from wheelleg_testing.support import project_params
+from wheelleg_testing.support import project_params, write_scenario
 
 pytestmark = pytest.mark.dds
 
@@ -411,11 +411,7 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     duration = 120.0  # an upper bound: the test stops the simulator once it has seen all
-    scenario_file = tmp_path / "scenario.yaml"
-    scenario_file.write_text(
-        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    scenario:\n"
-        f"      duration: {duration}\n      speed_command_times: [0.0]\n"
-        "      speed_commands: [1.0]\n")
+    scenario_file = write_scenario(tmp_path / "scenario.yaml", duration, 1.0)
     rig = Rig(ros_client, feed=False)
     odom: list = []
     many = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)

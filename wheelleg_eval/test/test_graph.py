@@ -10,7 +10,7 @@ import pytest
 
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
-from wheelleg_testing.support import project_params
+from wheelleg_testing.support import project_params, write_scenario
 
 pytestmark = pytest.mark.dds
 
@@ -21,13 +21,7 @@ SPEED = 0.5  # [m/s]
 @pytest.fixture
 def scenario_file(tmp_path):
     """A short scenario: 0.5 m/s from t = 0, no jump, 2 s."""
-    path = tmp_path / "scenario.yaml"
-    path.write_text(
-        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    scenario:\n"
-        f"      duration: {DURATION}\n      speed_command_times: [0.0]\n"
-        f"      speed_commands: [{SPEED}]\n"
-    )
-    return path
+    return write_scenario(tmp_path / "scenario.yaml", DURATION, SPEED)
 
 
 @pytest.mark.slow

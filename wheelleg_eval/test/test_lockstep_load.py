@@ -14,7 +14,7 @@ import pytest
 
 from wheelleg_common.scenario import Scenario
 from wheelleg_eval.in_process_loop import InProcessLoop, LoopConfig
-from wheelleg_testing.support import project_params
+from wheelleg_testing.support import project_params, write_scenario
 
 pytestmark = pytest.mark.dds
 
@@ -28,13 +28,7 @@ TAKEOFF = 1  # wheelleg_msgs/BodyReference.PHASE_TAKEOFF
 
 @pytest.fixture
 def scenario_file(tmp_path):
-    path = tmp_path / "scenario.yaml"
-    path.write_text(
-        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    scenario:\n"
-        f"      duration: {DURATION}\n      speed_command_times: [0.0]\n"
-        f"      speed_commands: [{SPEED}]\n      jump_times: [{JUMP_AT}]\n"
-        f"      jump_clearances: [{CLEARANCE}]\n")
-    return path
+    return write_scenario(tmp_path / "scenario.yaml", DURATION, SPEED, JUMP_AT, CLEARANCE)
 
 
 @pytest.fixture

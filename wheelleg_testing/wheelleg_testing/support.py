@@ -17,15 +17,16 @@ REPO = Path(__file__).resolve().parents[2]
 
 class NodeProcess:
     """A node started with ``python -m <module> --ros-args ...``; output kept in a file;
-    ``nice``: its CPU priority (start.sh runs the planner and the scenario player at 19)."""
+    ``nice``: its CPU priority; ``plain``: ``ros_args`` are the whole command line (no
+    ``--ros-args`` before them: a container's ``--node KIND --ros-args ...``)."""
 
     def __init__(self, module: str, ros_args: list[str], log_path: Path, env: dict[str, str],
-                 nice: int = 0):
+                 nice: int = 0, plain: bool = False):
         self.module = module
         self.log_path = log_path
         self._log = open(log_path, "w")
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", module, "--ros-args", *ros_args],
+            [sys.executable, "-m", module, *([] if plain else ["--ros-args"]), *ros_args],
             stdout=self._log,
             stderr=subprocess.STDOUT,
             env=env,
@@ -186,3 +187,17 @@ def project_params(*files: str | Path) -> list[str]:
         out += ["--params-file", str(path if path.is_absolute() or path.exists()
                                      else config_dir() / path)]
     return out
+
+
+def write_scenario(path: Path, duration: float, speed: float, jump_at: float | None = None,
+                   clearance: float = 0.3) -> Path:
+    """A scenario player's parameter file at ``path``: ``speed`` [m/s] from t = 0,
+    ``duration`` [s of sim time], commands ``lead_time`` 0.2 s ahead, and one jump at
+    ``jump_at`` [s] to ``clearance`` [m] (H_pt) if given."""
+    jump = (f"      jump_times: [{jump_at}]\n      jump_clearances: [{clearance}]\n"
+            if jump_at is not None else "")
+    path.write_text(
+        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    scenario:\n"
+        f"      duration: {duration}\n      speed_command_times: [0.0]\n"
+        f"      speed_commands: [{speed}]\n" + jump)
+    return path
