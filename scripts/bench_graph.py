@@ -117,17 +117,11 @@ def floor_sim(periods: int, period_ns: int) -> None:
     rclpy.try_shutdown()
 
 
-def floor_answer() -> None:
-    """Floor process 2: answer each joint state with a JointState of its stamp."""
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    from rclpy.experimental import EventsExecutor
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
+def answer_states(node, qos) -> None:
+    """The floor's controller on ``node``: each joint_states answered at once by a
+    joint_commands of its stamp (zero efforts); imu/data subscribed and dropped."""
     from sensor_msgs.msg import Imu, JointState
 
-    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    rclpy.init()
-    node = rclpy.create_node("floor_answer")
     pub = node.create_publisher(JointState, "joint_commands", qos)
 
     def on_state(msg: JointState) -> None:
@@ -139,6 +133,19 @@ def floor_answer() -> None:
 
     node.create_subscription(JointState, "joint_states", on_state, qos)
     node.create_subscription(Imu, "imu/data", lambda _m: None, qos)
+
+
+def floor_answer() -> None:
+    """Floor process 2: answer each joint state with a JointState of its stamp."""
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+    rclpy.init()
+    node = rclpy.create_node("floor_answer")
+    answer_states(node, qos)
     executor = EventsExecutor()
     executor.add_node(node)
     try:
@@ -170,17 +177,7 @@ def floor_one_process(periods: int, period_ns: int) -> None:
     answered = [False]
     sim.create_subscription(JointState, "joint_commands",
                             lambda _m: answered.__setitem__(0, True), qos)
-    pub = answerer.create_publisher(JointState, "joint_commands", qos)
-
-    def on_state(msg: JointState) -> None:
-        out = JointState()
-        out.header.stamp = msg.header.stamp
-        out.name = NAMES
-        out.effort = [0.0] * 6
-        pub.publish(out)
-
-    answerer.create_subscription(JointState, "joint_states", on_state, qos)
-    answerer.create_subscription(Imu, "imu/data", lambda _m: None, qos)
+    answer_states(answerer, qos)
     executor = EventsExecutor()
     executor.add_node(sim)
     executor.add_node(answerer)

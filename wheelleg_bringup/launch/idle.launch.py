@@ -30,7 +30,6 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from wheelleg_bringup.project import (after_log_line, is_true, params_file, project_value,
-                                      shared_params_file,
                                       shared_params_file)
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from wheelleg_common.levels import ERROR, LEVEL_NAMES, OK, WARN
+from wheelleg_common.levels import LEVEL_NAMES, OK, WARN
 from wheelleg_sim.command_gate import DeadlineStats
 from wheelleg_sim.command_intake import CommandIntake
 from wheelleg_sim.clock_watch import ClockWatch
