@@ -46,6 +46,7 @@ def _stop(recorder) -> str:
     return out
 
 
+@pytest.mark.realtime  # 25 ms of slack per topic: not beside the other tests' load
 def test_burst_is_recorded_completely(launch, ros_client, tmp_path: Path):
     """See the module docstring (burst)."""
     from rclpy.duration import Duration

@@ -78,7 +78,7 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
         QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE))
     # The test is a lockstep peer too (named in lockstep_peers: sim time waits for its
     # first report): it reports "done" once it has matched the odometry and its graph
-    # shows the four nodes, so that it records every tick and sees every name.
+    # shows the four nodes, so that it records the run and sees every name.
     progress = ros_client.node.create_publisher(Header, PROGRESS_TOPIC, QoSProfile(
         depth=10, reliability=ReliabilityPolicy.RELIABLE))
     scenario = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario_file))
@@ -126,9 +126,16 @@ def test_composed_nodes_keep_their_names_and_the_run_is_the_in_process_run(
         loop.close()
     graph = {round((m.header.stamp.sec + m.header.stamp.nanosec * 1e-9) * 500):
              m.pose.pose.position for m in odom}
-    ticks = range(len(trace["t"]))
-    assert all(k in graph for k in ticks), "odometry of every tick"
+    # every tick from the first one received: the simulator's writer can match the test's
+    # reader after the test's reader matched it (discovery is not symmetric under load),
+    # so the very first ticks may be missed; the jump (0.4 s) is in any case
+    first = min(graph)
+    assert first <= 0.2 * 500, f"odometry only from tick {first}"
+    ticks = range(first, len(trace["t"]))
+    missing = [k for k in ticks if k not in graph]
+    assert not missing, f"odometry of every tick: {len(missing)} missing, from {missing[:5]}"
     z = np.array([graph[k].z for k in ticks])
     x = np.array([graph[k].x for k in ticks])
     assert z.max() > 1.0, "the robot jumped"
-    assert np.max(np.abs(z - trace["z"])) < 1e-9 and np.max(np.abs(x - trace["x"])) < 1e-9
+    want_z, want_x = trace["z"][first:], trace["x"][first:]
+    assert np.max(np.abs(z - want_z)) < 1e-9 and np.max(np.abs(x - want_x)) < 1e-9

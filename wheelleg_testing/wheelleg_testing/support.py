@@ -134,9 +134,11 @@ class IdleGraph:
     start.sh ignores SIGINT: bash cannot trap a signal ignored on entry).
 
     ``env``: the environment to talk to it with (domain, LOCALHOST discovery); ``bag()``:
-    its bag folder (closed once the context has exited)."""
+    its bag folder (closed once the context has exited); ``options``: more start.sh
+    options."""
 
-    def __init__(self, domain: int, folder: Path, timeout: float = 90.0) -> None:
+    def __init__(self, domain: int, folder: Path, timeout: float = 90.0,
+                 options: tuple[str, ...] = ()) -> None:
         import os
 
         self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain),
@@ -144,6 +146,7 @@ class IdleGraph:
                         WHEELLEG_RUNS_DIR=str(folder / "out"),
                         WHEELLEG_BAGS_DIR=str(folder / "bags"))
         self.folder, self.domain, self.timeout = folder, domain, timeout
+        self.options = options  # more start.sh options
         self.log = folder / "start.log"
 
     def __enter__(self) -> IdleGraph:
@@ -151,7 +154,7 @@ class IdleGraph:
         with open(self.log, "w") as out:
             self.proc = subprocess.Popen(
                 ["bash", str(REPO / "scripts" / "start.sh"), "--idle", "--domain-id",
-                 str(self.domain)], stdout=out, stderr=subprocess.STDOUT, env=self.env,
+                 str(self.domain), *self.options], stdout=out, stderr=subprocess.STDOUT, env=self.env,
                 cwd=REPO, start_new_session=True)
         try:
             deadline = time.monotonic() + self.timeout
