@@ -27,14 +27,17 @@ def stamp_ns(stamp) -> int:
 
 class Graph:
     """The planner's (and player's) world: /clock and robot_description from here, their
-    outputs read here."""
+    outputs read here; /clock advances in lockstep with them (as the simulator's: a tick
+    waits for the planner's reference of it and for every lockstep peer's progress)."""
 
     def __init__(self, ros_client) -> None:
         from diagnostic_msgs.msg import DiagnosticArray
         from geometry_msgs.msg import Twist
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
         from rosgraph_msgs.msg import Clock
-        from std_msgs.msg import String
+        from std_msgs.msg import Header, String
+
+        from wheelleg_common.lockstep import PROGRESS_TOPIC
         from wheelleg_msgs.msg import BodyReference, JumpCommand, JumpStatus
 
         from wheelleg_description.files import urdf_path
@@ -65,7 +68,12 @@ class Graph:
         node.create_subscription(DiagnosticArray, "diagnostics", self._on_diagnostics, many)
         node.create_subscription(Twist, "cmd_vel", self.cmd_vels.append, many)
         node.create_subscription(JumpCommand, "jump_command", self.jump_commands.append, many)
+        self.progress: dict[str, int] = {}  # lockstep peer -> sim time it has handled [ns]
+        node.create_subscription(Header, PROGRESS_TOPIC, self._on_progress, many)
         self.t_ns = 0
+
+    def _on_progress(self, msg) -> None:
+        self.progress[msg.frame_id] = stamp_ns(msg.stamp)
 
     def _on_diagnostics(self, msg) -> None:
         for status in msg.status:
@@ -87,6 +95,8 @@ class Graph:
         self.ros.spin_until(
             lambda: any(stamp_ns(r.header.stamp) == self.t_ns for r in self.references[first:]),
             5.0, f"the body_reference of /clock {self.t_ns * 1e-9:.3f} s")
+        self.ros.spin_until(lambda: all(t >= self.t_ns for t in self.progress.values()), 5.0,
+                            f"the lockstep peers' progress to {self.t_ns * 1e-9:.3f} s")
 
     def connect(self) -> None:
         """Publish the description, wait for the planner to match, tick until it answers."""
