@@ -47,7 +47,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from wheelleg_common.progress import Progress  # noqa: E402  (one updating line on a terminal)
 from bench_sim import (  # noqa: E402  (the shared helpers of the sibling benchmark)
-    ROOT, ClockWatch, format_table, machine_line, pick_domain, stop_all, wait_for_line,
+    PEER, ROOT, ClockWatch, format_table, machine_line, pick_domain, stop_all, wait_for_line,
 )
 
 NAMES = [f"{side}_{joint}" for side in ("left", "right") for joint in ("hip", "knee", "wheel")]
@@ -55,6 +55,21 @@ TICKS_PER_S = os.sysconf("SC_CLK_TCK")
 
 
 # -- (a) the floor --------------------------------------------------------------------------
+
+def floor_sim_endpoints(node, qos) -> tuple[tuple, list[bool]]:
+    """The floor simulator's endpoints on ``node``: the /clock, joint_states and imu/data
+    publishers, and a flag that joint_commands sets (``answered[0]``)."""
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Imu, JointState
+
+    publishers = (node.create_publisher(Clock, "/clock", qos),
+                  node.create_publisher(JointState, "joint_states", qos),
+                  node.create_publisher(Imu, "imu/data", qos))
+    answered = [False]
+    node.create_subscription(JointState, "joint_commands",
+                             lambda _m: answered.__setitem__(0, True), qos)
+    return publishers, answered
+
 
 def floor_periods(executor, publishers, answered: list[bool], periods: int,
                   period_ns: int) -> None:
@@ -91,18 +106,12 @@ def floor_sim(periods: int, period_ns: int) -> None:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import Imu, JointState
 
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     rclpy.init()
     node = rclpy.create_node("floor_sim")
-    pub_clock = node.create_publisher(Clock, "/clock", qos)
-    pub_state = node.create_publisher(JointState, "joint_states", qos)
-    pub_imu = node.create_publisher(Imu, "imu/data", qos)
-    answered = [False]
-    node.create_subscription(JointState, "joint_commands",
-                             lambda _m: answered.__setitem__(0, True), qos)
+    publishers, answered = floor_sim_endpoints(node, qos)
+    pub_state = publishers[1]
     executor = EventsExecutor()
     executor.add_node(node)
     deadline = time.monotonic() + 30.0
@@ -111,7 +120,7 @@ def floor_sim(periods: int, period_ns: int) -> None:
             sys.exit("floor: the answerer did not match within 30 s")
         executor.spin_once(timeout_sec=0.05)
     time.sleep(0.5)  # discovery settles
-    floor_periods(executor, (pub_clock, pub_state, pub_imu), answered, periods, period_ns)
+    floor_periods(executor, publishers, answered, periods, period_ns)
     executor.shutdown()
     node.destroy_node()
     rclpy.try_shutdown()
@@ -165,18 +174,11 @@ def floor_one_process(periods: int, period_ns: int) -> None:
     import rclpy
     from rclpy.experimental import EventsExecutor
     from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
-    from sensor_msgs.msg import Imu, JointState
 
     qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
     rclpy.init()
     sim, answerer = rclpy.create_node("floor_sim"), rclpy.create_node("floor_answer")
-    pub_clock = sim.create_publisher(Clock, "/clock", qos)
-    pub_state = sim.create_publisher(JointState, "joint_states", qos)
-    pub_imu = sim.create_publisher(Imu, "imu/data", qos)
-    answered = [False]
-    sim.create_subscription(JointState, "joint_commands",
-                            lambda _m: answered.__setitem__(0, True), qos)
+    publishers, answered = floor_sim_endpoints(sim, qos)
     answer_states(answerer, qos)
     executor = EventsExecutor()
     executor.add_node(sim)
@@ -184,7 +186,7 @@ def floor_one_process(periods: int, period_ns: int) -> None:
     end = time.monotonic() + 0.5  # discovery settles
     while time.monotonic() < end:
         executor.spin_once(timeout_sec=0.05)
-    floor_periods(executor, (pub_clock, pub_state, pub_imu), answered, periods, period_ns)
+    floor_periods(executor, publishers, answered, periods, period_ns)
     executor.shutdown()
     rclpy.try_shutdown()
 
@@ -284,7 +286,7 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
     sim_args = ["--params-file", str(cfg / "sim.yaml"), "-p", f"duration:={duration}",
                 "-p", f"control_rate:={rate}", "-p", "real_time_factor:=" + ("0.0" if lockstep else "1.0"),
                 "-p", f"lockstep:={'true' if lockstep else 'false'}",
-                "-p", "lockstep_peers:=planner,scenario"]
+                "-p", f"lockstep_peers:=planner,scenario,{PEER}"]
     watch.subscribe()
     try:
         if record:

@@ -80,6 +80,10 @@ def pick_domain(requested: int | None) -> int:
     return domain
 
 
+#: The ClockWatch's node name (a lockstep peer of the runs it times).
+PEER = "bench_clock_watch"
+
+
 class ClockWatch:
     """Times a lockstep run from /clock, seen by a subscriber in this process.
 
@@ -89,14 +93,24 @@ class ClockWatch:
     this process takes no CPU from the nodes on a 2-core machine, and the end is the
     wall time stamp of the simulator's log line "reached duration" (logged right after
     its last step and /clock). Wall times are time.time() (the log's clock).
+
+    The watch is a lockstep peer (:data:`PEER`, for the simulator's ``lockstep_peers``)
+    that reports "done" with its first /clock: sim time does not start before it listens.
     """
 
     def __init__(self) -> None:
         from wheelleg_testing.support import RosClient
 
-        self.client = RosClient("bench_clock_watch")
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from std_msgs.msg import Header
+
+        from wheelleg_common.lockstep import PROGRESS_TOPIC
+
+        self.client = RosClient(PEER)
         self.samples: list[tuple[int, float]] = []  # (sim time [ns], wall time [s])
         self._sub = None
+        self._progress = self.client.node.create_publisher(
+            Header, PROGRESS_TOPIC, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
 
     def subscribe(self) -> None:
         from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -118,6 +132,13 @@ class ClockWatch:
         wall = time.time()
         little = data[1] == 1  # CDR encapsulation: 0x0001 = little endian
         sec, nsec = struct.unpack("<iI" if little else ">iI", data[4:12])
+        if not self.samples:  # listening: the run need not wait for this peer
+            from builtin_interfaces.msg import Time
+            from std_msgs.msg import Header
+
+            from wheelleg_common.lockstep import DONE_SEC
+
+            self._progress.publish(Header(frame_id=f"/{PEER}", stamp=Time(sec=DONE_SEC)))
         self.samples.append((sec * 1_000_000_000 + nsec, wall))
 
     def spin_until(self, condition, timeout: float, what: str) -> None:
@@ -272,13 +293,12 @@ def core_rows(core: dict[str, list[np.ndarray]]) -> list[list[str]]:
 def lockstep_run(watch: ClockWatch, rate: float, duration: float, logdir: Path,
                  tag: str, observe: bool) -> dict[str, float]:
     """One simulator + joint-hold run, timed by ``watch``."""
-    from wheelleg_testing.support import NodeProcess
+    from wheelleg_testing.support import NodeProcess, project_params
 
     env = dict(os.environ)
-    sim_args = ["--params-file", str(ROOT / "config/sim.yaml"), "-p", f"duration:={duration}",
-                "-p", f"control_rate:={rate}"]
-    hold_args = ["--params-file", str(ROOT / "config/joint_hold.yaml"),
-                 "-p", "use_sim_time:=true"]
+    sim_args = [*project_params("sim.yaml"), "-p", f"duration:={duration}",
+                "-p", f"control_rate:={rate}", "-p", "real_time_factor:=0.0"]
+    hold_args = [*project_params("joint_hold.yaml"), "-p", "use_sim_time:=true"]
     nodes = []
     watch.subscribe()
     try:

@@ -10,9 +10,10 @@ logs its ``notices``. Sim time is counted here in control periods (exact, in ns)
 Start (both modes): sim time starts once every robot has sent a valid command; until
 then the start state is republished every ``start_state_period`` to the robots that
 have not (a robot that has answered gets no second copy: its answer would be stale).
-Lockstep, sim time also waits for every lockstep peer in the graph to have reported
+In lockstep, sim time also waits for every lockstep peer in the graph to have reported
 (the scenario player does once it is ready: its first commands are then out), /clock
 alone republished meanwhile; a WARN names them after :data:`STALL_REPORT`.
+
 
 Lockstep: the world steps when every robot has answered the current state and no
 lockstep peer (the planner, the scenario player: :mod:`wheelleg_sim.lockstep_peers`)
