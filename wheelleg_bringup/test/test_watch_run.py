@@ -22,7 +22,8 @@ from wheelleg_testing.support import REPO
 
 START = REPO / "scripts" / "start.sh"
 LAYOUT = REPO / "docs" / "foxglove_layout.json"
-DURATION = 3.0  # [s of sim time]: long enough for the progress node to match and draw
+DURATION = 6.0  # [s of sim time]: long enough for the progress node (nice 19) to match and
+#                 draw on a loaded machine: the composed graph runs 3 s in ~2.4 s of wall time
 CLEAR = "\r\x1b[K"
 
 
@@ -124,7 +125,7 @@ def test_default_run_on_a_terminal_progress_layout_topics_and_video(ros_domain, 
     assert status == 0, output[-3000:]
     draws = re.findall(r"\r\x1b\[K(\[start\]  sim [^\r\n]*)", output)
     assert draws, f"no progress line on the terminal:\n{output[-3000:]}"
-    assert re.fullmatch(r"\[start\]  sim +\d+\.\d\d / 3\.00 s  RTF (\d+\.\d\d|-)  phase "
+    assert re.fullmatch(rf"\[start\]  sim +\d+\.\d\d / {DURATION:.2f} s  RTF (\d+\.\d\d|-)  phase "
                         r"(stance|takeoff|flight|buffer)  speed +-?\d+\.\d\d m/s", draws[-1])
     closing = output.index("[start] simulator deadline summary")
     assert output.rfind(CLEAR) < closing, "a progress line after the closing output"
