@@ -12,7 +12,7 @@ from wheelleg_common.joints import JOINT_NAMES
 from wheelleg_sim.command_intake import CommandIntake
 from wheelleg_sim.commander import Publisher
 from wheelleg_sim.scheduler import (
-    STALL_REPORT, FreeRunScheduler, LockstepScheduler, Step, Wait, make_scheduler)
+    MAX_BEHIND, STALL_REPORT, FreeRunScheduler, LockstepScheduler, Step, Wait, make_scheduler)
 
 LIMITS = [250.0, 400.0, 60.0] * 2
 CONTROLLER = Publisher("/controller", bytes(range(16)))
@@ -246,9 +246,15 @@ def test_paced_lockstep_steps_on_wall_ticks_and_catches_up_a_late_one(node_confi
     step(sched, period + 0.001)  # stepped 1 ms late
     answer(robot, sched, period + 0.0012)
     assert waits(sched.next(period + 0.0012), 2 * period), "on the schedule: caught up"
-    step(sched, 2 * period + 0.5)  # a stall of 0.5 s
-    answer(robot, sched, 2 * period + 0.5)
-    assert waits(sched.next(2 * period + 0.5), 3 * period + 0.5), "re-anchored, no burst"
+    stall = MAX_BEHIND / 2  # a stall the schedule catches up: steps at once until on it
+    step(sched, 2 * period + stall)
+    answer(robot, sched, 2 * period + stall)
+    assert sched.next(2 * period + stall) == Step(), "behind: caught up"
+    t = 3 * period + stall
+    step(sched, t + 2 * MAX_BEHIND)  # a longer stall (a hung commander)
+    answer(robot, sched, t + 2 * MAX_BEHIND)
+    assert waits(sched.next(t + 2 * MAX_BEHIND), t + 2 * MAX_BEHIND + period), \
+        "re-anchored, no burst"
 
 
 def test_lockstep_unpaced_steps_as_fast_as_the_answers_come(node_config):

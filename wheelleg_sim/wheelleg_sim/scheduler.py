@@ -46,8 +46,10 @@ from wheelleg_sim.sim_config import SimNodeConfig
 #: Lockstep: a wait for an answer longer than this is a WARN on diagnostics [s wall].
 STALL_REPORT = 1.0
 #: Paced lockstep: a schedule further behind than this is re-anchored, not caught up
-#: [s wall] (a stall, a hung commander: no burst of steps afterwards).
-MAX_BEHIND = 0.1
+#: [s wall]: a hung commander or peer (waited for up to lockstep_timeout) gives no burst
+#: of steps afterwards, while the machine's own stalls of a few hundred ms (measured on a
+#: 2-core machine) are caught up, so that sim time keeps to the wall clock.
+MAX_BEHIND = 0.5
 
 
 @dataclass(frozen=True)
