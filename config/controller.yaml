@@ -103,6 +103,27 @@
                                    #   50 Hz (~6 %)
     frame_prefix: ""               # before every frame name, robot_state_publisher's
                                    #   parameter of that name: "robot1/" for several robots
+    # --- odom (robot_odometry.py; the message: ros/messages.py) --------------------------
+    odom_rate: 50.0                # odom (nav_msgs/Odometry, frame odom_frame, child
+                                   #   base_link) [Hz of sim time]: diff_drive_controller's
+                                   #   default publish_rate; the pose is /tf's odom ->
+                                   #   base_link (integrated every tick), the same digits
+    odom:                          # the odometry's error model: odom's covariances. Measured
+                                   #   in the in-process loop, paper scenario (14.9 m, two
+                                   #   jumps, 9 s), simulator imu_noise_model bmi088, against
+                                   #   ground truth (docs/odometry.md)
+      distance_variance_rate: 1.0e-5  # [m^2/m] along-track: 9 mm off over 14.7 m
+                                   #   (8e-5 m/m; ~3 sigma of 1e-5 m^2/m x 14.7 m)
+      heading_variance_rate: 3.0e-5   # [rad^2/s] heading 0.016 rad off after 9 s
+                                   #   (0.016^2 / 9 = 2.8e-5): the gyro bias the estimator
+                                   #   has not learnt yet
+      height_variance: 1.0e-7      # [m^2] torso height: 2.4e-5 m rms in stance, 3.3e-4 m
+                                   #   in flight (3e-4^2)
+      tilt_variance: 3.0e-7        # [rad^2] roll, pitch: 5.5e-4 rad rms in stance
+      speed_variance: 2.5e-5       # [m^2/s^2] linear velocity: 1.2e-3 m/s rms in stance,
+                                   #   5.2e-3 in flight
+      rate_variance: 3.0e-5        # [rad^2/s^2] angular velocity: the gyro's white noise,
+                                   #   2.44e-4 rad/s/sqrt(Hz) x sqrt(500 Hz) = 5.5e-3 rad/s
     controller:
       design:                      # tuning choices, size-independent (see above)
         # --- wheel contact (estimator) ---

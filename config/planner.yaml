@@ -141,6 +141,15 @@
     plan_history: 1.0               # [s] the published body_plan keeps this much of the
                                     #   past (a late subscriber needs only the present)
     cmd_vel_stamped: false          # true: cmd_vel is geometry_msgs/TwistStamped
+    cmd_vel_timeout: 0.5            # [s of the node's clock: sim time with use_sim_time]
+                                    #   no cmd_vel this long while the robot was commanded to
+                                    #   move: it is stopped, ramped at the limits (after a
+                                    #   jump in progress), WARN on diagnostics until the next
+                                    #   cmd_vel; 0 = off. diff_drive_controller's default: a
+                                    #   commander publishes cmd_vel at >= 2 Hz (teleop and
+                                    #   Nav2 at 10-20 Hz; scripts/drive at 10 Hz, the scenario
+                                    #   player's keep_alive_period 0.1 s); a repeat of the
+                                    #   last cmd_vel only keeps it alive (nothing replanned)
     # --- The `jump` action (wheelleg_msgs/action/Jump; jump_action.py, jump_goals.py) -
     action_landing_window: 1.0      # [s of sim time] the result's landing is measured this
                                     #   long after touchdown (speed error RMS, tilt); as the

@@ -22,6 +22,7 @@
       - "imu/data sensor_msgs/msg/Imu"
       - "joint_commands sensor_msgs/msg/JointState"
       - "ground_truth/odom nav_msgs/msg/Odometry"
+      - "odom nav_msgs/msg/Odometry"
       - "diagnostics diagnostic_msgs/msg/DiagnosticArray"
       - "robot_description std_msgs/msg/String transient_local"
       - "cmd_vel geometry_msgs/msg/Twist"

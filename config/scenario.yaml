@@ -4,6 +4,9 @@
   ros__parameters:
     lead_time: 0.2                       # scenario node: jump commands go out this early,
                                          #   stamped with their due time [s]
+    keep_alive_period: 0.1               # scenario node: the last cmd_vel is sent again this
+                                         #   often [s of sim time], so that the planner's
+                                         #   cmd_vel_timeout (0.5 s) holds it; 0 = never
     # (the /clock check and diagnostics timing: config/robot.yaml, as every node's)
     scenario:
       duration: 9.0                      # sim time of the run [s] (paper: to 9 s)

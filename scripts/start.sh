@@ -20,6 +20,10 @@ Options:
                     robot-dependent values from it (check it first: scripts/robot_check FILE)
   --idle            no scenario: the robot stands and waits for commands (cmd_vel,
                     jump_command, the jump action; see "Talking to the graph")
+  --scenario NAME   paper (default: config/scenario.yaml, played by the scenario player)
+                    or path: the path follower (wheelleg_navigation) drives twice around a
+                    10 m square with rounded corners on the robot's odometry and jumps a
+                    box on the first side each lap (config/path_follower.yaml)
   --controller C    wbc (default) or hold (joint-space hold, no balance)
   --no-flywheel     flywheel pitch control off in flight (paper Fig. 12 comparison)
   --free-running    step on the wall clock, as a robot runs (newest command held for
@@ -65,6 +69,7 @@ duration="" ; free=false ; gui=false ; ns="" ; controller=wbc ; flywheel=true
 record=true  # --no-record
 robots=""  # --robots N
 idle=false  # --idle
+scenario=paper  # --scenario NAME
 urdf=""  # --urdf FILE
 rtf=""  # --real-time-factor X
 compose=true  # --separate: false (one robot: the simulator and the controller in one process)
@@ -81,6 +86,7 @@ while [ $# -gt 0 ]; do
     --namespace) ns="${2:?--namespace needs a value}"; shift 2 ;;
     --robots) robots="${2:?--robots needs a number}"; shift 2 ;;
     --idle) idle=true; shift ;;
+    --scenario) scenario="${2:?--scenario needs paper or path}"; shift 2 ;;
     --urdf) urdf="${2:?--urdf needs a file}"; shift 2 ;;
     --domain-id) export ROS_DOMAIN_ID="${2:?--domain-id needs a value}"; shift 2 ;;
     --no-record) record=false; shift ;;
@@ -89,6 +95,13 @@ while [ $# -gt 0 ]; do
   esac
 done
 
+case "$scenario" in
+  paper) ;;
+  path) if $idle || [ -n "$robots" ]; then
+          echo "start.sh: --scenario path drives one robot: not with --idle or --robots" >&2; exit 2
+        fi ;;
+  *) echo "start.sh: --scenario must be paper or path, not '$scenario'" >&2; exit 2 ;;
+esac
 if [ -n "$robots" ]; then
   case "$robots" in
     ''|*[!0-9]*) echo "start.sh: --robots needs a whole number >= 1, not '$robots'" >&2; exit 2 ;;
@@ -165,6 +178,9 @@ robot_name() {  # namespace node: "the planner" or "the /robot2 planner"
   if several; then echo "$1 $2"; else echo "$2"; fi
 }
 if [ -z "$duration" ] && $idle; then duration=0; fi  # idle: until stopped
+if [ -z "$duration" ] && [ "$scenario" = path ]; then  # config/path_follower.yaml
+  duration="$(python -c 'from wheelleg_eval.path_run import path_follower_config; print(path_follower_config().duration)')"
+fi
 if [ -z "$duration" ]; then  # the scenario's duration (config/scenario.yaml)
   duration="$(python -c 'from wheelleg_eval.in_process_loop import load_scenario; print(load_scenario().duration)')"
 fi
@@ -174,8 +190,12 @@ sim_args=("${common[@]}" "${shared[@]}" --params-file "$root/config/sim.yaml" -p
 several && sim_args+=(-p "$(list_param robot_namespaces "${sim_robots[@]}")")
 [ -n "$urdf" ] && sim_args+=(-p "urdf:=$urdf")
 $free && sim_args+=(-p lockstep:=false)
+# The path scenario's world: its box (config/path_follower.yaml, the simulator's section).
+[ "$scenario" = path ] && sim_args+=(--params-file "$root/config/path_follower.yaml")
 # Lockstep: sim time starts once the lockstep peers this script starts have reported.
-if $idle; then sim_args+=(-p lockstep_peers:=planner); else sim_args+=(-p lockstep_peers:=planner,scenario); fi
+if $idle; then sim_args+=(-p lockstep_peers:=planner)
+elif [ "$scenario" = path ]; then sim_args+=(-p lockstep_peers:=planner,path_follower)
+else sim_args+=(-p lockstep_peers:=planner,scenario); fi
 $gui && sim_args+=(-p gui:=true)
 sim_time=(-p use_sim_time:=true)
 # The controller and the scenario player need no ROS clock (the controller answers each
@@ -190,7 +210,16 @@ case "$controller" in
   *) echo "start.sh: --controller must be wbc or hold, not '$controller'" >&2; exit 2 ;;
 esac
 planner_args=("${shared[@]}" --params-file "$root/config/planner.yaml" "${sim_time[@]}")
-scenario_args=("${shared[@]}" --params-file "$root/config/scenario.yaml")
+# The commander: the scenario player, or the path follower (--scenario path).
+if [ "$scenario" = path ]; then
+  commander=(wheelleg_navigation.ros.path_follower_node) ; commander_name="path follower"
+  commander_log=path_follower.log
+  scenario_args=("${shared[@]}" --params-file "$root/config/path_follower.yaml")
+else
+  commander=(wheelleg_planner.ros.scenario_node) ; commander_name="scenario player"
+  commander_log=scenario.log
+  scenario_args=("${shared[@]}" --params-file "$root/config/scenario.yaml")
+fi
 ros_args() {  # namespace: the start of a robot's node's --ros-args
   if several; then echo "--ros-args -r __ns:=$1"; else echo "${common[*]}"; fi
 }
@@ -359,8 +388,8 @@ start_simulator() {  # the simulator's process (with --compose: and the controll
 $compose || start_simulator
 $idle || for r in "${robot_ns[@]}"; do
   # shellcheck disable=SC2046
-  start_node "$(robot_name "$r" "scenario player")" "$(robot_dir "$r")/scenario.log" \
-    wheelleg_planner.ros.scenario_node $(ros_args "$r") "${scenario_args[@]}"
+  start_node "$(robot_name "$r" "$commander_name")" "$(robot_dir "$r")/$commander_log" \
+    "${commander[@]}" $(ros_args "$r") "${scenario_args[@]}"
 done
 # --compose: the controller answers the start state at once; sim time starts once the
 # planner and the scenario player (lockstep peers, in the graph by now) have reported.
@@ -369,7 +398,7 @@ $compose && start_simulator
 # must reach its planner and see /clock, or its first commands would be lost.
 $idle || $compose || for r in "${robot_ns[@]}"; do
   for _ in $(seq 300); do
-    grep -q "ready: planner matched" "$(robot_dir "$r")/scenario.log" && break
+    grep -q "ready: planner matched" "$(robot_dir "$r")/$commander_log" && break
     kill -0 "$sim_pid" 2>/dev/null || break
     sleep 0.1
   done
@@ -459,7 +488,7 @@ watch_run() {
       s=0; wait "${pids[$i]}" || s=$?
       local name="${names[$i]}" pid="${pids[$i]}" log="${logs[$i]}"
       unset 'pids[i]' 'names[i]' 'logs[i]'
-      [ "${name%scenario player}" != "$name" ] && [ "$s" -eq 0 ] && continue  # its scenario is over
+      [ "${name%"$commander_name"}" != "$name" ] && [ "$s" -eq 0 ] && continue  # its scenario is over
       report_death "$name" "$pid" "$s" "$log"
       died+=("$name")
       if [ "${name%controller}" != "$name" ]; then

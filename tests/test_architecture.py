@@ -25,6 +25,7 @@ NODE_CONFIGS = {
     "wheelleg_control.ros.joint_hold_node": "JointHoldConfig",
     "wheelleg_bag.ros.recorder_node": "RecorderConfig",
     "wheelleg_bag.ros.player_node": "PlayerConfig",
+    "wheelleg_navigation.ros.path_follower_node": "PathFollowerConfig",
 }
 
 

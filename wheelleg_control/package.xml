@@ -13,6 +13,7 @@
   <exec_depend>wheelleg_ros</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -24,7 +25,6 @@
   <test_depend>wheelleg_planner</test_depend>
   <test_depend>wheelleg_testing</test_depend>
   <test_depend>builtin_interfaces</test_depend>
-  <test_depend>nav_msgs</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-pytest</test_depend>
 

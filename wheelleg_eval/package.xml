@@ -11,6 +11,7 @@
   <exec_depend>wheelleg_common</exec_depend>
   <exec_depend>wheelleg_control</exec_depend>
   <exec_depend>wheelleg_description</exec_depend>
+  <exec_depend>wheelleg_navigation</exec_depend>
   <exec_depend>wheelleg_planner</exec_depend>
   <exec_depend>wheelleg_sim</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -115,6 +115,7 @@
             <topic>wbc/status</topic>
             <topic>effort_commands</topic>
             <topic>diagnostics</topic>
+            <topic>odom</topic>
             <topic>/tf</topic>
             <topic>/tf_static</topic>
             <topic>/rosout</topic>

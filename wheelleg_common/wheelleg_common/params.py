@@ -70,6 +70,7 @@ NODE_PARAMS_FILES: dict[str, str] = {
     "joint_hold": "joint_hold.yaml",
     "recorder": "recorder.yaml",
     "player": "player.yaml",
+    "path_follower": "path_follower.yaml",
 }
 
 #: rcl options inside ``--ros-args`` that take one value (the value is skipped).

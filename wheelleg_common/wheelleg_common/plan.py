@@ -45,8 +45,10 @@ class PiecewiseCubic:
                 6.0 * c3 * tau + 2.0 * c2)
 
     def spliced(self, t: float, tail: PiecewiseCubic) -> PiecewiseCubic:
-        """This polynomial before ``t`` [s], ``tail`` from ``t`` on (tail.knots[0] == t)."""
-        keep = bisect_left(self.knots, t)  # segments that start before t
+        """This polynomial before ``t`` [s], ``tail`` from ``t`` on (tail.knots[0] <= t:
+        a tail that starts earlier, this polynomial's own pruned, replaces it from its first
+        knot, so that no knot repeats)."""
+        keep = bisect_left(self.knots, min(t, tail.knots[0]))  # segments that start before
         return PiecewiseCubic(self.knots[:keep] + tail.knots,
                               self.coefficients[:ORDER * keep] + tail.coefficients)
 

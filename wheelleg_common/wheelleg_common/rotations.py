@@ -53,6 +53,16 @@ def matrix_to_rpy(r: np.ndarray) -> tuple[float, float, float]:
     return rows_to_rpy(tuple(np.asarray(r, dtype=float).ravel().tolist()))
 
 
+def rpy_to_quat_xyzw(roll: float, pitch: float, yaw: float) -> tuple[float, float, float, float]:
+    """Quaternion (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll), plain floats (what /tf
+    and odom carry: one function, so that they agree to the last digit)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
 def rpy_to_quat(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """Quaternion (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
     cr, sr = np.cos(roll / 2), np.sin(roll / 2)

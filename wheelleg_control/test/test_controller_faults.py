@@ -419,12 +419,14 @@ def test_a_killed_planner_stops_the_robot_and_its_restart_resumes_without_a_step
     pub_twist = ros_client.node.create_publisher(Twist, "cmd_vel", QoSProfile(
         depth=10, reliability=ReliabilityPolicy.RELIABLE))
     sim_time = ("-p", "use_sim_time:=true")
-    planner_args = (*project_params("planner.yaml"), *sim_time)
+    # one cmd_vel holds (no time-out, no keep-alive): the restarted planner gets only the
+    # test's, not the scenario player's repeats of its own
+    planner_args = (*project_params("planner.yaml"), *sim_time, "-p", "cmd_vel_timeout:=0.0")
     planner = launch("wheelleg_planner.ros.planner_node", *planner_args)
     sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", f"duration:={duration}")
     scenario = launch("wheelleg_planner.ros.scenario_node", *project_params(scenario_file),
-                      *sim_time)
+                      *sim_time, "-p", "keep_alive_period:=0.0")
     ros_client.spin_until(lambda: "ready: planner matched" in scenario.output(), 30.0,
                           "the scenario player to match the planner and /clock")
     controller = _controller(launch)

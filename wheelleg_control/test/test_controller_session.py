@@ -35,6 +35,7 @@ class Outputs:
         self.commands: list[tuple[int, np.ndarray]] = []
         self.statuses: list = []
         self.transforms: list = []
+        self.odom: list = []
         self.static: list = []
         self.diagnostics: list = []
         self.logs: list[tuple[int, str]] = []
@@ -49,6 +50,9 @@ class Outputs:
 
     def publish_static_transforms(self, transforms, stamp_ns):
         self.static.append((stamp_ns, transforms))
+
+    def publish_odom(self, sample):
+        self.odom.append(sample)
 
     def publish_status(self, status):
         self.statuses.append(status)
@@ -316,6 +320,31 @@ def test_tf_at_tf_rate_and_tf_static_once_described():
     odom = rig.out.transforms[-1][1][0]
     assert (odom.parent, odom.child) == ("odom", "base_link")
     assert odom.translation[2] == pytest.approx(0.85, abs=0.02)
+
+
+def test_odom_at_odom_rate_with_the_pose_of_tf():
+    """odom at odom_rate after the command (with or without /tf); at the stamps /tf has too,
+    odom's pose is /tf's odom -> base_link to the last digit; a restarted timeline starts
+    the odometry over (the schedule from the new timeline's first tick)."""
+    rig = Rig(publish_tf=True, require_reference=False, tf_rate=100.0, odom_rate=250.0)
+    rig.describe()
+    for k in range(11):
+        rig.send(k)
+    assert [s.stamp_ns for s in rig.out.odom] == [0, 2 * TICK, 4 * TICK, 6 * TICK, 8 * TICK,
+                                                   10 * TICK]
+    odom = {s.stamp_ns: s for s in rig.out.odom}
+    assert [stamp for stamp, _ in rig.out.transforms] == [0, 5 * TICK, 10 * TICK]
+    for stamp, transforms in rig.out.transforms:
+        if stamp not in odom:
+            continue
+        assert transforms[0].translation == odom[stamp].position
+        assert transforms[0].rotation == odom[stamp].orientation
+    assert rig.out.odom[-1].pose_covariance[35] > 0.0
+    bare = Rig(require_reference=False)  # no /tf: odom all the same
+    bare.describe()
+    for k in range(3):
+        bare.send(k)
+    assert len(bare.out.odom) == 1 and not bare.out.transforms
 
 
 def test_a_bad_description_is_refused_and_the_node_waits():

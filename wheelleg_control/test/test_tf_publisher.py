@@ -8,7 +8,6 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
-from types import SimpleNamespace
 
 import pytest
 
@@ -24,16 +23,15 @@ LINKS = ["left_thigh", "left_shank", "left_wheel_link",
 PARENTS = ["base_link", "left_thigh", "left_shank", "base_link", "right_thigh", "right_shank"]
 
 
-def _estimate(t: float, speed: float = 1.0, yaw: float = 0.0) -> SimpleNamespace:
-    """What TfFrames reads of an EstimatedState."""
-    return SimpleNamespace(time=t, forward_speed=speed, yaw=yaw, height=0.85, roll=0.01,
-                           pitch=-0.02)
+def _pose(x: float = 0.0, height: float = 0.85) -> tuple[float, ...]:
+    """A pose for TfFrames: (x, y, z [m], roll, pitch, yaw [rad])."""
+    return (x, 0.0, height, 0.01, -0.02, 0.0)
 
 
 def test_messages_at_tf_rate_with_odometry():
     """25 ticks 2 ms apart at tf_rate 50 Hz give /tf at 0, 20 and 40 ms, each with odom ->
-    base_link (dead-reckoned x at 1 m/s, the estimated height, prefixed names) then the six
-    joints' links; /tf_static has base_link -> imu_link; after reset the odometry starts
+    base_link (the given pose: x of 1 m/s, the height, prefixed names) then the six
+    joints' links; /tf_static has base_link -> imu_link; after reset the schedule starts
     over."""
     from wheelleg_control.ros.tf_publisher import TfMessages
 
@@ -41,7 +39,7 @@ def test_messages_at_tf_rate_with_odometry():
     tf = TfMessages()
     sent = []
     for k in range(25):
-        transforms = frames.update(_estimate(k * 0.002), [0.1] * 6, k * 2_000_000)
+        transforms = frames.update(_pose(k * 0.002), [0.1] * 6, k * 2_000_000)
         if transforms is not None:
             msg = tf.message(transforms, k * 2_000_000)
             sent.append((k, [(t.header.frame_id, t.child_frame_id) for t in msg.transforms],
@@ -58,7 +56,7 @@ def test_messages_at_tf_rate_with_odometry():
     assert [(t.header.frame_id, t.child_frame_id) for t in static.transforms] == [
         ("robot1/base_link", "robot1/imu_link")]
     frames.reset()
-    transforms = frames.update(_estimate(1.0), [0.1] * 6, 1_000_000_000)
+    transforms = frames.update(_pose(), [0.1] * 6, 1_000_000_000)
     assert transforms is not None and transforms[0].translation[0] == 0.0
     assert tf.message(transforms, 1_000_000_000).transforms[0].transform.translation.x == 0.0
 
@@ -86,11 +84,9 @@ def test_bad_rate_joints_and_estimates_refused():
     with pytest.raises(ValueError, match="right_wheel"):
         TfFrames(tree, "odom", 50.0, JOINT_NAMES[:-1])
     tf = TfFrames(tree, "odom", 50.0, JOINT_NAMES)
-    bad = _estimate(0.0)
-    bad.height = math.nan
     with pytest.raises(ValueError, match="non-finite estimate"):
-        tf.update(bad, [0.0] * 6, 0)
-    assert tf.update(_estimate(0.02), [0.0] * 6, 20_000_000) is not None
+        tf.update(_pose(height=math.nan), [0.0] * 6, 0)
+    assert tf.update(_pose(), [0.0] * 6, 20_000_000) is not None
 
 
 def test_every_bag_declares_tf_with_a_standard_schema():
@@ -117,7 +113,7 @@ def test_every_bag_declares_tf_with_a_standard_schema():
     definition = full_definition("tf2_msgs/msg/TFMessage")
     assert definition.startswith("geometry_msgs/TransformStamped[] transforms")
     frames = TfFrames(TfTree(urdf_path().read_text()), "odom", 50.0, JOINT_NAMES)
-    transforms = frames.update(_estimate(1.5), [0.2] * 6, 1_500_000_000)
+    transforms = frames.update(_pose(), [0.2] * 6, 1_500_000_000)
     raw = serialize_message(TfMessages().message(transforms, 1_500_000_000))
     decode = DecoderFactory().decoder_for("cdr", Schema(
         id=1, name="tf2_msgs/msg/TFMessage", encoding="ros2msg", data=definition.encode()))
@@ -139,29 +135,39 @@ def test_every_bag_declares_tf_with_a_standard_schema():
 
 
 @pytest.mark.dds
-def test_live_graph_publishes_tf_and_latched_tf_static(launch, ros_client, ros_domain):
+def test_live_graph_publishes_tf_odom_and_latched_tf_static(launch, ros_client, ros_domain):
     """Simulator (1 s of sim time, lockstep) + controller (balancing, no planner): /tf
     comes at tf_rate (config/controller.yaml) of sim time from stamp 0 with odom ->
-    base_link at the estimated height (~0.85 m) and base_link -> left_thigh ... right_wheel_link; a /tf_static subscriber made after
-    that (transient local) still gets base_link -> imu_link; the ros2 CLI, where present,
-    lists /tf as tf2_msgs/msg/TFMessage and echoes /tf_static once."""
+    base_link at the estimated height (~0.85 m) and base_link -> left_thigh ...
+    right_wheel_link; /odom (nav_msgs/Odometry, odom -> base_link) at odom_rate with
+    non-zero covariances (the heading's grows) and, at every stamp /tf has too, the same
+    pose to the last digit; a /tf_static subscriber made after that (transient local)
+    still gets base_link -> imu_link; the ros2 CLI, where present, lists /tf and /odom
+    and echoes /tf_static once."""
+    from nav_msgs.msg import Odometry
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from tf2_msgs.msg import TFMessage
 
     tf_msgs: list = []
-    sub = ros_client.node.create_subscription(
-        TFMessage, "/tf", tf_msgs.append,
-        QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE))
+    odom_msgs: list = []
+    reliable = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE)
+    sub = ros_client.node.create_subscription(TFMessage, "/tf", tf_msgs.append, reliable)
+    odom_sub = ros_client.node.create_subscription(Odometry, "/odom", odom_msgs.append,
+                                                   reliable)
     cfg = config_dir()
     controller = launch("wheelleg_control.ros.controller_node", *project_params("controller.yaml"), "-p", "require_reference:=false")
     # sim time starts with the controller's first answer: match /tf before it
-    ros_client.spin_until(lambda: sub.get_publisher_count() > 0, 30.0, "the /tf publisher")
+    ros_client.spin_until(lambda: sub.get_publisher_count() > 0
+                          and odom_sub.get_publisher_count() > 0, 30.0,
+                          "the /tf and /odom publishers")
     sim = launch("wheelleg_sim.ros.sim_node", *project_params("sim.yaml"),
                  "-p", "duration:=1.0")
-    rate = read_params_file(cfg / "controller.yaml", "controller")["tf_rate"]
+    params = read_params_file(cfg / "controller.yaml", "controller")
+    rate, odom_rate = params["tf_rate"], params["odom_rate"]
     ros_client.spin_until(lambda: sim.proc.poll() is not None, 60.0, "the simulator's 1 s")
-    ros_client.spin_until(lambda: len(tf_msgs) >= round(rate), 5.0,
-                          f"{round(rate)} /tf messages (1 s at tf_rate)")
+    ros_client.spin_until(lambda: len(tf_msgs) >= round(rate)
+                          and len(odom_msgs) >= round(odom_rate), 5.0,
+                          f"{round(rate)} /tf and {round(odom_rate)} /odom messages (1 s)")
     stamps = [m.transforms[0].header.stamp.sec + m.transforms[0].header.stamp.nanosec * 1e-9
               for m in tf_msgs]
     assert stamps[0] == 0.0
@@ -175,6 +181,29 @@ def test_live_graph_publishes_tf_and_latched_tf_static(launch, ros_client, ros_d
     assert math.hypot(odom.translation.x, odom.translation.y) < 0.05, "it balanced in place"
     q = odom.rotation
     assert math.isclose(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2, 1.0, rel_tol=1e-9)
+
+    def stamp_ns(header) -> int:
+        return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+    odom_stamps = [stamp_ns(m.header) for m in odom_msgs]
+    assert odom_stamps[0] == 0 and all(
+        b - a == round(1e9 / odom_rate) for a, b in zip(odom_stamps, odom_stamps[1:]))
+    assert (odom_msgs[-1].header.frame_id, odom_msgs[-1].child_frame_id) == ("odom",
+                                                                             "base_link")
+    by_stamp = {stamp_ns(m.header): m for m in odom_msgs}
+    shared = [(m.transforms[0], by_stamp[stamp_ns(m.transforms[0].header)]) for m in tf_msgs
+              if stamp_ns(m.transforms[0].header) in by_stamp]
+    assert len(shared) >= 10, "/tf and /odom share stamps (tf_rate divides odom_rate)"
+    for t, o in shared:  # the same digits: ==, not approx
+        tr, ro = t.transform.translation, t.transform.rotation
+        p, r = o.pose.pose.position, o.pose.pose.orientation
+        assert (tr.x, tr.y, tr.z, ro.x, ro.y, ro.z, ro.w) == (p.x, p.y, p.z, r.x, r.y, r.z,
+                                                             r.w)
+    first, last_odom = odom_msgs[1], odom_msgs[-1]
+    for m in (first, last_odom):
+        assert all(m.pose.covariance[i * 7] > 0.0 for i in (2, 3, 4, 5)), "z, roll, pitch, yaw"
+        assert all(m.twist.covariance[i * 7] > 0.0 for i in range(6))
+    assert last_odom.pose.covariance[35] > first.pose.covariance[35], "heading drifts"
 
     static: list = []
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -196,7 +225,8 @@ def test_live_graph_publishes_tf_and_latched_tf_static(launch, ros_client, ros_d
                     "tf2_msgs/msg/TFMessage", timeout=20)
     assert "child_frame_id: imu_link" in echo and "frame_id: base_link" in echo, echo
     # what 2 s of discovery found: on a loaded machine, ask again (as a user would)
-    listed = ["/tf [tf2_msgs/msg/TFMessage]", "/tf_static [tf2_msgs/msg/TFMessage]"]
+    listed = ["/tf [tf2_msgs/msg/TFMessage]", "/tf_static [tf2_msgs/msg/TFMessage]",
+              "/odom [nav_msgs/msg/Odometry]"]
     listing = ros2_until(cli, env, listed, "topic", "list", "-t", "--no-daemon",
                          "--spin-time", "2")
     for line in listed:

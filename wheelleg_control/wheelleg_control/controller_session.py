@@ -10,7 +10,8 @@ is in), the sensor stamps' gates, the refusal counts and every decision of the n
 - **Ticks.** The newest state is answered once its IMU sample (same stamp) is in, the
   plans that came first taken first; with ``require_reference`` not before the first
   plan. Before any plan the robot balances in place at the height the estimator gives
-  for the first state. Each tick: one command (``joint_commands``), then /tf where due,
+  for the first state. Each tick: one command (``joint_commands``), then the odometry
+  (robot_odometry.py: ``odom`` at ``odom_rate``, /tf where due, both from one pose),
   then a wbc/status at ``status_rate`` of sim time, and on every tick with something to
   say (a refusal, a failed QP, a mode change, a graph change).
 - **Faults.** A state the controller cannot use (sensor_check), or a controller failure:
@@ -50,6 +51,7 @@ from wheelleg_common.plan_reading import PlanFault, PlanReading, decode_plan
 from wheelleg_control.planner_inputs import ReferenceReading
 from wheelleg_control.publisher_watch import WATCHED, PublisherWatch
 from wheelleg_control.reference_supervisor import Endpoint, ReferenceSupervisor
+from wheelleg_control.robot_odometry import OdomSample, RobotOdometry
 from wheelleg_control.sensor_check import (ImuReading, JointReading, SensorFault, measurements,
                                            safe_velocities)
 from wheelleg_control.stale_inputs import StaleInputs
@@ -76,6 +78,9 @@ class SessionOutputs(Protocol):
 
     def publish_static_transforms(self, transforms: list[Transform], stamp_ns: int) -> None:
         """/tf_static."""
+
+    def publish_odom(self, sample: OdomSample) -> None:
+        """odom (nav_msgs/Odometry)."""
 
     def publish_status(self, status: TickStatus) -> None:
         """wbc/status."""
@@ -105,6 +110,7 @@ class ControllerSession:
         self.controller: WholeBodyController | None = None
         self.supervisor: ReferenceSupervisor | None = None
         self.frames: TfFrames | None = None  # once the description is known
+        self.odometry = RobotOdometry(config.odom, config.odom_rate)
         self.faults = InputFaults()
         self.state_gate = ClockGate(config.sim_clock)  # joint_states stamps
         self.imu_gate = ClockGate(config.sim_clock)
@@ -260,6 +266,7 @@ class ControllerSession:
             self.last_tick_ns = -1
             if self.controller is not None:
                 self.controller.reset()
+            self.odometry.reset()
             if self.frames is not None:
                 self.frames.reset()
         return verdict.t_ns if verdict.new or verdict.resynced else None
@@ -400,13 +407,7 @@ class ControllerSession:
             text = join(f"QP failed (status {out.qp.status}): last solution", text)
             self.force_status = True
         self.out.publish_command(stamp, out.torques)
-        if self.frames is not None:  # after the command: the simulator waits for that one
-            try:
-                transforms = self.frames.update(out.estimate, m.q, stamp)
-                if transforms is not None:
-                    self.out.publish_transforms(transforms, stamp)
-            except Exception as exc:  # a non-finite estimate: no /tf this time, said
-                self.internal("tf", exc)
+        self._odometry(out.estimate, m.q, stamp)  # after the command: the simulator waits
         if not self.status_schedule.due(stamp) and not self.force_status:
             return
         self.force_status = False
@@ -432,7 +433,26 @@ class ControllerSession:
                                                         self.config.safe_damping))
         self.out.publish_status(TickStatus(stamp_ns, ERROR, text))
 
-    # -- /tf and diagnostics ----------------------------------------------------------------
+    # -- odometry, /tf and diagnostics ------------------------------------------------------
+
+    def _odometry(self, estimate, positions, stamp: int) -> None:
+        """Integrate the odometry; odom and /tf where due (a non-finite estimate: none this
+        time, said)."""
+        odometry = self.odometry
+        odometry.update(estimate)
+        try:
+            sample = odometry.sample(stamp)
+            if sample is not None:
+                self.out.publish_odom(sample)
+        except Exception as exc:
+            self.internal("odom", exc)
+        if self.frames is not None:
+            try:
+                transforms = self.frames.update(odometry.pose, positions, stamp)
+                if transforms is not None:
+                    self.out.publish_transforms(transforms, stamp)
+            except Exception as exc:
+                self.internal("tf", exc)
 
     def _start_frames(self, urdf: str) -> None:
         """The URDF's transform tree; /tf_static at once (stamped with the last state

@@ -17,6 +17,7 @@ from wheelleg_common.params import spec
 from wheelleg_common.settings import EnvelopeSettings, shared_field
 from wheelleg_control.controller_parameters import (ControllerParameters, PlanLimitsParameters,
                                                     StopParameters)
+from wheelleg_control.odometry import OdometryNoise
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,9 @@ class ControllerNodeConfig:
     frame_prefix: str = spec(
         "put before every frame name (e.g. 'robot1/'), as robot_state_publisher's")
     odom_frame: str = shared_field("odom_frame")
+    base_frame: str = shared_field("base_frame")
+    odom_rate: float = spec("odom (nav_msgs/Odometry) rate", "Hz of sim time", low=0.0)
+    odom: OdometryNoise  # the odometry's error model: odom's covariances
     gravity: float = shared_field("gravity")
     ground_friction: float = shared_field("ground_friction")
     envelope: EnvelopeSettings
@@ -80,8 +84,10 @@ class ControllerNodeConfig:
         for name in ("graph_period", "diagnostics_period"):
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        if not (self.tf_rate > 0.0 and math.isfinite(self.tf_rate)):
-            raise ValueError(f"tf_rate must be finite and > 0 Hz, got {self.tf_rate}")
+        for name in ("tf_rate", "odom_rate"):
+            rate = getattr(self, name)
+            if not (rate > 0.0 and math.isfinite(rate)):
+                raise ValueError(f"{name} must be finite and > 0 Hz, got {rate}")
         if not self.odom_frame:
             raise ValueError("odom_frame must not be empty")
         if not self.publisher_depth >= 1:

@@ -2,17 +2,15 @@
 
 What robot_state_publisher computes from joint_states, plus REP-105's ``odom ->
 base_link`` from the robot's own estimate (never the simulator's ground truth): for /tf,
-odom -> base_link (x, y dead-reckoned by wheelleg_control.odometry, z the estimated torso
-height, roll, pitch, yaw estimated) and each moving joint's parent link -> child link;
+odom -> base_link (the pose of robot_odometry.py, which the odom topic carries too: x, y
+and heading dead-reckoned, z the estimated torso height, roll and pitch estimated) and
+each moving joint's parent link -> child link;
 for /tf_static the fixed joints' (base_link -> imu_link). Transforms from
 wheelleg_description.tf_tree; the node puts them on tf2_msgs/TFMessage.
 
 Every control tick goes to :meth:`TfFrames.update`; on the first tick at or after each
-multiple of 1 / tf_rate of sim time it integrates the odometry with that tick's estimate
-and returns the transforms (else None at once: ~1 us of the tick). Integrating at the
-/tf rate is as good as every tick: in the in-process loop the odometry is off ground
-truth by 1.0 mm over the paper scenario at 50 Hz, 1.2 mm at 500 Hz and at 20 Hz (80.8 /
-80.7 / 80.9 mm turning).
+multiple of 1 / tf_rate of sim time it returns the transforms for that tick's pose (else
+None at once: ~1 us of the tick).
 """
 
 from __future__ import annotations
@@ -20,8 +18,7 @@ from __future__ import annotations
 import math
 from typing import Sequence
 
-from wheelleg_control.estimator import EstimatedState
-from wheelleg_control.odometry import PlanarOdometry
+from wheelleg_control.robot_odometry import Pose
 from wheelleg_control.tick_schedule import TickSchedule
 from wheelleg_description.tf_tree import TfTree, Transform
 
@@ -48,27 +45,23 @@ class TfFrames:
         self.rate = rate
         self.schedule = TickSchedule(rate)
         self.joint_names = tuple(joint_names)
-        self.odometry = PlanarOdometry()
 
     def reset(self) -> None:
-        """A new timeline (a restarted simulator): odometry from (0, 0) again."""
-        self.odometry.reset()
+        """A new timeline (a restarted simulator): the schedule starts again."""
         self.schedule.reset()
 
     def static_transforms(self) -> list[Transform]:
         """/tf_static: the fixed joints' transforms (tf2 reads them at any time)."""
         return self.tree.fixed_transforms()
 
-    def update(self, estimate: EstimatedState, positions: Sequence[float],
+    def update(self, pose: Pose, positions: Sequence[float],
                stamp_ns: int) -> list[Transform] | None:
-        """The /tf transforms of this tick if one is due (odom -> base_link first, then the
-        moving joints'; positions [rad] in ``joint_names`` order; the odometry integrated
-        with this estimate), else None. ValueError (nothing to send) for a non-finite pose
-        or joint position."""
+        """The /tf transforms of this tick if one is due (odom -> base_link first at
+        ``pose`` = (x, y, z [m], roll, pitch, yaw [rad]), then the moving joints';
+        positions [rad] in ``joint_names`` order), else None. ValueError (nothing to
+        send) for a non-finite pose or joint position."""
         if not self.schedule.due(stamp_ns):
             return None
-        x, y = self.odometry.update(estimate.time, estimate.forward_speed, estimate.yaw)
-        pose = (x, y, estimate.height, estimate.roll, estimate.pitch, estimate.yaw)
         if not all(map(math.isfinite, pose)):  # tf2 would drop it: none, and say why
             raise ValueError("non-finite estimate (x, y, height, roll, pitch, yaw) = "
                              f"{pose}: no /tf at {stamp_ns * 1e-9:.3f} s")

@@ -24,6 +24,8 @@ from typing import Mapping, NamedTuple
 import numpy as np
 import pinocchio
 
+from wheelleg_common.rotations import rpy_to_quat_xyzw
+
 #: URDF joint types whose transform changes with the joint position.
 MOVING_TYPES = frozenset({"revolute", "continuous", "prismatic"})
 
@@ -147,11 +149,7 @@ class TfTree:
         """REP-105 ``odom -> base_link`` (the root link): the root link's origin at
         ``position`` (x, y, z) [m] in ``odom_frame`` and its attitude R = Rz(yaw)
         Ry(pitch) Rx(roll) [rad]; both frame names prefixed."""
-        cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-        cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-        cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-        rotation = (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
-                    cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+        rotation = rpy_to_quat_xyzw(roll, pitch, yaw)
         x, y, z = position
         return Transform(self.frame(odom_frame), self.frame(self.root_link),
                          (float(x), float(y), float(z)), rotation)

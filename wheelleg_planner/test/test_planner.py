@@ -481,3 +481,19 @@ def test_the_lean_into_a_turn_raises_the_tipping_limit(config, urdf_robot):
     assert f"clamped to {limit / 3.0:.3f} rad/s: at 3.000 m/s" in decision.reason
     assert f"> {limit:.3f} m/s^2 allowed (tipping: g tan(max_turn_lean 0.2 rad)" in decision.reason
     assert planner.sample(20.0).yaw_rate == pytest.approx(limit / 3.0)
+
+
+def test_velocity_commands_at_a_commanders_rate_keep_the_plan_knots_strictly_increasing(
+        config, robot):
+    """A path follower's cmd_vel at 50 Hz: the same speed with a changing yaw rate, and
+    yaw rates a rounding error apart. Every channel's knot times strictly increase (the
+    controller refuses a body_plan whose knots repeat)."""
+    planner = cruising(config, robot, 1.5)
+    t = 4.0
+    for k in range(200):
+        yaw = 0.3 * math.sin(0.05 * k) if k < 150 else 0.1 + (k % 2) * 1e-17
+        planner.set_velocity_command(1.5, yaw, t)
+        for name in ("forward_speed", "yaw_rate", "torso_height"):
+            knots = getattr(planner.reference, name).knots
+            assert all(b > a for a, b in zip(knots, knots[1:])), (name, k, knots)
+        t += 0.02

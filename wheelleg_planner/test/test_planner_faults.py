@@ -408,11 +408,13 @@ def test_scenario_player_survives_bad_clocks_and_keeps_its_schedule(launch, ros_
                                                                    tmp_path):
     """The player and the planner on this process's /clock: a negative /clock and one at
     1e9 s (not the end of the run) are refused by both; the player
-    sends its cmd_vel at 0.1 s and its jump at 0.6 s as scheduled, counts the refusals on
+    sends its cmd_vel at 0.1 s (and again every keep_alive_period, 0.1 s) and its jump at
+    0.6 s as scheduled, counts the refusals on
     diagnostics, and exits 0 at its end (1 s)."""
     scenario = tmp_path / "scenario.yaml"
     scenario.write_text(
-        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    diagnostics_period: 0.2\n"
+        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    keep_alive_period: 0.1\n"
+        "    diagnostics_period: 0.2\n"
         "    scenario:\n      duration: 1.0\n      speed_command_times: [0.1]\n"
         "      speed_commands: [0.5]\n      jump_times: [0.6]\n      jump_clearances: [0.3]\n")
     planner = start_planner(launch)
@@ -428,7 +430,8 @@ def test_scenario_player_survives_bad_clocks_and_keeps_its_schedule(launch, ros_
     graph.ros.spin_until(lambda: player.proc.poll() is not None, 5.0, "the player's exit")
     assert player.proc.returncode == 0 and "Traceback" not in player.output()
     assert "negative stamp" in player.output() and "max_clock_jump 1 s" in player.output()
-    assert [c.linear.x for c in graph.cmd_vels] == [0.5]
+    speeds = [c.linear.x for c in graph.cmd_vels]
+    assert set(speeds) == {0.5} and 8 <= len(speeds) <= 11, "at 0.1 s, then every 0.1 s"
     assert [stamp_ns(c.header.stamp) for c in graph.jump_commands] == [600_000_000]
     accepted = [s for s in graph.statuses if s.event == s.EVENT_ACCEPTED]
     assert len(accepted) == 1 and stamp_ns(accepted[0].takeoff_time) == 600_000_000

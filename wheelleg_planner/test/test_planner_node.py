@@ -349,10 +349,16 @@ def test_cmd_vel_ramps_forward_speed(planner):
     assert planner.references[-1].forward_speed == 0.0
     from geometry_msgs.msg import Vector3
 
-    planner.pub_cmd_vel.publish(planner.Twist(linear=Vector3(x=1.0), angular=Vector3(z=0.5)))
-    planner.tick_until(lambda: planner.references[-1].forward_speed >= 1.0 - 1e-12, 1500,
-                       "forward_speed 1.0 m/s")
-    refs = planner.references
+    twist = planner.Twist(linear=Vector3(x=1.0), angular=Vector3(z=0.5))
+    planner.pub_cmd_vel.publish(twist)
+    for k in range(1500):
+        if planner.references[-1].forward_speed >= 1.0 - 1e-12:
+            break
+        if k % 50 == 49:  # again every 0.1 s of sim time: the planner's cmd_vel_timeout
+            planner.pub_cmd_vel.publish(twist)
+        planner.tick()
+    assert planner.references[-1].forward_speed >= 1.0 - 1e-12, "forward_speed 1.0 m/s"
+    refs = list(planner.references)
     speeds = [r.forward_speed for r in refs]
     assert all(b >= a - 1e-12 for a, b in zip(speeds, speeds[1:])), "monotonic ramp"
     assert max(abs(r.forward_acceleration) for r in refs) <= CONFIG.max_forward_acceleration
@@ -361,6 +367,13 @@ def test_cmd_vel_ramps_forward_speed(planner):
     assert duration == pytest.approx(1.0 / 0.8 + 0.8 / 1.6, abs=2 * PERIOD_NS * 1e-9)
     assert refs[-1].yaw_rate == 0.5
     assert all(r.phase == Phase.STANCE and r.torso_height == CONFIG.stand_height for r in refs)
+    # silent for longer than cmd_vel_timeout (0.5 s of sim time): the robot is stopped
+    last = stamp_ns(refs[-1].header.stamp)
+    planner.tick_until(lambda: stamp_ns(planner.references[-1].header.stamp) >= last + 1.0e9,
+                       600, "1 s of sim time")
+    assert planner.references[-1].forward_speed < 0.9, "ramping down after the time-out"
+    assert planner.references[-1].forward_acceleration < 0.0
+    assert abs(planner.references[-1].yaw_rate) < 0.5
     stop_cleanly(planner.node)
 
 
@@ -416,7 +429,7 @@ def test_jump_and_drive_tools_in_a_namespace(launch, ros_client):
         assert stamp_ns(planner.commands[-1].header.stamp) > 0, "stamped with /clock"
         assert stamp_ns(planner.commands[-1].header.stamp) in planner.ticks
 
-    drive = run_tool(planner, "wheelleg_planner.ros.drive_cli", "0.5", *ns)
+    drive = run_tool(planner, "wheelleg_planner.ros.drive_cli", "0.5", "--duration", "1", *ns)
     assert drive.returncode == 0, drive
     assert drive.stdout.startswith("sent: forward speed 0.5 m/s, yaw rate 0 rad/s on "
                                    "/robot1/cmd_vel"), drive

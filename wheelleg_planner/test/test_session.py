@@ -8,7 +8,9 @@ import math
 
 import pytest
 
+from wheelleg_planner.cmd_vel_timeout import CmdVelTimeout
 from wheelleg_planner.jump_command import StampedJumpRequest, StampWindow
+from wheelleg_planner.limits import stopping_distance
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.jump_status import StatusEvent
 from wheelleg_planner.plan_clock import PlanClock, ReferenceSchedule
@@ -20,14 +22,15 @@ S = 1_000_000_000
 TICK = 10_000_000  # /clock period [ns]
 
 
-def session(lead: float = 0.0) -> PlannerSession:
+def session(lead: float = 0.0, timeout: float = 0.0) -> PlannerSession:
     clock = PlanClock(sim_time=True, origin_ns=0, command_lead=lead, wall_ns=lambda: 0)
     return PlannerSession(clock, StampWindow(10.0, 1.0, True), plan_history=1.0,
-                          references=ReferenceSchedule(TICK, every_tick=False))
+                          references=ReferenceSchedule(TICK, every_tick=False),
+                          cmd_vel_timeout=CmdVelTimeout(timeout))
 
 
-def started(config, robot, lead: float = 0.0) -> PlannerSession:
-    s = session(lead)
+def started(config, robot, lead: float = 0.0, timeout: float = 0.0) -> PlannerSession:
+    s = session(lead, timeout)
     s.start(config, robot)
     for t_ns in (0, TICK):
         s.clock.on_clock(t_ns)
@@ -64,7 +67,7 @@ def test_not_ready_until_description_and_clock(config, robot):
     s.start(config, robot)
     assert s.jump(jump(), 0.0).decision.reason == "no /clock yet (use_sim_time is true)"
     assert s.counts.values() == {"jumps_accepted": 0, "jumps_rejected": 2,
-                                 "cmd_vel_clamped": 0}
+                                 "cmd_vel_clamped": 0, "cmd_vel_timeouts": 0}
 
 
 def test_accepted_jump_status_phases_and_heights(config, robot):
@@ -92,9 +95,12 @@ def test_accepted_jump_status_phases_and_heights(config, robot):
         assert status.obstacle_height == pytest.approx(0.343)
         assert status.reason == f"jump 1: phase {change.phase.name.lower()} at {change.time:.3f} s"
     assert s.counts.jumps_accepted == 1
-    assert s.diagnostics_values() == {"sim_time": "3.000", "plan_revision": 0,
-                                      "phase": "stance", "jumps_accepted": 1,
-                                      "jumps_rejected": 0, "cmd_vel_clamped": 0}
+    values = s.diagnostics_values()
+    assert {k: values[k] for k in list(values)[:7]} == {
+        "sim_time": "3.000", "plan_revision": 0, "phase": "stance", "jumps_accepted": 1,
+        "jumps_rejected": 0, "cmd_vel_clamped": 0, "cmd_vel_timeouts": 0}
+    assert values["cmd_vel_timeout"] == "off" and values["cmd_vel_age"] == "-"
+    assert values["limit max_forward_speed [m/s]"] == f"{config.max_forward_speed:g}"
 
 
 def test_bad_jumps_are_refused_with_their_kind(config, robot):
@@ -170,3 +176,82 @@ def test_plan_update_prunes_to_the_history(config, robot):
     assert update.changed_from == pytest.approx(3.0)
     assert plan.end_time < 2.0  # the jump's segments end before 3 s - 1 s: dropped
     assert update.reference.torso_height.knots == (pytest.approx(plan.end_time),)
+
+
+def _drive(s: PlannerSession, t_ns: int, command: VelocityCommand | None,
+           every: int = 10) -> list[str]:
+    """Tick to t_ns, sending ``command`` every ``every`` ticks (None: none); the
+    time-out lines."""
+    lines = []
+    k = 0
+    while s.clock.now_ns() < t_ns:
+        s.clock.on_clock(s.clock.now_ns() + TICK)
+        if command is not None and k % every == 0:
+            s.velocity(command)
+        k += 1
+        line = s.check_cmd_vel(s.clock.now())
+        s.advance(s.clock.now())
+        if line is not None:
+            lines.append(line)
+    return lines
+
+
+def test_repeated_cmd_vel_keeps_it_alive_without_replanning(config, robot):
+    """The same cmd_vel every 0.1 s: REPEATED (no new plan revision) and no time-out,
+    with the time-out on; a different one is applied."""
+    s = started(config, robot, timeout=0.5)
+    assert s.velocity(VelocityCommand(2.0, 0.0)).outcome is VelocityOutcome.APPLIED
+    revision = s.planner.revision
+    assert _drive(s, 4 * S, VelocityCommand(2.0, 0.0)) == []
+    assert s.planner.revision == revision
+    assert s.velocity(VelocityCommand(2.0, 0.0)).outcome is VelocityOutcome.REPEATED
+    assert s.velocity(VelocityCommand(1.0, 0.0)).outcome is VelocityOutcome.APPLIED
+    assert s.planner.revision == revision + 1
+
+
+def test_cmd_vel_timeout_stops_within_the_ramp_and_commands_bring_it_back(config, robot):
+    """Driving at 2 m/s, the commander goes silent at 4 s: 0.5 s later the plan ramps to
+    zero speed and yaw rate at the limits (one time-out, said with the speed and the
+    stopping distance; WARN status until the next cmd_vel), and the reference stops
+    within the jerk-limited stopping distance; a new cmd_vel drives again."""
+    s = started(config, robot, timeout=0.5)
+    assert _drive(s, 4 * S, VelocityCommand(2.0, 0.1)) == []
+    assert s.planner.sample(4.0).forward_speed == pytest.approx(2.0)
+    assert s.timeout_status() is None
+    lines = _drive(s, 4 * S + 60 * TICK, None)
+    assert len(lines) == 1 and lines[0].startswith(
+        "cmd_vel timed out: none for 0.5 s (the last at 3.920 s): stopping from 2.00 m/s")
+    assert s.counts.cmd_vel_timeouts == 1 and "cmd_vel timed out" in s.timeout_status()
+    start = s.clock.now()
+    _drive(s, 10 * S, None)
+    assert s.counts.cmd_vel_timeouts == 1, "one time-out per silence"
+    ts = [start + k * 0.01 for k in range(round((10.0 - start) / 0.01) + 1)]
+    speeds = [s.planner.sample(t).forward_speed for t in ts]
+    travelled = sum(0.01 * v for v in speeds)
+    assert speeds[-1] == pytest.approx(0.0, abs=1e-9)
+    assert s.planner.sample(10.0).yaw_rate == pytest.approx(0.0, abs=1e-9)
+    assert travelled <= stopping_distance(2.0, config.max_forward_acceleration,
+                                          config.max_forward_jerk) + 0.02
+    answer = s.velocity(VelocityCommand(1.0, 0.0))
+    assert answer.outcome is VelocityOutcome.APPLIED
+    assert answer.line.startswith("cmd_vel back after its time-out")
+    assert s.timeout_status() is None
+
+
+def test_cmd_vel_timeout_lets_a_jump_finish_and_ignores_a_stop_command(config, robot):
+    """Silent during a jump: the stop is deferred to the jump's end (the plan's jump is
+    flown as planned); a zero cmd_vel never times out (nothing to stop); off (0) never."""
+    s = started(config, robot, timeout=0.5)
+    _drive(s, 4 * S, VelocityCommand(1.0, 0.0))
+    answer = s.jump(jump(0.35), 0.0)
+    assert answer.decision.accepted
+    plan = answer.decision.plan
+    lines = _drive(s, 5 * S, None)
+    assert len(lines) == 1 and "deferred until jump 1 ends" in lines[0]
+    assert s.planner.plan is not None and s.planner.plan.end_time == plan.end_time
+    still = started(config, robot, timeout=0.5)
+    still.velocity(VelocityCommand(0.0, 0.0))
+    assert _drive(still, 3 * S, None) == []
+    off = started(config, robot)
+    off.velocity(VelocityCommand(1.0, 0.0))
+    assert _drive(off, 3 * S, None) == []

@@ -531,9 +531,9 @@ def _clamp(value: float, limit: float) -> float:
 def _yaw_pieces(t: float, start: float, target: float, acceleration: float) -> PiecewiseCubic:
     """The yaw rate [rad/s] from t [s] on: from ``start`` to ``target`` at the constant
     ``acceleration`` [rad/s^2] (linear), then ``target``."""
-    if start == target:
-        return PiecewiseCubic.constant(t, target)
     duration = abs(target - start) / acceleration
+    if t + duration <= t:  # equal, or a ramp too short to move t in floating point
+        return PiecewiseCubic.constant(t, target)
     slope = math.copysign(acceleration, target - start)
     return PiecewiseCubic((t, t + duration), (start, slope, 0.0, 0.0, target, 0.0, 0.0, 0.0))
 

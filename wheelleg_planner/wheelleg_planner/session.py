@@ -4,24 +4,30 @@ robot of robot_description, the commands it takes, what jump_status says and the
 :class:`PlannerSession` is driven by the node's callbacks and answers in plain data: a
 jump command is admitted (jump_command.admit_jump) or refused, an admitted one planned
 (its obstacle distance moved from its stamp to the time it is planned at) and answered
-(jump_status.JumpStatusData); a cmd_vel is refused, held until the first tick, rejected
-or applied (velocity_command.VelocityAnswer); each tick samples the plan and gives the
-phase changes the clock has passed. A restarted clock starts the plan again from stance
-with the last velocity command. Times: core seconds (plan_clock.PlanClock).
+(jump_status.JumpStatusData); a cmd_vel is refused, held until the first tick, rejected,
+applied or, the same as the last one applied, taken as a keep-alive only
+(velocity_command.VelocityAnswer); with none for ``cmd_vel_timeout`` s while the robot
+was commanded to move, the robot is stopped (cmd_vel_timeout.py); each tick samples the
+plan and gives the phase changes the clock has passed. A restarted clock starts the
+plan again from stance with the last velocity command. Times: core seconds
+(plan_clock.PlanClock).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from wheelleg_common.plan import ReferencePlan
 from wheelleg_common.reference import BodyReferenceSample
 from wheelleg_description.robot_model import RobotModel
+from wheelleg_planner.cmd_vel_timeout import CmdVelTimeout
 from wheelleg_planner.config import PlannerConfig
 from wheelleg_planner.jump_command import (JumpAdmission, StampedJumpRequest, StampWindow,
                                            admit_jump, compensated_distance)
 from wheelleg_planner.jump_plan import Phase
 from wheelleg_planner.jump_status import JumpStatusData, decision_status, phase_status
+from wheelleg_planner.limits import Limit, accepted_limits, stopping_distance
 from wheelleg_planner.plan_clock import PlanClock, ReferenceSchedule
 from wheelleg_planner.planner import JumpDecision, JumpPlanner, PhaseChange
 from wheelleg_planner.refusal import Refusal
@@ -57,10 +63,12 @@ class Counts:
     jumps_accepted: int = 0
     jumps_rejected: int = 0  # by the planner core or refused before it
     cmd_vel_clamped: int = 0
+    cmd_vel_timeouts: int = 0
 
     def values(self) -> dict[str, int]:
         return {"jumps_accepted": self.jumps_accepted, "jumps_rejected": self.jumps_rejected,
-                "cmd_vel_clamped": self.cmd_vel_clamped}
+                "cmd_vel_clamped": self.cmd_vel_clamped,
+                "cmd_vel_timeouts": self.cmd_vel_timeouts}
 
 
 @dataclass
@@ -76,6 +84,8 @@ class PlannerSession:
     robot: RobotModel | None = None
     published_revision: int = 0  # the plan revision last published (0: none yet)
     counts: Counts = field(default_factory=Counts)
+    cmd_vel_timeout: CmdVelTimeout = field(default_factory=lambda: CmdVelTimeout(0.0))
+    limits: tuple[Limit, ...] = ()  # the accepted velocity limits, once started
     _phase_events: list[PhaseChange] = field(default_factory=list)  # due when the clock is
     _jump_heights: dict[int, float] = field(default_factory=dict)  # H_pt of jumps not over
     _held: VelocityCommand | None = None  # a cmd_vel that came before the first tick
@@ -88,6 +98,7 @@ class PlannerSession:
         legs cannot reach the planner's heights: the session is left as it was)."""
         planner = JumpPlanner(config, robot, start_time=self.clock.now())
         self.planner, self.config, self.robot = planner, config, robot
+        self.limits = accepted_limits(config, robot)
 
     def describe(self) -> str:
         """One line about what the planner plans with, for the log."""
@@ -112,6 +123,7 @@ class PlannerSession:
                                    start_time=self.clock.plan_time(t_ns))
         self.published_revision = 0
         self._held = self._last_velocity
+        self.cmd_vel_timeout.restart()
         return True
 
     def not_ready(self) -> str | None:
@@ -156,6 +168,12 @@ class PlannerSession:
             self._held = command
             return VelocityAnswer(VelocityOutcome.HELD,
                                   f"cmd_vel held until the first tick: {not_ready}")
+        last, watchdog = self._last_velocity, self.cmd_vel_timeout
+        if (last is not None and not watchdog.timed_out
+                and (command.forward_speed, command.yaw_rate) == (last.forward_speed,
+                                                                  last.yaw_rate)):
+            watchdog.heard(self.clock.now(), _moving(last))  # a keep-alive: nothing replanned
+            return VelocityAnswer(VelocityOutcome.REPEATED, "")
         return self.apply_velocity(command)
 
     def apply_velocity(self, command: VelocityCommand) -> VelocityAnswer:
@@ -166,7 +184,37 @@ class PlannerSession:
             self._last_velocity = command
             if answer.clamped:
                 self.counts.cmd_vel_clamped += 1
+        last = self._last_velocity
+        if self.cmd_vel_timeout.heard(self.clock.now(), last is not None and _moving(last)):
+            answer = VelocityAnswer(answer.outcome, _join(
+                "cmd_vel back after its time-out", answer.line), answer.refusal, answer.clamped)
         return answer
+
+    def check_cmd_vel(self, t: float) -> str | None:
+        """At ``t`` [s]: if the last cmd_vel asked for motion and has timed out, command
+        zero speed and yaw rate (ramped at the limits; after a jump in progress) and
+        return the line to log and put on diagnostics; else None."""
+        watchdog = self.cmd_vel_timeout
+        if self.planner is None or not watchdog.expired(t):
+            return None
+        self.counts.cmd_vel_timeouts += 1
+        speed = self.planner.sample(t).forward_speed
+        decision = self.planner.set_velocity_command(0.0, 0.0, self.clock.effective_time())
+        self._last_velocity = VelocityCommand(0.0, 0.0)
+        c = self.config
+        distance = stopping_distance(speed, c.max_forward_acceleration, c.max_forward_jerk)
+        return (f"cmd_vel timed out: none for {watchdog.describe()} (the last at "
+                f"{watchdog.last_heard:.3f} s): stopping from {speed:.2f} m/s at <= "
+                f"{c.max_forward_acceleration:g} m/s^2, <= {c.max_forward_jerk:g} m/s^3 "
+                f"(~{distance:.2f} m)" + (f"; {decision.reason}" if decision.reason else ""))
+
+    def timeout_status(self) -> str | None:
+        """While stopped by the cmd_vel time-out: what diagnostics says (WARN)."""
+        watchdog = self.cmd_vel_timeout
+        if not watchdog.timed_out:
+            return None
+        return (f"cmd_vel timed out (none for {watchdog.describe()} since "
+                f"{watchdog.last_heard:.3f} s): stopped; the next cmd_vel drives again")
 
     def take_held_velocity(self) -> VelocityCommand | None:
         """The cmd_vel held for the first tick, if any (given once)."""
@@ -205,6 +253,17 @@ class PlannerSession:
         """The planner's key/values on diagnostics: the time, plan revision, phase and
         the counts."""
         phase = Phase(int(self.planner.phase)).name.lower() if self.planner else "-"
+        age = self.cmd_vel_timeout.age(self.clock.now())
         return {"sim_time" if self.clock.sim_time else "time": f"{self.clock.now():.3f}",
                 "plan_revision": self.published_revision, "phase": phase,
-                **self.counts.values()}
+                **self.counts.values(), "cmd_vel_timeout": self.cmd_vel_timeout.describe(),
+                "cmd_vel_age": "-" if age is None or not math.isfinite(age) else f"{age:.3f}",
+                **{f"limit {lim.name} [{lim.unit}]": f"{lim.value:g}" for lim in self.limits}}
+
+
+def _moving(command: VelocityCommand) -> bool:
+    return command.forward_speed != 0.0 or command.yaw_rate != 0.0
+
+
+def _join(*parts: str) -> str:
+    return ": ".join(part for part in parts if part)

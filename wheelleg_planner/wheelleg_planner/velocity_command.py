@@ -47,6 +47,7 @@ class VelocityOutcome(Enum):
     HELD = "held"  # before the planner can plan: applied on the first tick
     REJECTED = "rejected"  # the planner core rejected it (the turning rule)
     APPLIED = "applied"  # the planner core took it (maybe clamped or deferred)
+    REPEATED = "repeated"  # the same as the last applied: a keep-alive, nothing replanned
 
 
 @dataclass(frozen=True)

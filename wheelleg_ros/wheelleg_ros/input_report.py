@@ -80,10 +80,11 @@ class InputReport:
     _latest_clock: str = ""
 
     def report(self, not_ready: str | None = None, clock_accepted: float = -math.inf,
-               extra: dict[str, object] | None = None) -> Report:
+               extra: dict[str, object] | None = None, warning: str | None = None) -> Report:
         """The status now. ``not_ready``: why the node cannot work yet, if so;
         ``clock_accepted``: wall time [s] of the last accepted /clock (-inf: none, or the
-        node does not use one); ``extra``: more key/values (node state, counters)."""
+        node does not use one); ``extra``: more key/values (node state, counters);
+        ``warning``: a state of the node's own to report at WARN (at least)."""
         now = self.clock()
         totals = self.faults.totals()
         reasons = self.faults.last_reasons()
@@ -105,6 +106,9 @@ class InputReport:
             level, message = WARN, f"waiting: {not_ready}"
         else:
             level, message = OK, "running"
+        if warning:
+            level, message = max(level, WARN), (warning if level == OK
+                                                else f"{message}; {warning}")
         values: dict[str, str] = {"level": LEVEL_NAMES[level],
                                   "refused_total": str(self.faults.total)}
         values.update({f"refused {key}": str(count) for key, count in totals.items()})

@@ -200,7 +200,8 @@ def write_scenario(path: Path, duration: float, speed: float, jump_at: float | N
     jump = (f"      jump_times: [{jump_at}]\n      jump_clearances: [{clearance}]\n"
             if jump_at is not None else "")
     path.write_text(
-        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    scenario:\n"
+        "/**:\n  ros__parameters:\n    lead_time: 0.2\n    keep_alive_period: 0.1\n"
+        "    scenario:\n"
         f"      duration: {duration}\n      speed_command_times: [0.0]\n"
         f"      speed_commands: [{speed}]\n" + jump)
     return path

@@ -8,7 +8,10 @@ are both in, it samples the tracked reference at that stamp, runs one tick and
 publishes one ``joint_commands`` (sensor_msgs/JointState, effort by name, stamped with
 the state it answers: what the simulator's lockstep waits for, and what a free-running
 simulator counts as fresh) and one ``wbc/status`` (wheelleg_msgs/WbcStatus, with the
-reference it tracked and a level and message); optionally ``effort_commands``
+reference it tracked and a level and message); ``odom`` (nav_msgs/Odometry, frame
+``odom_frame``, child ``base_frame``, at ``odom_rate`` of sim time: the robot's own
+dead-reckoned pose and its twist in base_link, with the covariances of the ``odom.*``
+error model, as diff_drive_controller's odom); optionally ``effort_commands``
 (std_msgs/Float64MultiArray, JOINT_NAMES order) for ros2_control-style drivers.
 ``diagnostics`` (diagnostic_msgs/DiagnosticArray, status named after the node, every
 ``diagnostics_period`` s of wall time, and at once when its level changes) carries the
@@ -53,6 +56,7 @@ from typing import Iterator
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as SteadyClock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
@@ -66,8 +70,10 @@ from wheelleg_control.controller_status import DiagnosticsReport, TickStatus
 from wheelleg_control.node_config import ControllerNodeConfig  # noqa: F401 (declared here)
 from wheelleg_common.plan_reading import PlanReading
 from wheelleg_control.reference_supervisor import Endpoint
+from wheelleg_control.robot_odometry import OdomSample
 from wheelleg_control.ros.messages import (command_message, endpoints, imu_reading,
-                                           joint_reading, reference_reading, status_message)
+                                           joint_reading, odom_message, reference_reading,
+                                           status_message)
 from wheelleg_ros.plan_message import plan_reading
 from wheelleg_description.tf_tree import Transform
 from wheelleg_ros import qos
@@ -107,6 +113,10 @@ class ControllerNode(Node):
         self.pub_array = (self.create_publisher(Float64MultiArray, "effort_commands", depth)
                           if c.publish_effort_array else None)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", qos.reliable(10))
+        self.pub_odom = self.create_publisher(Odometry, "odom", qos.reliable(10))
+        self.odom_msg = Odometry()
+        self.odom_msg.header.frame_id = c.frame_prefix + c.odom_frame
+        self.odom_msg.child_frame_id = c.frame_prefix + c.base_frame
         self.pub_tf = self.pub_tf_static = None
         self.tf = TfMessages() if TfMessages is not None else None
         if c.publish_tf and TFMessage is None:
@@ -188,6 +198,9 @@ class ControllerNode(Node):
 
     def publish_static_transforms(self, transforms: list[Transform], stamp_ns: int) -> None:
         self.pub_tf_static.publish(self.tf.static_message(transforms, stamp_ns))
+
+    def publish_odom(self, sample: OdomSample) -> None:
+        self.pub_odom.publish(odom_message(self.odom_msg, sample))
 
     def publish_status(self, status: TickStatus) -> None:
         self.pub_status.publish(status_message(status, self.config.reference_frame))

@@ -1,11 +1,12 @@
 """The controller node's message conversions: messages in -> the session's plain values,
-the session's outputs -> messages (joint_commands, wbc/status)."""
+the session's outputs -> messages (joint_commands, wbc/status, odom)."""
 
 from __future__ import annotations
 
 import array
 
 import numpy as np
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu, JointState
 from wheelleg_msgs.msg import BodyReference, WbcStatus
 
@@ -14,6 +15,7 @@ from wheelleg_common.reference import Phase
 from wheelleg_control.controller_status import TickStatus
 from wheelleg_control.planner_inputs import ReferenceReading
 from wheelleg_control.reference_supervisor import Endpoint
+from wheelleg_control.robot_odometry import OdomSample
 from wheelleg_control.sensor_check import ImuReading, JointReading
 from wheelleg_ros.plan_message import reference_message
 
@@ -90,4 +92,19 @@ def status_message(status: TickStatus, frame_id: str) -> WbcStatus:
     reference_message(status.reference, status.stamp_ns, frame_id, msg.reference)
     msg.joint_names = _NAMES
     msg.joint_torques = array.array("d", out.torques)
+    return msg
+
+
+def odom_message(msg: Odometry, sample: OdomSample) -> Odometry:
+    """``msg`` (its frame ids set once by the node) filled with ``sample``."""
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(sample.stamp_ns, 1_000_000_000)
+    pose, twist = msg.pose, msg.twist
+    p, q = pose.pose.position, pose.pose.orientation
+    p.x, p.y, p.z = sample.position
+    q.x, q.y, q.z, q.w = sample.orientation
+    v, w = twist.twist.linear, twist.twist.angular
+    v.x, v.y, v.z = sample.linear
+    w.x, w.y, w.z = sample.angular
+    pose.covariance = sample.pose_covariance
+    twist.covariance = sample.twist_covariance
     return msg

@@ -6,10 +6,19 @@ for). Publishes ``body_plan`` (wheelleg_msgs/BodyPlan, transient local: the refe
 piecewise cubics, whenever a command changes them), ``body_reference`` (the plan sampled
 at ``reference_rate``, for people and plots), ``jump_status`` (every accepted or rejected
 command, each phase change once the clock has passed it), ``diagnostics`` (status
-``planner``: refused inputs and counts) and, on sim time, ``lockstep_progress`` (the
+``planner``: refused inputs, counts, the accepted limits in SI units, the cmd_vel
+time-out) and, on sim time, ``lockstep_progress`` (the
 /clock tick handled: a lockstep simulator runs at most ``peer_lag`` ahead of it). Commands take effect ``command_lead`` s after
 the clock (the latest ``/clock`` with ``use_sim_time``), a jump stamped ahead at its
 stamp; bad input is refused, never fatal. The rules: wheelleg_planner.session.
+
+``cmd_vel`` must keep coming, as diff_drive_controller's: with none for
+``cmd_vel_timeout`` s of the node's clock while the robot was commanded to move, the
+planner stops it (ramped at its limits, after a jump in progress), logs a warning and
+says so on ``diagnostics`` (WARN) until the next cmd_vel; a cmd_vel equal to the last
+one applied only keeps it alive. Once robot_description is in, the velocity limits the
+planner accepts are read-only parameters ``limits.*`` in SI units (wheelleg_planner.limits):
+``ros2 param get /planner limits.max_forward_speed``.
 
 Serves the action ``jump`` (wheelleg_msgs/action/Jump): a goal is a JumpCommand stamped 0
 through the same path as ``jump_command``, at request time. A goal whose jump the planner
@@ -27,6 +36,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import ParameterDescriptor
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.clock import Clock as RclpyClock
@@ -38,6 +48,7 @@ from wheelleg_msgs.action import Jump
 from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus, WbcStatus
 
 from wheelleg_common.input_faults import InputFaults
+from wheelleg_planner.cmd_vel_timeout import CmdVelTimeout
 from wheelleg_planner.jump_command import StampedJumpRequest, StampWindow
 from wheelleg_planner.jump_goals import CANCEL_REFUSED, GoalBook, JumpGoal
 from wheelleg_planner.parameters import planner_for_urdf
@@ -78,7 +89,8 @@ class PlannerNode(Node):
         self.clock = PlanClock(sim, 0 if sim else self._wall_ns(), c.command_lead, self._wall_ns)
         self.session = PlannerSession(
             self.clock, StampWindow(c.max_schedule_ahead, c.max_command_age, sim),
-            c.plan_history, ReferenceSchedule(round(1e9 / c.reference_rate), not sim))
+            c.plan_history, ReferenceSchedule(round(1e9 / c.reference_rate), not sim),
+            cmd_vel_timeout=CmdVelTimeout(c.cmd_vel_timeout))
         self.pub_plan = self.create_publisher(BodyPlan, "body_plan", transient_local(1))
         # 1 s at 100 Hz: a reliable subscriber (the recorder) stalled for 0.5 s loses nothing
         self.pub_reference = self.create_publisher(BodyReference, "body_reference", reliable(100))
@@ -117,7 +129,7 @@ class PlannerNode(Node):
         report = self.report.report(
             not_ready=self.session.not_ready(),
             clock_accepted=self.clock_wall if self.sim_time else math.inf,
-            extra=self.session.diagnostics_values())
+            extra=self.session.diagnostics_values(), warning=self.session.timeout_status())
         self.pub_diagnostics.publish(diagnostic_array(
             self.get_name(), "wheelleg_planner", report.level, report.message, report.values,
             self.clock.now_ns()))
@@ -137,6 +149,7 @@ class PlannerNode(Node):
                               f"cannot use robot_description: {type(exc).__name__}: {exc}")
             return
         self.get_logger().info(self.session.describe())
+        self._declare_limits()
         if not self.sim_time:
             self._publish_plan()
         elif self.clock.clock_ns is not None:
@@ -162,6 +175,20 @@ class PlannerNode(Node):
             self.get_logger().warning(f"/clock went back from {old_ns * 1e-9:.3f} to "
                                       f"{new_ns * 1e-9:.3f} s: planning again from stance")
 
+    def _declare_limits(self) -> None:
+        """The accepted velocity limits as read-only parameters ``limits.*`` (SI)."""
+        lines = []
+        for limit in self.session.limits:
+            name = f"limits.{limit.name}"
+            if not self.has_parameter(name):
+                self.declare_parameter(name, float(limit.value), ParameterDescriptor(
+                    description=f"{limit.description} [{limit.unit}]; derived from "
+                                "robot_description and config/planner.yaml", read_only=True))
+            lines.append(f"{limit.name} {limit.value:g} {limit.unit}")
+        self.get_logger().info(f"limits (SI, read-only parameters limits.*): "
+                               f"{', '.join(lines)}; cmd_vel_timeout "
+                               f"{self.session.cmd_vel_timeout.describe()}")
+
     def _tick(self, t_ns: int) -> None:
         if self.session.planner is None:
             return
@@ -171,6 +198,11 @@ class PlannerNode(Node):
         if self.session.published_revision == 0:
             self._publish_plan()  # the first plan: stance, from the first tick on
         t = self.clock.plan_time(t_ns)
+        stop = self.session.check_cmd_vel(t)
+        if stop is not None:
+            self.get_logger().warning(stop)
+            self._publish_plan()
+            self._publish_diagnostics()  # at once, not at the next period
         sample, changes = self.session.advance(t)
         for change, status in changes:
             self.get_logger().info(status.reason)

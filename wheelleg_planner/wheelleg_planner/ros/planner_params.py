@@ -34,6 +34,10 @@ class PlannerNodeConfig(InputGuardParams):
     plan_history: float = spec("the published body_plan keeps this much of the past", "s",
                                low=0.0)
     cmd_vel_stamped: bool = spec("true: cmd_vel is geometry_msgs/TwistStamped, else Twist")
+    cmd_vel_timeout: float = spec(
+        "no cmd_vel this long while the robot was commanded to move: it is stopped "
+        "(ramped at the limits, after a jump in progress); 0 = off (a cmd_vel holds until "
+        "the next one)", "s of the node's clock (sim time with use_sim_time)", low=0.0)
     reference_frame: str = shared_field("reference_frame")
     gravity: float = shared_field("gravity")
     ground_friction: float = shared_field("ground_friction")
@@ -65,6 +69,7 @@ class PlannerNodeConfig(InputGuardParams):
         _ = self.action
         if not self.reference_rate > 0:
             raise ValueError(f"reference_rate must be > 0 Hz, got {self.reference_rate}")
-        for name in ("command_lead", "max_schedule_ahead", "max_command_age", "plan_history"):
+        for name in ("command_lead", "max_schedule_ahead", "max_command_age", "plan_history",
+                     "cmd_vel_timeout"):
             if not getattr(self, name) >= 0:
                 raise ValueError(f"{name} must be >= 0 s, got {getattr(self, name)}")

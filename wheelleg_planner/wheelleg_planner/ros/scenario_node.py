@@ -9,7 +9,9 @@ until the planner's subscriptions are matched and it runs (its body_plan, transi
 local, has come; a command sent while it starts up can be lost) and /clock flows; the
 node logs "ready: planner matched, clock at T s" then, so that a launcher can start the
 controller (and with it sim time) after it. Exits once the scenario's duration has
-passed.
+passed. The last speed command is sent again every ``keep_alive_period`` s of sim time
+(the planner's ``cmd_vel_timeout`` stops a robot whose commander went silent; a repeat
+changes no plan), until the end.
 
 A lockstep peer: after each /clock tick, once ready, it reports on ``lockstep_progress``
 that every command due by then (jumps: by then + lead_time) is out, and "done" at its
@@ -65,6 +67,9 @@ class ScenarioNodeConfig(InputGuardParams):
 
     lead_time: float = spec("jump commands are sent this early, stamped with their due time",
                             "s of sim time")
+    keep_alive_period: float = spec(
+        "the last cmd_vel is sent again this often (the planner's cmd_vel_timeout); 0 = "
+        "never", "s of sim time", low=0.0)
     scenario: Scenario
     max_clock_jump: float = shared_field("max_clock_jump")
     clock_resync_count: int = shared_field("clock_resync_count")
@@ -87,6 +92,7 @@ class ScenarioNode(Node):
         self.now_ns: int | None = None  # the latest accepted /clock
         self.before_end = False  # an accepted clock has been before the scenario's end
         self.played = 0
+        self.speed: tuple[float, float] | None = None  # (the last cmd_vel [m/s], sent at [s])
         self.faults = InputFaults()
         self.guard = CallbackGuard(self.get_logger(), self.faults)
         self.report = InputReport(self.faults, self.config.diagnostics.warn_hold)
@@ -147,9 +153,7 @@ class ScenarioNode(Node):
             self.next += 1
             self.played += 1
             if kind == "speed":
-                twist = Twist()
-                twist.linear.x = float(value)
-                self.pub_twist.publish(twist)
+                self._send_speed(float(value), now)
                 self.get_logger().info(f"t={now:.3f} s: cmd_vel {value:g} m/s")
             else:
                 cmd = JumpCommand()
@@ -157,6 +161,9 @@ class ScenarioNode(Node):
                 cmd.wheel_clearance = float(value)  # the paper's H_pt; no obstacle given
                 self.pub_jump.publish(cmd)
                 self.get_logger().info(f"t={now:.3f} s: jump H_pt {value:g} m due at {due:g} s")
+        period = self.config.keep_alive_period
+        if self.speed is not None and period > 0.0 and now + 1e-9 >= self.speed[1] + period:
+            self._send_speed(self.speed[0], now)  # a keep-alive: the same command
         if now < self.config.scenario.duration:
             self.before_end = True
             self.progress.report(t_ns)  # every command due by now + lead_time is out
@@ -166,6 +173,12 @@ class ScenarioNode(Node):
             self._publish_diagnostics()  # the totals, for the recorder and other readers
             self.pub_diagnostics.wait_for_all_acked(Duration(seconds=0.5))
             self.progress.done()
+
+    def _send_speed(self, speed: float, now: float) -> None:
+        twist = Twist()
+        twist.linear.x = speed
+        self.pub_twist.publish(twist)
+        self.speed = (speed, now)
 
     def _publish_diagnostics(self) -> None:
         not_ready = None

@@ -1,0 +1,1 @@
+"""The path follower's node glue (rclpy)."""
