@@ -258,6 +258,17 @@
         enabled: true
         torque_allowance: 0.0      # [N m] derived (1.0)
         slip_friction_scale: 0.5   # [-] the cap's share of mu while the wheel slips
+      payload:                     # a payload nobody told the controller about, our addition
+                                   #   (payload_estimator.py): the stance wheel loads (from the
+                                   #   leg torques) / g - the URDF's mass, low-passed
+        enabled: true
+        time_constant: 0.5         # [s]: settles in ~1.5 s of standing or cruising
+        max_fraction: 0.5          # [-] |estimate| <= 20 kg on the 40 kg torso
+        max_height_acceleration: 0.3  # [m/s^2] updated while the height reference is not
+                                   #   accelerating (a crouch, a landing: held) ...
+        max_vertical_speed: 0.05   # [m/s] ... and the torso moves up or down slower than this
+        deadband: 0.5              # [kg] a smaller estimate is 0: 1 % of the robot, below
+                                   #   what a URDF's masses are known to
       lean:                        # lean balance, our addition (lean_balance.py)
         enabled: true              # false: the paper's structure alone
         kp: 0.0                    # [1/s^2] on the CoM-ahead-of-axle lean, derived (20.0)

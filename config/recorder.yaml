@@ -23,6 +23,7 @@
       - "joint_commands sensor_msgs/msg/JointState"
       - "ground_truth/odom nav_msgs/msg/Odometry"
       - "odom nav_msgs/msg/Odometry"
+      - "payload_estimate std_msgs/msg/Float64 transient_local"
       - "diagnostics diagnostic_msgs/msg/DiagnosticArray"
       - "robot_description std_msgs/msg/String transient_local"
       - "cmd_vel geometry_msgs/msg/Twist"

@@ -59,6 +59,7 @@
             <topic>robot_description</topic>
             <topic>jump_command</topic>
             <topic>cmd_vel</topic>
+            <topic>payload_estimate</topic>
             <topic>/clock</topic>
             <topic>/parameter_events</topic>
             <topic>wbc/status</topic>
@@ -116,6 +117,7 @@
             <topic>effort_commands</topic>
             <topic>diagnostics</topic>
             <topic>odom</topic>
+            <topic>payload_estimate</topic>
             <topic>/tf</topic>
             <topic>/tf_static</topic>
             <topic>/rosout</topic>

@@ -41,6 +41,7 @@ class Outputs:
         self.logs: list[tuple[int, str]] = []
         self.publishers: dict[str, list[Endpoint]] = {}
         self.inbox: list[tuple[PlanReading | None, str]] = []
+        self.payloads: list[float] = []
 
     def publish_command(self, stamp_ns, torques):
         self.commands.append((stamp_ns, np.asarray(torques)))
@@ -53,6 +54,9 @@ class Outputs:
 
     def publish_odom(self, sample):
         self.odom.append(sample)
+
+    def publish_payload(self, mass):
+        self.payloads.append(mass)
 
     def publish_status(self, status):
         self.statuses.append(status)

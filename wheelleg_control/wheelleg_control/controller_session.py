@@ -61,6 +61,9 @@ from wheelleg_control.whole_body_controller import WholeBodyController
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_description.tf_tree import TfTree, Transform
 
+#: payload_estimate is sent again when the estimate moved this much [kg] (half the
+#: planner's rounding step, wheelleg_planner.planner.PAYLOAD_STEP = 0.1 kg).
+PAYLOAD_RESEND = 0.05
 #: What a crowd on body_plan means when plans carry their publisher's GID.
 GID_RULE = "only the planner's plans (by publisher GID) are taken"
 #: ... and before robot_description (no supervisor yet).
@@ -84,6 +87,9 @@ class SessionOutputs(Protocol):
 
     def publish_status(self, status: TickStatus) -> None:
         """wbc/status."""
+
+    def publish_payload(self, mass: float) -> None:
+        """payload_estimate [kg] (for the planner)."""
 
     def publish_diagnostics(self, report: DiagnosticsReport) -> None:
         """diagnostics."""
@@ -111,6 +117,7 @@ class ControllerSession:
         self.supervisor: ReferenceSupervisor | None = None
         self.frames: TfFrames | None = None  # once the description is known
         self.odometry = RobotOdometry(config.odom, config.odom_rate)
+        self.payload_sent: float | None = None  # the last payload_estimate sent [kg]
         self.faults = InputFaults()
         self.state_gate = ClockGate(config.sim_clock)  # joint_states stamps
         self.imu_gate = ClockGate(config.sim_clock)
@@ -408,6 +415,9 @@ class ControllerSession:
             self.force_status = True
         self.out.publish_command(stamp, out.torques)
         self._odometry(out.estimate, m.q, stamp)  # after the command: the simulator waits
+        if self.payload_sent is None or abs(out.payload_mass - self.payload_sent) >= PAYLOAD_RESEND:
+            self.payload_sent = out.payload_mass
+            self.out.publish_payload(out.payload_mass)
         if not self.status_schedule.due(stamp) and not self.force_status:
             return
         self.force_status = False
@@ -480,5 +490,7 @@ class ControllerSession:
         self.diagnostics.sent(wall, level)
         values = diagnostics_values(level, self.supervisor, self.last_tick_ns, wall,
                                     self.skipped_states, self.faults, self.watch.names)
+        if self.controller is not None:
+            values["payload_estimate [kg]"] = f"{self.controller.payload.mass:.2f}"
         self.out.publish_diagnostics(DiagnosticsReport(level, text or "ok", values,
                                                        max(self.last_tick_ns, 0)))

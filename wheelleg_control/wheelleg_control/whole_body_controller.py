@@ -24,6 +24,7 @@ from wheelleg_description.robot_model import RobotModel
 from wheelleg_common.reference import BodyReferenceSample, Phase
 from wheelleg_control.estimator import EstimatedState, EstimatorConfig, Measurements, StateEstimator
 from wheelleg_control.lean_balance import LeanGains, lean_balance_torque
+from wheelleg_control.payload_estimator import PayloadConfig, PayloadEstimator
 from wheelleg_control.leg_symmetry import SymmetryGains, scissor_force
 from wheelleg_control.roll_balance import com_in_natural_frame, lateral_moment, turn_lean
 from wheelleg_control.traction import TractionConfig, wheel_torque_limit
@@ -70,6 +71,7 @@ class ControllerConfig:
     yaw: YawGains
     legs: SymmetryGains
     traction: TractionConfig
+    payload: PayloadConfig
 
 
 @dataclass(frozen=True)
@@ -85,6 +87,7 @@ class ControlOutput:
     saturated: bool  # a torque hit its limit
     qp_failures: int = 0
     flight_pitch_moment: float = 0.0  # N_y used by the flywheel law [N m]
+    payload_mass: float = 0.0  # the payload estimate the tick used [kg] (payload_estimator)
     notes: tuple[str, ...] = field(default=())
 
 
@@ -102,6 +105,9 @@ class WholeBodyController:
         self.estimator = StateEstimator(config.estimator, self.body_model, config.gravity,
                                         g.torso_mass)
         self.wrench_law = VirtualWrenchLaw(config.wrench, g.torso_mass)
+        self.payload = PayloadEstimator(config.payload, g.total_mass, g.torso_mass,
+                                        config.gravity)
+        self._torso_mass, self._total_mass = g.torso_mass, g.total_mass  # + the payload
         left_hip, right_hip = g.hip_offsets  # LEG_SIDES order: left, right
         self.qp = ForceDistributionQP(config.qp, wrench_map(right_hip, left_hip),
                                       config.ground_friction)
@@ -121,6 +127,8 @@ class WholeBodyController:
     def reset(self) -> None:
         """Back to the state at construction."""
         self.estimator.reset()
+        self.payload.reset()
+        self._carry(0.0)
         self.qp.reset()
         self.wrench_law.switching_gain = self.config.wrench.switching_gain
         self.yaw.reset()
@@ -135,6 +143,10 @@ class WholeBodyController:
         self._last_time = m.time
         est = self.estimator.update(m)
         mode = self._select_mode(ref, est, m.time)
+        self._carry(self.payload.update(
+            dt, (float(est.wheel_load[0]), float(est.wheel_load[1])),
+            mode == Phase.STANCE and est.contact[0] and est.contact[1],
+            ref.phase != Phase.STANCE, ref.torso_vertical_acceleration, est.vertical_velocity))
         targets = WrenchTargets(
             speed_ref=ref.forward_speed, accel_ref=ref.forward_acceleration,
             speed=est.forward_speed, accel=est.forward_acceleration,
@@ -162,8 +174,16 @@ class WholeBodyController:
         return ControlOutput(
             torques=np.array(clamped), mode=mode, estimate=est, virtual_wrench=wrench,
             leg_wrenches=x, qp=result, saturated=saturated, qp_failures=self.qp.failures,
-            flight_pitch_moment=n_y,
+            flight_pitch_moment=n_y, payload_mass=self.payload.mass,
         )
+
+    def _carry(self, payload: float) -> None:
+        """The torso's mass is the URDF's plus ``payload`` [kg] from now on (at the
+        torso's CoM): the CoM estimate, the wrench's feedforward, the balance."""
+        self._torso_mass = self.robot.torso_mass + payload
+        self._total_mass = self.robot.total_mass + payload
+        self.estimator.torso_mass = self._torso_mass
+        self.wrench_law.torso_mass = self._torso_mass
 
     # -- phases -----------------------------------------------------------------------
 
@@ -193,11 +213,11 @@ class WholeBodyController:
         """roll_balance.lateral_moment of the present pose: N_x_ff [N m]."""
         g = self.robot
         model = self.body_model
-        com, _ = model.com_position_velocity(g.torso_mass)
+        com, _ = model.com_position_velocity(self._torso_mass)
         left, right = model.leg_kinematics(LEFT).axle, model.leg_kinematics(RIGHT).axle
         rel = [c - 0.5 * (a + b) for c, a, b in zip(com.tolist(), left, right)]
         y_c, z_c = com_in_natural_frame(rel[0], rel[1], rel[2], est.roll, est.pitch)
-        return lateral_moment(g.total_mass, self.config.gravity, y_c, z_c + g.wheel_radius,
+        return lateral_moment(self._total_mass, self.config.gravity, y_c, z_c + g.wheel_radius,
                               lateral_acceleration)
 
     def _stance(self, m: Measurements, est: EstimatedState, wrench: np.ndarray,
@@ -208,7 +228,7 @@ class WholeBodyController:
         measured one: fed back through the wheel torque, the measured axle acceleration
         closes an algebraic loop that is unstable (a +-33 m/s^2 limit cycle with the
         wheel torque saturating, measured in the in-process loop)."""
-        b = torso_frame_b(wrench, est.pitch, self.robot.torso_mass, self.config.gravity)
+        b = torso_frame_b(wrench, est.pitch, self._torso_mass, self.config.gravity)
         n_z = float(b[5])
         b[5] = 0.0  # the legs carry the torso along (leg_symmetry): no differential f_x
         result = self.qp.solve(b)
@@ -217,7 +237,7 @@ class WholeBodyController:
         g = self.robot
         balance = lean_balance_torque(
             self.config.lean, est.lean, est.lean_rate, est.com_height, axle_acceleration,
-            g.total_mass, g.wheel_radius, self.config.gravity)
+            self._total_mass, g.wheel_radius, self.config.gravity)
         q, dq, legs_x = m.q.tolist(), m.dq.tolist(), x.tolist()
         tau = [0.0] * 6
         model = self.body_model

@@ -12,7 +12,8 @@ from wheelleg_eval.battery.events import Payload
 def test_case_list():
     """Unique names; every description says what passes; the fast subset covers a turn,
     a push, IMU noise, low friction, latency (one tick, and late commands as free-running
-    on a slow machine) and a box; the payload cases carry 20 % of the torso."""
+    on a slow machine) and a box; the payload cases carry +-20 % and +25 % of the torso,
+    the +25 % also 5 cm ahead of its CoM."""
     cases = catalogue.all_cases()
     assert len({c.name for c in cases}) == len(cases)
     assert all("Pass" in c.description for c in cases)
@@ -21,17 +22,18 @@ def test_case_list():
     assert len(catalogue.fast_cases()) == 7
     assert {c.name for c in catalogue.fast_cases() if c.group == "latency"} == {
         "latency_1tick", "late_commands"}
-    payloads = [e.mass for c in cases for e in c.script
+    payloads = [(e.mass, e.offset) for c in cases for e in c.script
                 if isinstance(e, Payload) and c.group == "payload"]
-    assert sorted(set(payloads)) == [-8.0, 8.0]
+    assert sorted(set(payloads)) == [(-8.0, (0.0, 0.0, 0.0)), (8.0, (0.0, 0.0, 0.0)),
+                                     (10.0, (0.0, 0.0, 0.0)), (10.0, (0.05, 0.0, 0.0))]
 
 
 def test_families_are_their_parameter_grids():
     """Turning: speeds x yaw rates; boxes: heights x depths (each prepared before it
-    runs); IMU noise: one case per seed; in table order, 50 cases."""
+    runs); IMU noise: one case per seed; in table order, 56 cases."""
     cases = catalogue.all_cases()
     names = [c.name for c in cases]
-    assert len(cases) == 50
+    assert len(cases) == 56
     turns = [c for c in cases if c.group == "turning"]
     assert len(turns) == len(catalogue.TURN_SPEEDS) * len(catalogue.TURN_YAW_RATES)
     assert names[:3] == ["turn_v0_w0", "turn_v0_w0.5", "turn_v0_w1"]

@@ -141,6 +141,7 @@ class InProcessLoop:
             start = time.perf_counter()
             out = self.controller.update(measurements(state, t), reference)
             tick_cost = time.perf_counter() - start
+            self.planner.set_payload(out.payload_mass)  # as the planner's payload_estimate
             self.world.apply_torques(out.torques)
             self.world.step(self.steps_per_tick)
             record(trace, t, state, reference, out, tick_cost)

@@ -44,6 +44,9 @@ float64 yaw_rate              # [rad/s]
 # roll and pitch with the joint angles of the answered state (the leg kinematics of
 # the URDF); about 0 in stance.
 float64 wheel_clearance
+# The payload on the torso this tick's control used [kg]: the controller's estimate from
+# the stance wheel loads against the URDF's mass (0: none, or within its deadband).
+float64 payload_mass
 
 # The reference this tick tracked, sampled from the planner's body_plan at the
 # state's stamp (header.stamp = that stamp).

@@ -497,3 +497,22 @@ def test_velocity_commands_at_a_commanders_rate_keep_the_plan_knots_strictly_inc
             knots = getattr(planner.reference, name).knots
             assert all(b > a for a, b in zip(knots, knots[1:])), (name, k, knots)
         t += 0.02
+
+
+def test_a_payload_lowers_the_highest_flyable_jump_by_the_knee_torque_rule(config, robot):
+    """The knees land the buffer with the torso's weight: with +10 kg on 40 the highest
+    H_pt whose buffer stays within 0.9 x the knee limit is lower; 0 gives back the URDF's
+    robot; the estimate is rounded to PAYLOAD_STEP and a non-finite one ignored."""
+    from wheelleg_planner.planner import PAYLOAD_STEP
+    planner = JumpPlanner(config, robot)
+    nominal = planner.highest_flyable()
+    planner.set_payload(10.04)
+    assert planner.payload == pytest.approx(10.0) and PAYLOAD_STEP == 0.1
+    loaded = planner.highest_flyable()
+    assert loaded < nominal - 0.05
+    decision = planner.request_jump(jump(min(nominal, 0.45)), 0.0)
+    assert not decision.accepted and "knee" in decision.reason
+    planner.set_payload(math.nan)
+    assert planner.payload == pytest.approx(10.0)
+    planner.set_payload(0.0)
+    assert planner.highest_flyable() == nominal

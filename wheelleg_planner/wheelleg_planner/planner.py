@@ -113,6 +113,11 @@ class PhaseChange:
     time: float
 
 
+#: The payload estimate is rounded to this before the planner uses it [kg]: 0.25 % of the
+#: default robot, and a plan is not rebuilt for every tick's estimate.
+PAYLOAD_STEP = 0.1
+
+
 class JumpPlanner:
     """Forward-speed ramp, yaw rate and at most one jump at a time."""
 
@@ -127,6 +132,8 @@ class JumpPlanner:
                 raise ValueError(problem)
         self._config = config
         self._robot = robot
+        self._nominal_robot = robot
+        self._payload = 0.0  # [kg] on the torso, from the controller's estimate
         self._ramp = SpeedRamp(
             config.max_forward_acceleration, config.max_forward_jerk, start_time, 0.0
         )
@@ -380,6 +387,26 @@ class JumpPlanner:
         summary = (f", obstacle top {box.top:.3f} m, {box.depth:g} m deep: H_pt {chosen:.3f} m "
                    f"(from {low:.3f}), {timing.reason}")
         return dataclasses.replace(plan, t_start=t + timing.delay), summary
+
+    def set_payload(self, mass: float) -> None:
+        """A payload of ``mass`` [kg] on the torso (the controller's estimate, rounded to
+        PAYLOAD_STEP): the jumps planned from now on fly and are checked (torques, the
+        flyable height) with the torso that heavy. Non-finite: ignored."""
+        if not math.isfinite(mass):
+            return
+        mass = round(mass / PAYLOAD_STEP) * PAYLOAD_STEP
+        if mass == self._payload:
+            return
+        self._payload = mass
+        r = self._nominal_robot
+        self._robot = dataclasses.replace(r, torso_mass=r.torso_mass + mass,
+                                          total_mass=r.total_mass + mass)
+        self._flyable = None
+
+    @property
+    def payload(self) -> float:
+        """The payload the jumps are planned with [kg]."""
+        return self._payload
 
     def highest_flyable(self) -> float:
         """The highest H_pt [m] up to max_jump_height whose plan passes the reach, grip and

@@ -90,6 +90,7 @@ class PlannerSession:
     _jump_heights: dict[int, float] = field(default_factory=dict)  # H_pt of jumps not over
     _held: VelocityCommand | None = None  # a cmd_vel that came before the first tick
     _last_velocity: VelocityCommand | None = None  # the last applied (replayed on a restart)
+    payload: float = 0.0  # the controller's payload estimate [kg] (payload_estimate)
 
     # -- start and restart --------------------------------------------------------------
 
@@ -97,6 +98,7 @@ class PlannerSession:
         """Plan for ``robot`` with ``config`` from now on, in stance (ValueError if the
         legs cannot reach the planner's heights: the session is left as it was)."""
         planner = JumpPlanner(config, robot, start_time=self.clock.now())
+        planner.set_payload(self.payload)
         self.planner, self.config, self.robot = planner, config, robot
         self.limits = accepted_limits(config, robot)
 
@@ -121,10 +123,22 @@ class PlannerSession:
             return False
         self.planner = JumpPlanner(self.config, self.robot,
                                    start_time=self.clock.plan_time(t_ns))
+        self.planner.set_payload(self.payload)
         self.published_revision = 0
         self._held = self._last_velocity
         self.cmd_vel_timeout.restart()
         return True
+
+    def set_payload(self, mass: float) -> str | None:
+        """The controller's payload estimate [kg]: the jumps planned from now on use it
+        (wheelleg_planner.planner.JumpPlanner.set_payload). Returns why it is refused
+        (not finite), else None."""
+        if not math.isfinite(mass):
+            return f"payload estimate is not finite ({mass})"
+        self.payload = mass
+        if self.planner is not None:
+            self.planner.set_payload(mass)
+        return None
 
     def not_ready(self) -> str | None:
         """Why commands cannot be planned yet, if so."""
@@ -257,6 +271,7 @@ class PlannerSession:
         return {"sim_time" if self.clock.sim_time else "time": f"{self.clock.now():.3f}",
                 "plan_revision": self.published_revision, "phase": phase,
                 **self.counts.values(), "cmd_vel_timeout": self.cmd_vel_timeout.describe(),
+                "payload [kg]": f"{self.planner.payload if self.planner else self.payload:g}",
                 "cmd_vel_age": "-" if age is None or not math.isfinite(age) else f"{age:.3f}",
                 **{f"limit {lim.name} [{lim.unit}]": f"{lim.value:g}" for lim in self.limits}}
 

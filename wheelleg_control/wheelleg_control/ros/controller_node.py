@@ -61,7 +61,7 @@ from rclpy.clock import Clock as SteadyClock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Float64MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray, String
 from wheelleg_msgs.msg import BodyPlan, BodyReference, WbcStatus
 
 from wheelleg_common.levels import ERROR, WARN
@@ -114,6 +114,8 @@ class ControllerNode(Node):
                           if c.publish_effort_array else None)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", qos.reliable(10))
         self.pub_odom = self.create_publisher(Odometry, "odom", qos.reliable(10))
+        self.pub_payload = self.create_publisher(Float64, "payload_estimate",
+                                                 qos.transient_local(1))
         self.odom_msg = Odometry()
         self.odom_msg.header.frame_id = c.frame_prefix + c.odom_frame
         self.odom_msg.child_frame_id = c.frame_prefix + c.base_frame
@@ -201,6 +203,9 @@ class ControllerNode(Node):
 
     def publish_odom(self, sample: OdomSample) -> None:
         self.pub_odom.publish(odom_message(self.odom_msg, sample))
+
+    def publish_payload(self, mass: float) -> None:
+        self.pub_payload.publish(Float64(data=float(mass)))
 
     def publish_status(self, status: TickStatus) -> None:
         self.pub_status.publish(status_message(status, self.config.reference_frame))

@@ -89,6 +89,7 @@ def status_message(status: TickStatus, frame_id: str) -> WbcStatus:
     msg.roll, msg.pitch, msg.yaw = e.roll, e.pitch, e.yaw
     msg.pitch_rate, msg.yaw_rate = e.pitch_rate, e.yaw_rate
     msg.wheel_clearance = float(status.wheel_clearance)
+    msg.payload_mass = float(out.payload_mass)
     reference_message(status.reference, status.stamp_ns, frame_id, msg.reference)
     msg.joint_names = _NAMES
     msg.joint_torques = array.array("d", out.torques)

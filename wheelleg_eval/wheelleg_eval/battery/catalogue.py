@@ -19,7 +19,7 @@ from wheelleg_eval.battery.events import SETTLE, Event, Jump, Payload, Push, Vel
 from wheelleg_eval.battery.judges import (BoxClearance, Clearance, Friction, JumpAttitude,
                                           LandingSpeed, PushRecovery, RepeatedJumps, Turning)
 from wheelleg_eval.battery.latency import Lateness
-from wheelleg_eval.battery.planner_queries import ramp_time
+from wheelleg_eval.battery.planner_queries import new_planner, ramp_time
 from wheelleg_eval.in_process_loop import LoopConfig, load_scenario
 
 #: Turning: forward speeds [m/s] x yaw rates [rad/s].
@@ -108,32 +108,47 @@ def _pushes(config: LoopConfig) -> list[Case]:
     return cases
 
 
+#: Payload families: (fraction of the torso's mass, offset from the torso CoM [m]).
+PAYLOADS = ((0.2, (0.0, 0.0, 0.0)), (-0.2, (0.0, 0.0, 0.0)), (0.25, (0.0, 0.0, 0.0)),
+            (0.25, (0.05, 0.0, 0.0)))
+
+
 def _payloads(config: LoopConfig, paper: tuple[Event, ...], paper_duration: float
               ) -> list[Case]:
     cases = []
     torso_mass = RobotModel.from_urdf(urdf_path().read_text()).torso_mass
-    extra = round(0.2 * torso_mass, 3)
-    for mass in (extra, -extra):
-        tag = f"{mass:+g}kg"
-        payload = Payload(0.0, mass)
-        common = (f"A payload of {mass:+g} kg (20 % of the {torso_mass:g} kg torso, "
-                  "at its CoM: SimWorld.set_payload; the controller keeps the URDF's "
-                  "mass) from t = 0; ")
+    for fraction, offset in PAYLOADS:
+        mass = round(fraction * torso_mass, 3)
+        tag = f"{mass:+g}kg" + (f"_x{offset[0] * 100:+g}cm" if any(offset) else "")
+        payload = Payload(0.0, mass, offset)
+        where = (f"{offset[0] * 100:+g} cm ahead of its CoM" if any(offset) else "at its CoM")
+        common = (f"A payload of {mass:+g} kg ({fraction:+.0%} of the {torso_mass:g} kg "
+                  f"torso, {where}: SimWorld.set_payload; the controller is not told, it "
+                  "estimates it from the stance wheel loads) from t = 0; ")
         cases.append(Case(
             f"payload_{tag}_stand", "payload", common + "standing 4 s. Pass: no fall.",
-            4.0, (payload,), Clearance(jumps=0, ratio=0.9)))
+            4.0, (payload,), Clearance(jumps=0, ratio=0.97)))
         cruise = ramp_time(2.0, config) + 3.0
         cases.append(Case(
             f"payload_{tag}_cruise", "payload",
             common + f"0 -> 2 m/s, {cruise:.1f} s. Pass: no fall.",
-            cruise, (payload, Velocity(0.0, 2.0)), Clearance(jumps=0, ratio=0.9)))
+            cruise, (payload, Velocity(0.0, 2.0)), Clearance(jumps=0, ratio=0.97)))
+        # the paper's jumps, as high as the planner flies them with this payload: its
+        # knee-torque rule (the buffer's landing) is checked with the estimated mass
+        planner = new_planner(config)
+        planner.set_payload(mass)
+        asked = [min(e.height, round(planner.highest_flyable(), 3)) if isinstance(e, Jump)
+                 else None for e in paper]
+        script = tuple(Jump(e.t, h) if h is not None else e for e, h in zip(paper, asked))
+        heights = sorted({h for h in asked if h is not None})
         cases.append(Case(
             f"payload_{tag}_jump", "payload",
-            common + "the paper scenario (config/scenario.yaml: 0 -> 2 m/s, 0.45 m H_pt "
-            "jumps at 3.35 and 5.85 s). Pass: both accepted, no fall, wheel clearance "
-            "(ground truth: highest lowest-wheel point between the planned liftoff and "
-            "touchdown) >= 0.9 x the asked 0.45 m.",
-            paper_duration, (payload,) + paper, Clearance(jumps=2, ratio=0.9)))
+            common + "the paper scenario (config/scenario.yaml: 0 -> 2 m/s, jumps at 3.35 "
+            f"and 5.85 s) with H_pt {', '.join(f'{h:g}' for h in heights)} m (0.45 m, or "
+            "the highest the planner flies with the payload). Pass: both accepted, no fall, "
+            "wheel clearance (ground truth: highest lowest-wheel point between the planned "
+            "liftoff and touchdown) >= 0.97 x the asked H_pt.",
+            paper_duration, (payload,) + script, Clearance(jumps=2, ratio=0.97)))
     return cases
 
 

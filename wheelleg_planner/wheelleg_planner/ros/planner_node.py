@@ -43,7 +43,7 @@ from rclpy.clock import Clock as RclpyClock
 from rclpy.clock_type import ClockType
 from rclpy.node import Node
 from rclpy.task import Future
-from std_msgs.msg import String
+from std_msgs.msg import Float64, String
 from wheelleg_msgs.action import Jump
 from wheelleg_msgs.msg import BodyPlan, BodyReference, JumpCommand, JumpStatus, WbcStatus
 
@@ -103,6 +103,9 @@ class PlannerNode(Node):
             "jump_command", lambda msg: self._jump(convert.jump_request(msg))), reliable(10))
         self.create_subscription(TwistStamped if c.cmd_vel_stamped else Twist, "cmd_vel",
                                  guard.wrap("cmd_vel", self._on_cmd_vel), reliable(10))
+        self.create_subscription(Float64, "payload_estimate",
+                                 guard.wrap("payload_estimate", self._on_payload),
+                                 transient_local(1))
         if not sim:
             self.create_timer(1.0 / c.reference_rate,
                               guard.wrap("timer", lambda: self._tick(self._wall_ns())))
@@ -241,6 +244,12 @@ class PlannerNode(Node):
             self.get_logger().warning(answer.line)
         self.pub_status.publish(convert.status_message(answer.status))
         return answer.decision
+
+    def _on_payload(self, msg: Float64) -> None:
+        """The controller's payload estimate [kg]: the jumps planned from now on use it."""
+        refusal = self.session.set_payload(msg.data)
+        if refusal is not None:
+            self.guard.refuse("payload_estimate", "value", refusal)
 
     def _on_cmd_vel(self, msg: Twist | TwistStamped) -> None:
         self._answer_velocity(self.session.velocity(convert.velocity_command(msg)))
