@@ -17,6 +17,7 @@ NODES = {  # node name -> its source
     "planner": "wheelleg_planner/wheelleg_planner/ros/planner_node.py",
     "scenario": "wheelleg_planner/wheelleg_planner/ros/scenario_node.py",
     "controller": "wheelleg_control/wheelleg_control/ros/controller_node.py",
+    "path_follower": "wheelleg_navigation/wheelleg_navigation/ros/path_follower_node.py",
 }
 _CALL = re.compile(r'create_(publisher|subscription)\(\s*\w+,\s*"([^"]+)"')
 _ACTION = re.compile(r'Action(Server|Client)\(\s*[\w.]+,\s*[\w.]+,\s*"([^"]+)"')

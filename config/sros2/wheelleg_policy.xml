@@ -108,6 +108,37 @@
         </profile>
       </profiles>
     </enclave>
+    <enclave path="/wheelleg/path_follower">
+      <profiles>
+        <profile ns="/" node="path_follower">
+          <topics publish="ALLOW">
+            <topic>cmd_vel</topic>
+            <topic>jump_command</topic>
+            <topic>followed_path</topic>
+            <topic>lockstep_progress</topic>
+            <topic>diagnostics</topic>
+            <topic>/rosout</topic>
+            <topic>/parameter_events</topic>
+          </topics>
+          <topics subscribe="ALLOW">
+            <topic>odom</topic>
+            <topic>path</topic>
+            <topic>jump_status</topic>
+            <topic>body_plan</topic>
+            <topic>/parameter_events</topic>
+          </topics>
+          <services reply="ALLOW">
+            <service>~/describe_parameters</service>
+            <service>~/get_parameter_types</service>
+            <service>~/get_parameters</service>
+            <service>~/get_type_description</service>
+            <service>~/list_parameters</service>
+            <service>~/set_parameters</service>
+            <service>~/set_parameters_atomically</service>
+          </services>
+        </profile>
+      </profiles>
+    </enclave>
     <enclave path="/wheelleg/controller">
       <profiles>
         <profile ns="/" node="controller">

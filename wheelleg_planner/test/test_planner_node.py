@@ -519,3 +519,37 @@ def test_body_plan_is_published_on_change_and_takes_effect_after_the_lead(launch
         assert ref.forward_acceleration == sample.forward_acceleration
         assert ref.torso_height == sample.torso_height
     stop_cleanly(node)
+
+
+def test_a_payload_estimate_makes_the_planner_refuse_what_the_knees_cannot_land(planner):
+    """payload_estimate (std_msgs/Float64, transient local, as the controller sends it):
+    with +10 kg on the torso a 0.45 m jump is REJECTED by the knee-torque rule, a 0.38 m
+    one accepted (the highest flyable with +10 kg is 0.403 m); 0 kg gives the 0.45 m
+    jump back."""
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64
+
+    latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    pub = planner.ros.node.create_publisher(Float64, "payload_estimate", latched)
+    planner.ros.spin_until(lambda: pub.get_subscription_count() > 0, 10.0,
+                           "the planner to match payload_estimate")
+    pub.publish(Float64(data=10.0))
+
+    def answer_to(height):
+        first = len(planner.statuses)
+        planner.pub_jump.publish(planner.JumpCommand(wheel_clearance=height))
+        planner.ros.spin_until(lambda: len(planner.statuses) > first, 5.0, "the answer")
+        return planner.statuses[first]
+
+    # the estimate and the command come on two topics: ask until the estimate is in
+    deadline = time.monotonic() + 10.0
+    while (status := answer_to(0.45)).event == status.EVENT_ACCEPTED:
+        assert time.monotonic() < deadline, "the planner never took the payload estimate"
+        planner.tick_until(lambda: planner.phase_changes(status.jump_id)
+                           and planner.phase_changes(status.jump_id)[-1].phase == Phase.STANCE,
+                           JUMP_TICKS, "the return to stance")
+    assert "knee" in status.reason, status.reason
+    accepted = answer_to(0.38)
+    assert accepted.event == accepted.EVENT_ACCEPTED, accepted.reason
+    stop_cleanly(planner.node)
