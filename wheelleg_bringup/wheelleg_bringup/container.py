@@ -19,7 +19,7 @@ its waits. The recorder and the bag player run their own loops and stay processe
 their own.
 
 Exit: when the simulator's run ends (its duration, a signal), else on SIGINT/SIGTERM
-(or when every node that can finish, the scenario player, has). An exception that
+(or when every node that can finish, the scenario player or the path follower, has). An exception that
 escapes a node's callback ends the container with status 1 and a line naming the
 nodes it held (a launcher reports it as a dead node). Exit status 2: bad arguments or a
 node's configuration error.
@@ -52,6 +52,8 @@ KINDS: dict[str, NodeKind] = {
                            "joint_hold"),
     "planner": NodeKind("wheelleg_planner.ros.planner_node", "PlannerNode", "planner"),
     "scenario": NodeKind("wheelleg_planner.ros.scenario_node", "ScenarioNode", "scenario"),
+    "path_follower": NodeKind("wheelleg_navigation.ros.path_follower_node",
+                              "PathFollowerNode", "path_follower"),
 }
 
 USAGE = f"""usage: wheelleg_container KIND [KIND ...] [--ros-args ARGS]
