@@ -107,6 +107,29 @@
       # controlled from old states a tenth of the time), or on any SAFE period while
       # running (the robot was not controlled at all).
       error_ratio: 0.1
+    camera:
+      # A depth camera on the torso, as an Intel RealSense D435 publishes its depth stream
+      # (wheelleg_sim/depth_camera.py): camera/depth/image_rect_raw (16UC1, mm, 0 = no
+      # data) and camera/depth/camera_info; camera_link and camera_depth_optical_frame on
+      # /tf_static. Off unless a scenario needs it (a frame costs ~0.4 ms: boxes and robot
+      # rendered, the flat ground intersected exactly; scripts/bench_graph.py --camera).
+      enabled: false
+      rate: 30.0              # [Hz of sim time]: the D435's 30 fps depth mode
+      width: 106              # [px]: the 424 x 240 depth stream with the RealSense SDK's
+      height: 60              #   decimation filter (magnitude 4)
+      vertical_fov: 1.012291  # [rad] 58 deg, the D435 data sheet's depth FOV (87 x 58 deg;
+                              #   square pixels give 88.8 deg horizontally)
+      min_range: 0.28         # [m] the data sheet's min-Z at 848 x 480
+      max_range: 10.0         # [m] the data sheet's ideal range ("up to 10 m")
+      mount_xyz: [0.15, 0.0, 0.1]  # [m] camera_link in base_link: at the torso's front top
+      mount_pitch: 0.35       # [rad] 20 deg down: the ground from ~0.8 m to ~9 m ahead of
+                              #   a torso at 0.85 m (the lower FOV edge 49 deg down)
+      noise: true
+      baseline: 0.05          # [m] the D435's stereo baseline (data sheet)
+      native_focal: 430.0     # [px] focal length of the 848 x 480 stream (87 deg HFOV)
+      subpixel: 0.08          # [px] RealSense's typical subpixel RMS (depth RMS error
+                              #   Z^2 x 0.08 / (430 x 0.05) = 1.5 cm at 2 m, < 2 %: data sheet)
+      dropout: 0.01           # [-] share of pixels with no depth (stereo holes)
     world:
       # Physics step rate [Hz]: 1 kHz, twice the control rate.
       physics_rate: 1000.0

@@ -265,10 +265,11 @@ def _cpu_seconds(pid: int) -> float | None:
 # -- (b), (c) the graph ---------------------------------------------------------------------
 
 def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, lockstep: bool,
-              logdir: Path, tag: str, composed: bool = False) -> dict:
+              logdir: Path, tag: str, composed: bool = False, camera: bool = False) -> dict:
     """The start.sh graph at ``rate`` (``composed``: the simulator and the controller in
-    one wheelleg_container, as ``start.sh --compose``); timed by ``watch``; CPU per
-    process (composed: the container's in the simulator's column)."""
+    one wheelleg_container, as ``start.sh --compose``; ``camera``: the simulator's depth
+    camera on, config/sim.yaml camera.*); timed by ``watch``; CPU per process (composed:
+    the container's in the simulator's column)."""
     from wheelleg_testing.support import NodeProcess
 
     env = dict(os.environ)
@@ -287,6 +288,8 @@ def graph_run(watch: ClockWatch, rate: float, duration: float, record: bool, loc
                 "-p", f"control_rate:={rate}", "-p", "real_time_factor:=" + ("0.0" if lockstep else "1.0"),
                 "-p", f"lockstep:={'true' if lockstep else 'false'}",
                 "-p", f"lockstep_peers:=planner,scenario,{PEER}"]
+    if camera:
+        sim_args += ["-p", "camera.enabled:=true"]
     watch.subscribe()
     try:
         if record:
@@ -352,6 +355,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--layouts", default="separate,composed",
                         help="graph layouts: separate (a process per node) and/or composed "
                              "(simulator + controller in one container)")
+    parser.add_argument("--camera", action="store_true",
+                        help="also each lockstep graph with the depth camera on, beside it")
     parser.add_argument("--hogs", type=int, default=0,
                         help="busy-loop processes running beside every case (default 0)")
     parser.add_argument("--domain-id", type=int, default=None,
@@ -394,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
     graphs: dict[tuple[str, float], list[dict]] = {}
     free: dict[tuple[str, float], dict] = {}
     watch = ClockWatch()
-    cases = runs * (2 + len(rates) * len(layouts))
+    cases = runs * (2 + len(rates) * len(layouts) * (2 if args.camera else 1))
     cases += len(rates) * len(layouts) if args.free_running else 0
     bar = Progress("bench_graph", total=cases, unit="runs")
     hogs = [subprocess.Popen(["sh", "-c", "while :; do :; done"]) for _ in range(args.hogs)]
@@ -409,14 +414,17 @@ def main(argv: list[str] | None = None) -> int:
                      f"(two processes), {floors_one[-1]['period'] * 1e6:.0f} us (one process)")
             for rate in rates:
                 for layout in layouts:
-                    bar.update(text=f"graph {layout} {rate:g} Hz run {i + 1}", force=True)
-                    r = graph_run(watch, rate, duration, record, True, logdir,
-                                  f"{layout}_{rate:g}Hz_{i}", composed=layout == "composed")
-                    graphs.setdefault((layout, rate), []).append(r)
-                    bar.update(bar.done + 1)
-                    bar.echo(f"  graph {layout} {rate:g} Hz run {i + 1}: "
-                             f"{r['wall'] / r['periods'] * 1e6:.0f} us per period, "
-                             f"RTF {r['rtf']:.2f} ({r['timeouts']} lockstep time-outs)")
+                    for camera in (False, True) if args.camera else (False,):
+                        name = layout + (" + camera" if camera else "")
+                        bar.update(text=f"graph {name} {rate:g} Hz run {i + 1}", force=True)
+                        r = graph_run(watch, rate, duration, record, True, logdir,
+                                      f"{layout}_{rate:g}Hz_{i}{'_camera' if camera else ''}",
+                                      composed=layout == "composed", camera=camera)
+                        graphs.setdefault((name, rate), []).append(r)
+                        bar.update(bar.done + 1)
+                        bar.echo(f"  graph {name} {rate:g} Hz run {i + 1}: "
+                                 f"{r['wall'] / r['periods'] * 1e6:.0f} us per period, "
+                                 f"RTF {r['rtf']:.2f} ({r['timeouts']} lockstep time-outs)")
         if args.free_running:
             for rate in rates:
                 for layout in layouts:
@@ -450,6 +458,12 @@ def main(argv: list[str] | None = None) -> int:
         rows.append([f"graph {rate:g} Hz, lockstep, {layout}, recorder "
                      f"{'on' if record else 'off'}", str(len(results)), f"{per:.0f}",
                      f"{per / floor_us:.1f}", f"{per / one_us:.1f}", f"{rtf:.2f}"])
+    for (name, rate), results in graphs.items():
+        if name.endswith(" + camera") and (name[:-len(" + camera")], rate) in graphs:
+            base = statistics.median(r["rtf"] for r in graphs[(name[:-len(" + camera")], rate)])
+            with_camera = statistics.median(r["rtf"] for r in results)
+            print(f"depth camera, {name[:-len(' + camera')]} {rate:g} Hz: RTF {base:.2f} -> "
+                  f"{with_camera:.2f} ({(with_camera / base - 1) * 100:+.1f} %)")
     print()
     print(f"bench_graph: wall time per control period (median of runs); RTF = sim s / wall s "
           f"(floors: at 500 Hz / 1 kHz); {args.hogs} CPU hog(s) beside")

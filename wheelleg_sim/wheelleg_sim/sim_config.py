@@ -13,6 +13,7 @@ from wheelleg_common.params import flat_values, spec, unchecked
 from wheelleg_common.settings import EnvelopeSettings, shared_field
 from wheelleg_description.robot_model import RobotModel
 from wheelleg_sim.command_gate import DeadlineConfig, GateConfig
+from wheelleg_sim.depth_camera import DepthCameraConfig
 from wheelleg_sim.world import SHARED_FIELDS, SimConfig
 
 #: ``gate.*``: the command gate's own keys (its safe damping is the shared setting's).
@@ -86,6 +87,7 @@ class SimNodeConfig:
     envelope: EnvelopeSettings
     gate: GateParameters  # type: ignore[valid-type]
     deadline: DeadlineConfig
+    camera: DepthCameraConfig
     world: WorldParameters  # type: ignore[valid-type]
 
     def __post_init__(self) -> None:

@@ -38,6 +38,8 @@ from wheelleg_ros.diagnostics import diagnostic_array
 from wheelleg_ros.gid_inbox import CommandInbox
 from wheelleg_ros.qos import reliable, transient_local
 from wheelleg_sim.command_intake import CommandIntake, PeriodCommand, Receipt
+from wheelleg_sim.depth_camera import DepthCamera
+from wheelleg_sim.ros.camera_io import CameraIO
 from wheelleg_sim.commander import Publisher
 from wheelleg_sim.lockstep_peers import PeerBarrier
 from wheelleg_sim.robot_report import HARDWARE_ID, RobotReport, SimStatus
@@ -107,6 +109,13 @@ class RobotIO:
             for name in c.expected_peers:
                 peers.expect(index, f"{base}/{name}")
         self._init_messages(frame_prefix)
+        self.camera: CameraIO | None = None
+        if c.camera.enabled:  # the seed: the world's noise seed, one stream per robot
+            self.camera = CameraIO(node, DepthCamera(
+                c.camera, robot.world.client_id, robot.robot_id,
+                seed=robot.world.config.noise_seed * 1000 + index,
+                ground_body=None if c.gui else robot.world.ground_id), prefix, frame_prefix,
+                c.base_frame)
         if not self.inbox.attributable:
             self.log(WARN, f"{self.command_topic}: publishers cannot be told apart "
                            f"({self.inbox.unattributable_reason}): a second publisher is "
@@ -241,6 +250,8 @@ class RobotIO:
         self.pub_joints.publish(self._joint_state(state, stamp))
         self.pub_imu.publish(self._imu(state, stamp))
         self.pub_odom.publish(self._odometry(state, stamp))
+        if self.camera is not None:  # after the controller's inputs
+            self.camera.publish(stamp.sec * 1_000_000_000 + stamp.nanosec, stamp)
 
     # Messages are built once and refilled (publish serialises at once).
 
