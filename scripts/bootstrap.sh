@@ -112,7 +112,7 @@ _wl_bootstrap_steps() {
   pth="$site/wheelleg.pth"
   printf '%s\n' "$root/wheelleg_common" "$root/wheelleg_description" "$root/wheelleg_ros" \
     "$root/wheelleg_sim" "$root/wheelleg_planner" "$root/wheelleg_control" "$root/wheelleg_bag" \
-    "$root/wheelleg_navigation" "$root/wheelleg_eval" "$root/wheelleg_bringup" "$root/wheelleg_testing" >"$pth.new" && mv "$pth.new" "$pth" || {
+    "$root/wheelleg_navigation" "$root/wheelleg_perception" "$root/wheelleg_eval" "$root/wheelleg_bringup" "$root/wheelleg_testing" >"$pth.new" && mv "$pth.new" "$pth" || {
     _wl_fail "step 5/5: writing $pth" "check that the venv is writable"; return 1; }
 
   export WHEELLEG_ROOT="$root" WHEELLEG_VENV="$venv"

@@ -26,6 +26,7 @@ NODE_CONFIGS = {
     "wheelleg_bag.ros.recorder_node": "RecorderConfig",
     "wheelleg_bag.ros.player_node": "PlayerConfig",
     "wheelleg_navigation.ros.path_follower_node": "PathFollowerConfig",
+    "wheelleg_perception.ros.obstacle_detector_node": "ObstacleDetectorConfig",
 }
 
 

@@ -78,7 +78,8 @@ def test_the_packages_are_found():
     """The ament_python packages are there (a glob that finds none tests nothing)."""
     assert PYTHON_PACKAGES == ["wheelleg_bag", "wheelleg_bringup", "wheelleg_common",
                                "wheelleg_control", "wheelleg_description", "wheelleg_eval",
-                               "wheelleg_navigation", "wheelleg_planner", "wheelleg_ros",
+                               "wheelleg_navigation", "wheelleg_perception",
+                               "wheelleg_planner", "wheelleg_ros",
                                "wheelleg_sim", "wheelleg_testing"]
     assert [p.name for p in LAUNCH_FILES] == ["idle.launch.py", "paper_scenario.launch.py"]
 
@@ -105,6 +106,7 @@ def test_the_nodes_have_their_usual_executable_names():
         "wheelleg_control": {"controller_node", "joint_hold_node"},
         "wheelleg_bag": {"recorder_node", "player_node"},
         "wheelleg_navigation": {"path_follower_node"},
+        "wheelleg_perception": {"obstacle_detector_node"},
         "wheelleg_eval": {"bag", "metrics_report", "robot_check"},
         "wheelleg_bringup": {"wheelleg_container"},
     }

@@ -15,6 +15,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WbcStatus.msg"
   "msg/PiecewiseCubic.msg"
   "msg/BodyPlan.msg"
+  "msg/Obstacle.msg"
+  "msg/ObstacleArray.msg"
   "action/Jump.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs action_msgs
 )

@@ -71,6 +71,7 @@ NODE_PARAMS_FILES: dict[str, str] = {
     "recorder": "recorder.yaml",
     "player": "player.yaml",
     "path_follower": "path_follower.yaml",
+    "obstacle_detector": "perception.yaml",
 }
 
 #: rcl options inside ``--ros-args`` that take one value (the value is skipped).

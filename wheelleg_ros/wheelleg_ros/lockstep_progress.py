@@ -27,9 +27,10 @@ class ProgressReporter:
         self._msg = Header(frame_id=node.get_fully_qualified_name())
         self._last_ns: int | None = None
 
-    def report(self, t_ns: int) -> None:
-        """Everything up to sim time ``t_ns`` [ns] is handled (a repeat is not sent)."""
-        if t_ns == self._last_ns:
+    def report(self, t_ns: int, again: bool = False) -> None:
+        """Everything up to sim time ``t_ns`` [ns] is handled (a repeat is not sent unless
+        ``again``: a report the simulator may have missed, sent before it matched)."""
+        if t_ns == self._last_ns and not again:
             return
         self._last_ns = t_ns
         self._msg.stamp.sec, self._msg.stamp.nanosec = divmod(t_ns, 1_000_000_000)

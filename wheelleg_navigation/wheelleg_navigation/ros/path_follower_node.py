@@ -63,6 +63,7 @@ class PathFollowerNode(Node):
         self.awaiting_answer = False
         self.last = None  # the last FollowerStep
         self.stamp_ns = 0
+        self.odom_seen = False  # an odom came (the simulator runs)
         self.pub_twist = self.create_publisher(Twist, "cmd_vel", reliable(10))
         self.pub_jump = self.create_publisher(JumpCommand, "jump_command", reliable(10))
         self.pub_path = self.create_publisher(Path, "followed_path", transient_local(1))
@@ -86,7 +87,10 @@ class PathFollowerNode(Node):
 
     def _check_ready(self) -> None:
         """Ready once the planner runs and takes cmd_vel and jump_command: then sim time
-        may start (the first progress report)."""
+        may start (the first progress report, sent again until the first odom: the
+        simulator may not have matched the first)."""
+        if self.ready and not self.odom_seen and not self.finished:
+            self.progress.report(0, again=True)
         if self.ready or not (self.planner_running and self.pub_twist.get_subscription_count()
                               and self.pub_jump.get_subscription_count()):
             return
@@ -116,6 +120,7 @@ class PathFollowerNode(Node):
 
     def _on_odom(self, msg: Odometry) -> None:
         self.stamp_ns = _ns(msg.header.stamp)
+        self.odom_seen = True
         if self.follower is None or self.finished or not self.ready:
             self.progress.report(self.stamp_ns)
             return

@@ -1,0 +1,1 @@
+"""The obstacle detector's node glue (rclpy)."""
