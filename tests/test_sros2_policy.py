@@ -18,6 +18,8 @@ NODES = {  # node name -> its source
     "scenario": "wheelleg_planner/wheelleg_planner/ros/scenario_node.py",
     "controller": "wheelleg_control/wheelleg_control/ros/controller_node.py",
     "path_follower": "wheelleg_navigation/wheelleg_navigation/ros/path_follower_node.py",
+    "obstacle_detector":
+        "wheelleg_perception/wheelleg_perception/ros/obstacle_detector_node.py",
 }
 _CALL = re.compile(r'create_(publisher|subscription)\(\s*\w+,\s*"([^"]+)"')
 _ACTION = re.compile(r'Action(Server|Client)\(\s*[\w.]+,\s*[\w.]+,\s*"([^"]+)"')

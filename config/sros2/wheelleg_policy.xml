@@ -24,6 +24,8 @@
             <topic>diagnostics</topic>
             <topic>robot_description</topic>
             <topic>/tf_static</topic>
+            <topic>camera/depth/image_rect_raw</topic>
+            <topic>camera/depth/camera_info</topic>
             <topic>/world_description</topic>
             <topic>/rosout</topic>
             <topic>/parameter_events</topic>
@@ -125,6 +127,35 @@
             <topic>path</topic>
             <topic>jump_status</topic>
             <topic>body_plan</topic>
+            <topic>/parameter_events</topic>
+          </topics>
+          <services reply="ALLOW">
+            <service>~/describe_parameters</service>
+            <service>~/get_parameter_types</service>
+            <service>~/get_parameters</service>
+            <service>~/get_type_description</service>
+            <service>~/list_parameters</service>
+            <service>~/set_parameters</service>
+            <service>~/set_parameters_atomically</service>
+          </services>
+        </profile>
+      </profiles>
+    </enclave>
+    <enclave path="/wheelleg/obstacle_detector">
+      <profiles>
+        <profile ns="/" node="obstacle_detector">
+          <topics publish="ALLOW">
+            <topic>obstacles</topic>
+            <topic>obstacle_markers</topic>
+            <topic>diagnostics</topic>
+            <topic>/rosout</topic>
+            <topic>/parameter_events</topic>
+          </topics>
+          <topics subscribe="ALLOW">
+            <topic>camera/depth/image_rect_raw</topic>
+            <topic>camera/depth/camera_info</topic>
+            <topic>odom</topic>
+            <topic>/tf_static</topic>
             <topic>/parameter_events</topic>
           </topics>
           <services reply="ALLOW">

@@ -143,7 +143,8 @@ class PathFollowerNode(Node):
         if step.done:
             self.get_logger().info(f"goal reached at t = {self.stamp_ns * 1e-9:.2f} s "
                                    f"({step.progress:.2f} m)")
-            self._finish()
+            self._finish()  # "done" to the simulator: no progress report after it
+            return
         self.progress.report(self.stamp_ns)
 
     # -- outputs -----------------------------------------------------------------------
