@@ -97,6 +97,9 @@ def test_start_sh_killed_with_sigkill_leaves_no_node_and_a_closed_bag(ros_domain
         for topic in ("/joint_states", "/imu/data", "/ground_truth/odom"):
             # the recorder has the simulator's state topics (a loaded machine matches late)
             run.wait_for(f"{topic}: 1 publisher(s) matched", "recorder.log")
+        # sim time runs once the lockstep peers report: the scenario player's first report
+        # follows this line (a loaded machine can take seconds to get there)
+        run.wait_for("ready: planner matched", "scenario.log")
         time.sleep(1.0)  # a second of the run
         nodes = [p for p in run.children() if "python" in Path(f"/proc/{p}/cmdline").read_text()]
         # recorder, planner, scenario player, the simulator and the controller (composed)
