@@ -23,7 +23,6 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_typestore
 
 from dds_helpers import RECORDER, recorder_args, wait_for_output
-from wheelleg_common.params import config_dir
 from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds

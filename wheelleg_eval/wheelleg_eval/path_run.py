@@ -93,10 +93,10 @@ def run_path(follower_config: PathFollowerConfig | None = None,
     path = fc.square.path()
     if path is None:
         raise ValueError("square.side is 0: no path to follow in-process")
-    follower = PathFollower(path, fc.pursuit, fc.jumps, fc.square.lap_length)
-    noise = load_node_config(ControllerNodeConfig, "controller").odom
-    odom_rate = load_node_config(ControllerNodeConfig, "controller").odom_rate
-    odometry = RobotOdometry(noise, odom_rate)
+    follower = PathFollower(path, fc.pursuit, fc.jumps, fc.square.laps)
+    controller = load_node_config(ControllerNodeConfig, "controller")
+    odom_rate = controller.odom_rate
+    odometry = RobotOdometry(controller.odom, odom_rate)
     loop = InProcessLoop(config)
     period = 1.0 / config.control_rate
     every = max(1, round(config.control_rate / odom_rate))
@@ -131,7 +131,7 @@ def run_path(follower_config: PathFollowerConfig | None = None,
                 if not decision.accepted:
                     follower.jump_refused(decision.reason)
             if follower.lap > lap:
-                laps.append(_lap(follower.lap, fc.square.lap_length, t, rows, truth, true_yaw,
+                laps.append(_lap(follower.lap, follower.lap_length, t, rows, truth, true_yaw,
                                  (x, y, heading)))
         tick[0] += 1
         near = path.closest(*truth, follower.progress - 2.0, follower.progress + 2.0)

@@ -28,11 +28,6 @@ class SquarePath:
             return None
         return rounded_square(self.side, self.corner_radius, self.laps)
 
-    @property
-    def lap_length(self) -> float:
-        """Arc length of one lap [m]."""
-        return self.path().length / self.laps if self.side > 0.0 else 0.0
-
 
 @dataclass(frozen=True)
 class PathFollowerConfig:

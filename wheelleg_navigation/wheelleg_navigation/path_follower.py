@@ -31,14 +31,14 @@ class FollowerStep:
 
 
 class PathFollower:
-    """Follows ``path`` (odom) from its start; ``lap_length`` [m] (a closed path driven
-    several times) numbers the laps."""
+    """Follows ``path`` (odom) from its start; ``laps``: a closed path driven that many
+    times, which numbers the laps (1: an open path)."""
 
     def __init__(self, path: PlanarPath, pursuit: PursuitParams, marks: JumpMarks,
-                 lap_length: float | None = None) -> None:
+                 laps: int = 1) -> None:
         self.path = path
         self.marks = marks
-        self.lap_length = lap_length
+        self.lap_length = path.length / max(laps, 1)  # [m]
         self._pursuit = RegulatedPurePursuit(path, pursuit)
         self.passes = jump_passes(path, marks)
         self.jumps_asked = 0
@@ -55,9 +55,7 @@ class PathFollower:
 
     @property
     def lap(self) -> int:
-        """Laps completed (0 without a lap length)."""
-        if not self.lap_length:
-            return 0
+        """Laps completed."""
         return int((self.progress + 1e-6) // self.lap_length)
 
     def jump_refused(self, reason: str) -> None:

@@ -25,13 +25,12 @@ def test_the_node_finds_the_box_in_the_simulators_image(launch, ros_client):
     from visualization_msgs.msg import MarkerArray
     from wheelleg_msgs.msg import ObstacleArray
 
-    from wheelleg_common.rotations import matrix_to_rpy, rpy_to_quat_xyzw
-    from wheelleg_sim.depth_camera import OPTICAL_IN_BODY, DepthCamera, link_pose
-    from test_obstacle_detector import CAMERA, frames  # noqa: F401 (the same camera)
     import dataclasses
 
-    import numpy as np
+    from test_obstacle_detector import CAMERA  # the same camera
+    from wheelleg_common.rotations import matrix_to_rpy, rpy_to_quat_xyzw
     from wheelleg_description.files import urdf_path
+    from wheelleg_sim.depth_camera import OPTICAL_IN_BODY, DepthCamera, link_pose
     from wheelleg_sim.world import SimConfig, SimWorld
 
     config = dataclasses.replace(SimConfig.from_files(), obstacle_x=(2.0,),

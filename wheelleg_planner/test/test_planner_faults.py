@@ -12,7 +12,6 @@ import time
 
 import pytest
 
-from wheelleg_common.params import config_dir
 from wheelleg_testing.support import project_params
 
 pytestmark = pytest.mark.dds

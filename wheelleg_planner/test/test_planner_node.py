@@ -15,7 +15,6 @@ import time
 
 import pytest
 
-from wheelleg_common.params import config_dir
 from wheelleg_testing.support import REPO, project_params
 from wheelleg_planner.parameters import load_planner_config
 from wheelleg_planner.jump_plan import Phase

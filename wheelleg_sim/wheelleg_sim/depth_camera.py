@@ -174,7 +174,7 @@ class DepthCamera:
         empty = zbuf >= 1.0
         depth[empty] = np.inf
         if self.analytic_ground:  # the ground z = 0 where nothing was rendered
-            down = self._rays[..., :] @ (body @ OPTICAL_IN_BODY)[2]  # world z of each ray
+            down = self._rays @ (body @ OPTICAL_IN_BODY)[2]  # world z of each ray
             with np.errstate(divide="ignore"):
                 t = np.where(down < 0.0, -eye[2] / down, np.inf)
             t[t > far] = np.inf  # beyond the far plane, as the renderer clips

@@ -75,7 +75,7 @@ class PathFollowerNode(Node):
         self.create_subscription(BodyPlan, "body_plan", self._on_plan, transient_local(1))
         square = c.square.path()
         if square is not None:
-            self._follow(square, c.square.lap_length, f"the {c.square.side:g} m square "
+            self._follow(square, c.square.laps, f"the {c.square.side:g} m square "
                          f"(corners r {c.square.corner_radius:g} m) x {c.square.laps}")
         self.create_timer(c.diagnostics_period, self._publish_diagnostics,
                           clock=RclpyClock(clock_type=ClockType.STEADY_TIME))
@@ -108,7 +108,7 @@ class PathFollowerNode(Node):
         except ValueError as exc:
             self.get_logger().error(f"path refused: {exc}")
             return
-        self._follow(path, None, f"a path of {len(msg.poses)} poses from the path topic")
+        self._follow(path, 1, f"a path of {len(msg.poses)} poses from the path topic")
 
     def _on_jump_status(self, msg: JumpStatus) -> None:
         if not self.awaiting_answer or msg.event == JumpStatus.EVENT_PHASE_CHANGE:
@@ -148,9 +148,9 @@ class PathFollowerNode(Node):
         self.progress.report(self.stamp_ns)
 
     # -- outputs -----------------------------------------------------------------------
-    def _follow(self, path: PlanarPath, lap_length: float | None, what: str) -> None:
+    def _follow(self, path: PlanarPath, laps: int, what: str) -> None:
         c = self.config
-        self.follower = PathFollower(path, c.pursuit, c.jumps, lap_length)
+        self.follower = PathFollower(path, c.pursuit, c.jumps, laps)
         self.finished = False
         msg = Path()
         msg.header.frame_id = c.odom_frame
