@@ -5,8 +5,9 @@ Two simulators on one domain both publish the global ``/clock``: every node with
 apart, robot2 jumped at robot1's time and 2586 of 4501 ticks were degraded). Several
 robots share ONE simulator instead (``start.sh --robots N``), as in Gazebo.
 
-``python -m wheelleg_ros.domain_probe [--wait S]`` joins the domain (1 s when no other
-node shows up; up to ``S`` s, default 4, while other nodes are there but no /clock
+``python -m wheelleg_ros.domain_probe [--wait S]`` joins the domain (2.5 s when no other
+node shows up: a graph that saturates both cores of a 2-core machine was measured to be named
+later than 1 s; up to ``S`` s, default 4, while other nodes are there but no /clock
 publisher yet: on a busy machine their endpoints take longer to be discovered) and exits 1
 naming every node that publishes ``/clock``, 0 when none does.
 """
@@ -33,7 +34,7 @@ def other_clock_publishers(node) -> list[str]:
     return sorted(names - {me})
 
 
-def clock_publishers(wait: float, quiet: float = 1.0) -> list[str]:
+def clock_publishers(wait: float, quiet: float = 2.5) -> list[str]:
     """Full names of the nodes that publish /clock on this domain.
 
     Looks until a /clock publisher is seen (and named), for at most ``wait`` [s wall];
@@ -75,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
                     "(ROS_DOMAIN_ID), 0 if none does.")
     parser.add_argument("--wait", type=float, default=4.0,
                         help="how long to look at most [s] (DDS discovery; default 4; "
-                             "1 s on a domain where no other node shows up)")
+                             "2.5 s on a domain where no other node shows up)")
     args = parser.parse_args(argv)
     found = clock_publishers(args.wait)
     if not found:
