@@ -7,8 +7,11 @@ Prints a pass/fail table with the figures (each case's criteria in its descripti
 --list) and exits 1 if any case fails or errors (0 otherwise; a box jump the planner
 rejects is reported as 'rejected', with its reason, and is not a failure).
 
+The cases run as tasks of Dask distributed (wheelleg_eval.engine): a local cluster of
+--jobs worker processes, or an existing cluster with --scheduler ADDR.
+
 Usage: .venv/bin/python scripts/robustness.py [--case NAME ...] [--fast] [--jobs N]
-           [--json PATH] [--list] [--progress]
+           [--scheduler ADDR] [--json PATH] [--list] [--progress]
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from wheelleg_eval.battery.catalogue import select
 from wheelleg_eval.battery.report import format_result, format_table, results_json
 from wheelleg_eval.battery.results import CaseResult
 from wheelleg_eval.battery.runner import run_battery
+from wheelleg_eval.engine import add_engine_arguments
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,8 +39,7 @@ def main(argv: list[str] | None = None) -> int:
                              "allowed); default: all")
     parser.add_argument("--fast", action="store_true",
                         help="only the fast subset (the one in the test suite)")
-    parser.add_argument("--jobs", type=int, default=2, metavar="N",
-                        help="parallel processes (default 2; 1 = in this process)")
+    add_engine_arguments(parser, "cases")
     parser.add_argument("--json", type=Path, metavar="PATH",
                         help="also write the results (figures, notes, descriptions) as JSON")
     parser.add_argument("--list", action="store_true",
@@ -64,15 +67,20 @@ def main(argv: list[str] | None = None) -> int:
         if args.progress:
             bar.clear()
             print("\n".join(format_result(result)), file=sys.stderr, flush=True)
-        bar.update(len(finished), f"last: {result.name} {result.status}", force=True)
+        failed = sum(r.failed for r in finished)
+        bar.update(len(finished), f"{failed} failed; last: {result.name} {result.status}",
+                   force=True)
 
     start = time.perf_counter()
     with bar:
-        bar.update(0, f"{args.jobs} job(s)", force=True)
-        results = run_battery(cases, jobs=args.jobs, progress=progress)
+        where = args.scheduler or f"{args.jobs} local worker(s)"
+        bar.update(0, where, force=True)
+        results = run_battery(cases, jobs=args.jobs, progress=progress,
+                              scheduler=args.scheduler)
     wall = time.perf_counter() - start
     print(format_table(results))
-    print(f"wall time {wall:.1f} s with {args.jobs} job(s)")
+    print(f"wall time {wall:.1f} s on {where}; {sum(r.wall_time for r in results):.1f} s "
+          "of case time")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(results_json(results), indent=2, default=str))

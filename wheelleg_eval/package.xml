@@ -3,7 +3,7 @@
 <package format="3">
   <name>wheelleg_eval</name>
   <version>0.1.0</version>
-  <description>Evaluation of wheelleg: the in-process loop (simulator, planner and controller cores without DDS), the robustness battery, scaled robots, the robot check, metrics from bags, the paper's figures and videos. The one package that may use the simulator, the planner and the controller together.</description>
+  <description>Evaluation of wheelleg: the in-process loop (simulator, planner and controller cores without DDS), the robustness battery, studies (scripts/sweep) on Dask distributed, scaled robots, the robot check, metrics from bags, the paper's figures and videos. The one package that may use the simulator, the planner and the controller together.</description>
   <maintainer email="dev@wheelleg.invalid">wheelleg developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -18,7 +18,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <exec_depend>python3-pybullet</exec_depend>
-  <!-- mcap, mcap-ros2-support, rosbags, imageio have no rosdep keys: pip (requirements.txt). -->
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- mcap, mcap-ros2-support, rosbags, imageio, dask/distributed (and cloudpickle, its
+       serializer, in the tests) have no rosdep keys: pip (requirements.txt). -->
   <test_depend>wheelleg_testing</test_depend>
   <test_depend>wheelleg_msgs</test_depend>
   <test_depend>nav_msgs</test_depend>

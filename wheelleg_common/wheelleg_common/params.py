@@ -14,17 +14,23 @@ files first (:func:`with_project_params`), so that ``-p`` still overrides single
 Derived parameters: a size-dependent value given as 0 in a file is derived from the
 robot's URDF at start (:func:`unchecked` gives the shape of such a file, :func:`resolve`
 fills the zeros); :func:`rounded` keeps derived values to :data:`SIGNIFICANT_DIGITS`.
+
+A study (``scripts/sweep``) changes values without touching the files:
+:func:`overriding` lays flat dotted parameters over what :func:`read_project_params`
+gives every node, as one more ``--params-file`` with a ``/**`` section would.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import dataclasses
 import math
 import os
 import typing
 from functools import lru_cache
 from pathlib import Path
-from typing import Any, Mapping, Sequence, TypeVar
+from typing import Any, Iterator, Mapping, Sequence, TypeVar
 
 import yaml
 
@@ -180,10 +186,34 @@ def read_params_files(paths: Sequence[str | os.PathLike], node_name: str | None 
     return merged
 
 
+#: Flat dotted parameters laid over every node's project parameters (:func:`overriding`).
+_OVERRIDES: contextvars.ContextVar[Mapping[str, Any]] = contextvars.ContextVar(
+    "wheelleg_params_overrides", default={})
+
+
 def read_project_params(node_name: str) -> dict[str, Any]:
     """What the node ``node_name`` gets from the project's files: the shared file and its
-    own, merged (:func:`project_params_files`)."""
-    return read_params_files(project_params_files(node_name), node_name)
+    own, merged (:func:`project_params_files`), and the values of :func:`overriding` that
+    are the node's: a key its files give, or a dotted key in a group its files have
+    (``world.ground_friction`` is the simulator's: sim.yaml has ``world.*``)."""
+    params = read_params_files(project_params_files(node_name), node_name)
+    groups = {k.split(".", 1)[0] for k in params if "." in k}
+    params.update({k: v for k, v in _OVERRIDES.get().items()
+                   if k in params or ("." in k and k.split(".", 1)[0] in groups)})
+    return params
+
+
+@contextlib.contextmanager
+def overriding(values: Mapping[str, Any]) -> Iterator[None]:
+    """Within the block, :func:`read_project_params` gives every node that has one of the
+    flat dotted parameters ``values`` that value instead of its files' (as a last
+    ``--params-file`` with a ``/**`` section: each node takes the keys it declares).
+    Blocks nest, the inner value winning; one context (thread, task) at a time."""
+    token = _OVERRIDES.set({**_OVERRIDES.get(), **values})
+    try:
+        yield
+    finally:
+        _OVERRIDES.reset(token)
 
 
 def dataclass_from_params(

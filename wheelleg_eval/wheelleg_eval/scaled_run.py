@@ -121,3 +121,30 @@ def run_urdf(path: Path, scenario: Scenario | None = None) -> ScaledResult:
         max_jump_speed=config.planner.max_jump_speed,
     )
     return ScaledResult(figures)
+
+
+@dataclass(frozen=True)
+class RobotCase:
+    """One robot of a size study, as a task for another process or host: scaled from the
+    package's URDF by ``scale`` with the ``options`` of scale_urdf, or the URDF text
+    ``urdf_text`` (of the file ``label``) as it is."""
+
+    label: str
+    scale: float = 1.0
+    options: tuple[tuple[str, float], ...] = ()
+    urdf_text: str | None = None
+
+
+def run_robot_case(case: RobotCase) -> ScaledResult:
+    """:func:`run_robot` or :func:`run_urdf` for ``case``, its URDF in a folder of this
+    process's own (a worker may be on another host)."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        if case.urdf_text is None:
+            return run_robot(case.scale, Path(folder), **dict(case.options))
+        path = Path(folder) / Path(case.label).name
+        path.write_text(case.urdf_text)
+        result = run_urdf(path)
+        result.figures["urdf"] = case.label
+        return result

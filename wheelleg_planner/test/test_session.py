@@ -255,3 +255,20 @@ def test_cmd_vel_timeout_lets_a_jump_finish_and_ignores_a_stop_command(config, r
     off = started(config, robot)
     off.velocity(VelocityCommand(1.0, 0.0))
     assert _drive(off, 3 * S, None) == []
+
+
+def test_a_refined_timed_command_replaces_the_waiting_jump_on_jump_status(config, robot):
+    """The answer to a timed command that replaces a waiting timed jump is ACCEPTED with
+    the new id and says which jump it replaced; a later refinement replaces that one."""
+    s = started(config, robot)
+    s.velocity(VelocityCommand(2.0, 0.0))
+    run_to(s, 4 * S)
+    timed = dict(H_pt=0.0, obstacle_height=0.30, has_distance=True, obstacle_depth=0.1)
+    first = s.jump(jump(stamp_ns=4 * S, distance_to_obstacle=3.0, **timed), 0.0)
+    assert first.decision.accepted and first.status.jump_id == 1
+    run_to(s, 4 * S + 10 * TICK)
+    second = s.jump(jump(stamp_ns=4 * S + 10 * TICK, distance_to_obstacle=2.6, **timed), 0.0)
+    status = second.status
+    assert status.event is StatusEvent.ACCEPTED and status.jump_id == 2
+    assert "replaces jump 1" in status.reason and second.decision.replaced == 1
+    assert s.counts.jumps_accepted == 2

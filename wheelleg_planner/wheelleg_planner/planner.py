@@ -93,6 +93,7 @@ class JumpDecision:
     reason: str  # why rejected, or a one-line summary of the plan
     plan: JumpPlan | None  # None when rejected
     jump_id: int  # counts accepted jumps from 1; 0 when rejected
+    replaced: int = 0  # the id of the waiting jump this one replaced; 0 for none
 
 
 @dataclass(frozen=True)
@@ -111,6 +112,17 @@ class PhaseChange:
     jump_id: int
     phase: Phase
     time: float
+
+
+@dataclass(frozen=True)
+class _BeforeJump:
+    """The planner's state just before a timed jump was planned, so that a timed command
+    can replace that jump until its takeoff: the reference and the speed ramp (the jump
+    changed both from its takeoff on; nothing before), the jump's id."""
+
+    reference: ReferencePlan
+    ramp: SpeedRamp
+    jump_id: int
 
 
 #: The payload estimate is rounded to this before the planner uses it [kg]: 0.25 % of the
@@ -141,6 +153,8 @@ class JumpPlanner:
         self._lateral = lateral_limits(config, robot)
         self._flyable: float | None = None  # see highest_flyable
         self._plan: JumpPlan | None = None
+        self._before_jump: _BeforeJump | None = None  # set while a timed jump waits
+        self._deferred: tuple[float, float] | None = None  # cmd_vel kept for after a jump
         self._jump_id = 0
         self._phase = Phase.STANCE
         self._events: list[PhaseChange] = []
@@ -200,8 +214,10 @@ class JumpPlanner:
         if yaw != yaw_rate:
             clamped = True
             notes.append(f"yaw rate {yaw_rate} clamped to {yaw} rad/s")
+        deferred = None
         if self._plan is not None:
             notes.append(f"deferred until jump {self._jump_id} ends")
+            deferred = (forward_speed, yaw_rate)
             t = self._plan.end_time
         ramp, speed_tail, speed_from = self._speed_tail(speed, t, t)
         fastest = max(abs(speed), 1e-9)
@@ -253,6 +269,7 @@ class JumpPlanner:
                     f"while the references ramp ({self._lateral.describe()})")
         self._ramp = ramp
         self._yaw_target = yaw
+        self._deferred = deferred
         reference = self._reference.with_channel("forward_speed", speed_from, speed_tail)
         reference = reference.with_channel("yaw_rate", t, yaw_tail)
         if (reference.forward_speed != self._reference.forward_speed
@@ -282,12 +299,31 @@ class JumpPlanner:
         return float(np.max(np.abs(piecewise_values(speed, times) * piecewise_values(yaw_tail, times))))
 
     def request_jump(self, command: JumpRequest, t: float) -> JumpDecision:
-        """Plan a jump at t [s], timed for the obstacle if it has a distance."""
+        """Plan a jump at t [s], timed for the obstacle if it has a distance.
+
+        A timed command (has_distance) while a timed jump waits for its takeoff replaces
+        that jump (a better estimate of the same obstacle, or another one): the planner
+        goes back to its reference without the waiting jump and plans the new command; if
+        the new command cannot be flown, the waiting jump stays as it was and the
+        rejection says so. A jump that has started (takeoff on) is never replaced."""
         self._advance(t)
+        replaced = self._withdraw_waiting_jump(command, t)
         outcome = self._plan_jump(command, t)
         if isinstance(outcome, str):
+            if replaced is not None:
+                old_plan, old_reference, old_ramp, old_before = replaced
+                self._plan, self._reference, self._ramp = old_plan, old_reference, old_ramp
+                self._before_jump = old_before
+                outcome += (f"; jump {self._jump_id} stays planned (takeoff at "
+                            f"{old_plan.t_start:.3f} s)")
             return JumpDecision(False, outcome, None, 0)
         plan, timing = outcome
+        if command.has_distance:
+            self._before_jump = _BeforeJump(self._reference, copy.deepcopy(self._ramp),
+                                            self._jump_id + 1)
+        if replaced is not None:
+            timing += (f"; replaces jump {self._jump_id} (its takeoff was at "
+                       f"{replaced[0].t_start:.3f} s)")
         self._jump_id += 1
         self._plan = plan
         takeoff, liftoff, touchdown, end = plan.boundaries()
@@ -312,11 +348,34 @@ class JumpPlanner:
         self._ramp.set_target(self._ramp.target, touchdown, (touchdown_speed, 0.0))
         reference = reference.with_channel("forward_speed", touchdown, self._ramp.pieces())
         ids = (self._jump_id,) * 3 + (0,)
+        if replaced is not None:  # the reference changes from the withdrawn takeoff too
+            changed_from = min(changed_from, replaced[0].t_start)
         self._changed(reference.with_phases(
             takeoff, (takeoff, liftoff, touchdown, end),
             (Phase.TAKEOFF, Phase.FLIGHT, Phase.BUFFER, Phase.STANCE), ids), changed_from)
         self._advance(t)
-        return JumpDecision(True, self._summary(plan) + timing, plan, self._jump_id)
+        decision = JumpDecision(True, self._summary(plan) + timing, plan, self._jump_id,
+                                replaced[3].jump_id if replaced is not None else 0)
+        if replaced is not None and self._deferred is not None:
+            # a cmd_vel deferred to the withdrawn jump's end now waits for this one's
+            self.set_velocity_command(*self._deferred, t)
+        return decision
+
+    def _withdraw_waiting_jump(self, command: JumpRequest, t: float
+                               ) -> tuple[JumpPlan, ReferencePlan, SpeedRamp,
+                                          _BeforeJump] | None:
+        """If ``command`` is timed and a timed jump waits for its takeoff after ``t``: take
+        that jump back (the reference and ramp from before it); what was withdrawn (plan,
+        reference, ramp, the state before it), to put back if the new command fails."""
+        before, plan = self._before_jump, self._plan
+        if (not command.has_distance or before is None or plan is None
+                or before.jump_id != self._jump_id or self._phase is not Phase.STANCE
+                or not t < plan.t_start):
+            return None
+        withdrawn = (plan, self._reference, self._ramp, before)
+        self._plan, self._before_jump = None, None
+        self._reference, self._ramp = before.reference, copy.deepcopy(before.ramp)
+        return withdrawn
 
     def _plan_jump(self, command: JumpRequest, t: float) -> tuple[JumpPlan, str] | str:
         """(plan, timing summary) for ``command`` at t, or why it cannot be flown."""
@@ -336,9 +395,13 @@ class JumpPlanner:
         if isinstance(heights, str):
             return heights
         if self._plan is not None:
+            waiting = (self._before_jump is not None and self._phase is Phase.STANCE
+                       and t < self._plan.t_start)
             return (
                 f"jump {self._jump_id} is already planned or under way "
-                f"(phase {self._phase.name})"
+                f"(phase {self._phase.name})" + (
+                    "; a timed jump command (has_distance) would replace it" if waiting
+                    and not command.has_distance else "")
             )
         speed = self._reference.forward_speed.sample(t)[0]
         problem = speed_problem(speed, self._ramp.target, config)
@@ -531,8 +594,11 @@ class JumpPlanner:
                 return
             self._phase = phase
             self._events.append(PhaseChange(self._jump_id, phase, time))
+            if phase is Phase.TAKEOFF:
+                self._before_jump = None  # under way: no longer replaced
             if phase is Phase.STANCE:
                 self._plan = plan = None
+                self._deferred = None
 
     def _changed(self, reference: ReferencePlan, t: float) -> None:
         self._reference = reference

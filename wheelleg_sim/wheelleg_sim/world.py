@@ -152,10 +152,11 @@ class SimConfig:
     @classmethod
     def from_params(cls, params: Mapping[str, Any], source: str = "parameters") -> SimConfig:
         """From flat dotted parameters: the keys under ``world.``, and ``gravity`` and
-        ``ground_friction`` (the shared settings)."""
+        ``ground_friction`` (the shared settings) unless ``world.`` gives them (a world
+        that differs from what the robot's settings, and so its controller, assume)."""
         world = {k: v for k, v in params.items() if k.startswith(PARAM_PREFIX)}
         for name in SHARED_FIELDS:
-            if name in params:
+            if name in params and PARAM_PREFIX + name not in world:
                 world[PARAM_PREFIX + name] = params[name]
         return dataclass_from_params(cls, world, prefix=PARAM_PREFIX, source=source)
 

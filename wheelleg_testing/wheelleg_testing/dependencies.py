@@ -32,6 +32,8 @@ ROSDEP_KEYS: dict[str, str | None] = {
     "scipy": "python3-scipy",
     "imageio": None,
     "imageio_ffmpeg": None,
+    "distributed": None,
+    "cloudpickle": None,
     "mcap": None,
     "mcap_ros2": None,
     "rosbags": None,

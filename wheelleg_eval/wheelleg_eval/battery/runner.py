@@ -1,13 +1,11 @@
 """Runs battery cases: one in this process (:func:`run_case`: prepare, play, judge; an
-exception becomes an ERROR result), or many in a pool of processes
-(:func:`run_battery`; each loop has its own PyBullet client)."""
+exception becomes an ERROR result), or many as tasks of the engine (:func:`run_battery`:
+wheelleg_eval.engine, Dask distributed; each loop has its own PyBullet client)."""
 
 from __future__ import annotations
 
 import time
 import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from multiprocessing import get_context
 from typing import Callable, Sequence
 
 from wheelleg_eval.battery.case import Case
@@ -15,6 +13,7 @@ from wheelleg_eval.battery.catalogue import case_named
 from wheelleg_eval.battery.player import play
 from wheelleg_eval.battery.results import ERROR, CaseResult
 from wheelleg_eval.battery.verdict import verdict
+from wheelleg_eval.engine import CaseEngine, LostCase
 from wheelleg_eval.in_process_loop import LoopConfig
 
 
@@ -42,27 +41,29 @@ def run_case(case: Case | str, base: LoopConfig | None = None) -> CaseResult:
 
 
 def run_battery(cases: Sequence[Case], jobs: int = 2,
-                progress: Callable[[CaseResult], None] | None = None) -> list[CaseResult]:
-    """Run ``cases`` (of the catalogue: the workers look them up by name) in ``jobs``
-    processes (1: in this process); results in case order. ``progress`` is called with
-    each result as it comes."""
+                progress: Callable[[CaseResult], None] | None = None,
+                scheduler: str | None = None) -> list[CaseResult]:
+    """Run ``cases`` (of the catalogue: the workers look them up by name) as tasks of the
+    engine (wheelleg_eval.engine): a local cluster of ``jobs`` worker processes (0: in
+    this process), or the cluster of ``scheduler`` (its address) if given; results in case
+    order. ``progress`` is called with each result as it comes. A case whose workers
+    died under it is an ERROR result that says so."""
     names = [c.name for c in cases]
-    if jobs <= 1 or len(names) <= 1:
-        results = []
-        for name in names:
-            results.append(run_case(name))
-            if progress:
-                progress(results[-1])
-        return results
-    done: dict[str, CaseResult] = {}
-    with ProcessPoolExecutor(max_workers=min(jobs, len(names)),
-                             mp_context=get_context("spawn")) as pool:
-        # longest first: the slowest case does not start last
-        by_length = sorted(cases, key=lambda c: -c.duration)
-        futures = {pool.submit(run_case, c.name): c.name for c in by_length}
-        for future in as_completed(futures):
-            result = future.result()
-            done[result.name] = result
-            if progress:
-                progress(result)
-    return [done[name] for name in names]
+    workers = 0 if scheduler is None and len(names) <= 1 else min(jobs, len(names))
+
+    def finished(name, result) -> None:
+        if progress:
+            progress(_as_result(name, result))
+
+    # longest first: the slowest case does not start last
+    by_length = sorted(cases, key=lambda c: -c.duration)
+    with CaseEngine(scheduler, workers) as engine:
+        done = engine.run(run_case, [(c.name, c.name) for c in by_length], finished)
+    return [_as_result(name, done[name]) for name in names]
+
+
+def _as_result(name: str, result: CaseResult | LostCase) -> CaseResult:
+    """A lost case (its workers died) as an ERROR result."""
+    if isinstance(result, LostCase):
+        return CaseResult(name, ERROR, (), (f"lost: {result.reason}",), 0.0, 0.0)
+    return result

@@ -238,6 +238,9 @@ class PlannerNode(Node):
             self.guard.refuse("jump_command", answer.refusal.value, answer.line)
         elif answer.decision.accepted:
             self.get_logger().info(answer.line)
+            replaced = answer.decision.replaced
+            if replaced and replaced in self.goals.goals:  # its goal ends: never flown
+                self._finish_goal(replaced, f"replaced by jump {answer.decision.jump_id}")
             self.goals.on_next_jump(answer.decision.plan.t_start)  # a landing window ends
             self._publish_plan()
         else:
