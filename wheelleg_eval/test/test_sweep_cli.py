@@ -61,3 +61,16 @@ def test_a_study_that_cannot_run_exits_2_before_any_case(tmp_path, capsys):
     assert main([str(study), "--out", str(tmp_path / "out")]) == 2
     assert "unknown parameter controler.design.speed_gain" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_a_path_case_sets_the_followers_parameters_and_reports_its_figures():
+    """The path scenario's case: the follower's parameters from the study (its duration
+    and speed), the figures of wheelleg_eval.path_run; 3 s are too short for the goal, so
+    the case says it stopped short of it, upright."""
+    row = run_study_case(StudyCase("path", (("pursuit.desired_speed", 1.5),
+                                            ("duration", 3.0)), ("fall",), None))
+    assert row["error"] == "", row
+    assert (row["status"], row["outcome"], row["fell"], row["completed"]) == (
+        "FAIL", "stopped", False, False)
+    assert 2.0 < row["travelled"] < 3.0 * 1.5, row  # on its way along the first side
+    assert row["cross_track_max"] < 0.05 and math.isclose(row["end_time"], 2.998)

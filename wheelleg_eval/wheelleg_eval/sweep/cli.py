@@ -17,13 +17,15 @@ import time
 from pathlib import Path
 from typing import Any
 
+from wheelleg_common.params import overriding
 from wheelleg_common.progress import Progress
 from wheelleg_eval.battery.results import ERROR, FAIL
 from wheelleg_eval.engine import CaseEngine, LostCase, add_engine_arguments
 from wheelleg_eval.sweep.maps import write_maps
 from wheelleg_eval.sweep.results_table import read_table, write_table
 from wheelleg_eval.sweep.study import StudyCase, StudyError, load_study
-from wheelleg_eval.sweep.study_case import check_names, loop_config, run_study_case, script
+from wheelleg_eval.sweep.study_case import (check_names, loop_config, node_overrides,
+                                            run_study_case, script)
 
 RESULTS = "results.csv"
 
@@ -74,7 +76,14 @@ def main(argv: list[str] | None = None) -> int:
             for case in (cases[0], cases[-1]):
                 parameters = dict(case.parameters)
                 with tempfile.TemporaryDirectory() as folder:
-                    script(case.scenario, parameters, loop_config(parameters, Path(folder)))
+                    config = loop_config(parameters, Path(folder))
+                    if case.scenario == "path":
+                        from wheelleg_eval.path_run import path_follower_config
+
+                        with overriding(node_overrides(parameters)):
+                            path_follower_config()
+                    else:
+                        script(case.scenario, parameters, config)
     except (StudyError, ValueError, KeyError) as error:
         print(f"sweep: {error}", file=sys.stderr)
         return 2

@@ -24,14 +24,16 @@ from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from wheelleg_eval.sweep.study import Study, finite  # noqa: E402
 
-#: Outcomes in map order, and their colours.
+#: Outcomes in map order, and their colours (the path scenario's beside the jumps').
 OUTCOMES = ("cleared", "short", "rejected", "fell", "error")
 COLOURS = ("#4caf50", "#ffb300", "#9e9e9e", "#e53935", "#212121")
+SAME_COLOUR = {"completed": "cleared", "touched": "short", "stopped": "rejected"}
 #: A map over one parameter is drawn for at most this many values.
 MAX_STRIP = 40
 #: Figures whose distributions are drawn (when the study has them).
 DISTRIBUTED = ("jump1_clearance", "jump2_clearance", "min_clearance_ratio", "max_pitch",
-               "max_roll", "speed_error_rms", "height_error_rms")
+               "max_roll", "speed_error_rms", "height_error_rms", "cross_track_median",
+               "cross_track_max", "lap2_odometry_error")
 
 
 def _sorted_values(values: Sequence[Any]) -> list[Any]:
@@ -71,9 +73,10 @@ def outcome_map(rows: list[dict[str, Any]], x: str, y: str | None, path: Path,
             text = f"{passed}/{len(chosen)}"
         else:
             row = chosen[0]
-            grid[j][i] = OUTCOMES.index(row["outcome"]) if row["outcome"] in OUTCOMES else 4
+            outcome = SAME_COLOUR.get(row["outcome"], row["outcome"])
+            grid[j][i] = OUTCOMES.index(outcome) if outcome in OUTCOMES else 4
             margin = _worst_margin(row)
-            text = (f"{margin * 100:+.1f}" if row["outcome"] in ("cleared", "short")
+            text = (f"{margin * 100:+.1f}" if outcome in ("cleared", "short")
                     and finite(margin) else row["outcome"][0].upper())
         ax.text(i, j, text, ha="center", va="center", fontsize=7,
                 color="white" if not several and grid[j][i] >= 3 else "black")
@@ -84,7 +87,9 @@ def outcome_map(rows: list[dict[str, Any]], x: str, y: str | None, path: Path,
     else:
         ax.imshow(grid, origin="lower", cmap=ListedColormap(COLOURS), vmin=-0.5,
                   vmax=len(OUTCOMES) - 0.5, aspect="auto")
-        ax.legend(handles=[Patch(color=c, label=o) for o, c in zip(OUTCOMES, COLOURS)],
+        names = {o: " / ".join([o] + [k for k, v in SAME_COLOUR.items() if v == o])
+                 for o in OUTCOMES}
+        ax.legend(handles=[Patch(color=c, label=names[o]) for o, c in zip(OUTCOMES, COLOURS)],
                   loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7,
                   title="text: worst margin [cm]", title_fontsize=7)
     ax.set_xticks(range(len(xs)), [_label(v) for v in xs], fontsize=7,

@@ -3,7 +3,7 @@ crossed with a random sample, over one scenario.
 
 .. code-block:: yaml
 
-    scenario: paper                    # paper (config/scenario.yaml) or jump (below)
+    scenario: paper                    # paper (config/scenario.yaml), jump or path (below)
     parameters:                        # dotted names; a list = a grid axis
       world.ground_friction: [0.5, 1.0]
       world.imu_noise_model: bmi088    # a single value: fixed for every case
@@ -31,6 +31,9 @@ Parameter names (each checked before a case runs):
   jumps at 0.3 m, then both at 0.4 m);
 - ``jump.speed`` [m/s], ``jump.wheel_clearance`` [m]: the ``jump`` scenario (cruise at the
   speed, one jump of that H_pt SETTLE s after the planner's speed ramp, 3 s more);
+- the ``path`` scenario is the path follower's (config/path_follower.yaml: twice around
+  the square, a box jumped each lap; its boxes are that file's): its parameters are the
+  follower's (``pursuit.desired_speed``, ``square.side``, ``duration``, ...);
 - ``payload.mass`` [kg], ``payload.offset_x`` [m]: a payload on the torso the controller
   is not told of (from t = 0; at the torso CoM + offset_x ahead);
 - ``robot.scale``, ``robot.torso_mass``, ``robot.thigh``, ``robot.shank`` [-]: the robot
@@ -50,7 +53,7 @@ from typing import Any, Mapping
 
 import yaml
 
-SCENARIOS = ("paper", "jump")
+SCENARIOS = ("paper", "jump", "path")
 JUDGES = ("fall", "clearance", "tracking")
 #: The study's own parameters, by scenario ('' = every scenario); others are the nodes'.
 OWN_PARAMETERS = {

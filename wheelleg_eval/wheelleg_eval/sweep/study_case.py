@@ -68,12 +68,16 @@ def node_overrides(parameters: dict[str, Any]) -> dict[str, Any]:
             else value for name, value in parameters.items() if name not in OWN_PARAMETERS}
 
 
+#: The nodes whose parameters a study may set (the path follower's: the path scenario).
+STUDY_NODES = ("simulator", "planner", "controller", "scenario", "path_follower")
+
+
 def check_names(parameters: dict[str, Any]) -> None:
     """ValueError for a node parameter that no node's files have (a typo would otherwise
     change nothing)."""
     known: set[str] = set()
     groups: set[str] = set()
-    for node in ("simulator", "planner", "controller", "scenario"):
+    for node in STUDY_NODES:
         keys = read_project_params(node)
         known |= set(keys)
         groups |= {k.split(".", 1)[0] for k in keys if "." in k}
@@ -169,6 +173,34 @@ def status_and_outcome(run: Run, row: dict[str, Any], case: StudyCase) -> tuple[
     return PASS, "cleared"
 
 
+def path_figures(parameters: dict[str, Any], config: LoopConfig) -> dict[str, Any]:
+    """The path scenario (wheelleg_eval.path_run) with the case's follower parameters in
+    the loop ``config`` (the path file's boxes added): its row's status and figures.
+    FAIL: it fell, or did not reach the goal; outcome completed, touched (a box contact),
+    stopped (did not reach the goal; no fall) or fell."""
+    from wheelleg_eval.path_run import path_follower_config, path_world, run_path
+
+    with overriding(node_overrides(parameters)):
+        follower = path_follower_config()
+    result = run_path(follower, path_world(config))
+    row: dict[str, Any] = {
+        "fell": result.fell, "completed": result.completed, "end_time": result.end_time,
+        "travelled": result.travelled, "cross_track_median": result.cross_track_median,
+        "cross_track_max": result.cross_track_max, "box_touches": result.box_touches,
+        "jumps_asked": len(result.jumps),
+        "jumps_accepted": sum(": accepted" in j or " accepted (" in j for j in result.jumps)}
+    for lap in result.laps:
+        row[f"lap{lap.lap}_cross_track_median"] = lap.cross_track_median
+        row[f"lap{lap.lap}_cross_track_max"] = lap.cross_track_max
+        row[f"lap{lap.lap}_odometry_error"] = lap.odometry_error
+        row[f"lap{lap.lap}_heading_error"] = lap.heading_error
+    outcome = ("fell" if result.fell else "stopped" if not result.completed
+               else "touched" if result.box_touches else "completed")
+    row.update(status=PASS if outcome in ("completed", "touched") else FAIL,
+               outcome=outcome, sim_time=result.end_time, error="")
+    return row
+
+
 def run_study_case(case: StudyCase) -> dict[str, Any]:
     """Play and judge ``case``; its row (an exception becomes an ERROR row that says
     where it was raised)."""
@@ -178,6 +210,12 @@ def run_study_case(case: StudyCase) -> dict[str, Any]:
                            **parameters}
     try:
         check_names(parameters)
+        if case.scenario == "path":
+            with tempfile.TemporaryDirectory() as folder:
+                config = loop_config(parameters, Path(folder))
+                row.update(path_figures(parameters, config))
+            row["wall_time"] = time.perf_counter() - start
+            return row
         with tempfile.TemporaryDirectory() as folder:
             config = loop_config(parameters, Path(folder))
             events, duration = script(case.scenario, parameters, config)
