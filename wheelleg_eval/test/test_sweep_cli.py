@@ -74,3 +74,27 @@ def test_a_path_case_sets_the_followers_parameters_and_reports_its_figures():
         "FAIL", "stopped", False, False)
     assert 2.0 < row["travelled"] < 3.0 * 1.5, row  # on its way along the first side
     assert row["cross_track_max"] < 0.05 and math.isclose(row["end_time"], 2.998)
+
+
+def test_maps_of_one_and_of_several_cases_per_cell(tmp_path):
+    """An outcome map per case (the envelope's), a share map over seeds with a cell the
+    planner rejected entirely, and the distributions: drawn from synthetic rows."""
+    from wheelleg_eval.sweep.maps import write_maps
+    from wheelleg_eval.sweep.study import parse_study
+
+    def row(x, y, status, outcome, seed=0, margin=0.01):
+        return {"key": f"{x}{y}{seed}", "status": status, "outcome": outcome, "a": x, "b": y,
+                "seed": seed, "jump1_margin": margin, "jump1_clearance": 0.3 + margin,
+                "max_pitch": 0.07 + margin}
+
+    envelope = parse_study({"parameters": {"a": [1, 2], "b": [0.1, 0.2]}})
+    rows = [row(1, 0.1, "pass", "cleared"), row(2, 0.1, "FAIL", "fell"),
+            row(1, 0.2, "rejected", "rejected", margin=math.nan), row(2, 0.2, "pass", "short")]
+    assert [p.name for p in write_maps(envelope, rows, tmp_path / "one")] == [
+        "map.png", "distributions.png"]
+    seeds = parse_study({"parameters": {"a": [1, 2], "b": [0.1, 0.2], "seed": [1, 2]},
+                         "map": {"x": "a", "y": "b"}})
+    rows = [row(x, y, "rejected" if (x, y) == (2, 0.2) else "pass", "cleared", seed)
+            for x in (1, 2) for y in (0.1, 0.2) for seed in (1, 2)]
+    paths = write_maps(seeds, rows, tmp_path / "several")
+    assert all(p.stat().st_size > 1000 for p in paths) and len(paths) == 2

@@ -3,7 +3,8 @@
 - :func:`outcome_map` over two parameters. One case per cell (e.g. the jump envelope,
   speed x wheel clearance): the cell's colour is its outcome (cleared, short, rejected,
   fell, error) and its text the clearance margin [cm] of its worst jump; several cases
-  per cell (e.g. over seeds): the share that passes, coloured red to green, with k/n.
+  per cell (e.g. over seeds): the share that passes of the cases judged, coloured red to
+  green, with k/n, and how many the planner rejected (grey: all of them).
 - :func:`distributions`: histograms of the main figures over all cases (e.g. a noise-seed
   study), with the pass rate.
 """
@@ -67,10 +68,14 @@ def outcome_map(rows: list[dict[str, Any]], x: str, y: str | None, path: Path,
     fig, ax = plt.subplots(figsize=(max(5.0, 2.5 + 0.75 * len(xs)),
                                     max(3.0, 1.2 + 0.5 * len(ys))))
     for (i, j), chosen in cells.items():
-        if several:
+        if several:  # the share that passes of those judged; rejected ones apart
             passed = sum(r["status"] == "pass" for r in chosen)
-            grid[j][i] = passed / len(chosen)
-            text = f"{passed}/{len(chosen)}"
+            rejected = sum(r["status"] == "rejected" for r in chosen)
+            judged = len(chosen) - rejected
+            grid[j][i] = passed / judged if judged else math.nan
+            text = f"{passed}/{judged}" if judged else ""
+            if rejected:
+                text += f"{chr(10) if judged else ''}{rejected} R"
         else:
             row = chosen[0]
             outcome = SAME_COLOUR.get(row["outcome"], row["outcome"])
@@ -81,9 +86,10 @@ def outcome_map(rows: list[dict[str, Any]], x: str, y: str | None, path: Path,
         ax.text(i, j, text, ha="center", va="center", fontsize=7,
                 color="white" if not several and grid[j][i] >= 3 else "black")
     if several:
-        image = ax.imshow(grid, origin="lower", cmap="RdYlGn", vmin=0.0, vmax=1.0,
+        cmap = matplotlib.colormaps["RdYlGn"].with_extremes(bad=COLOURS[2])
+        image = ax.imshow(grid, origin="lower", cmap=cmap, vmin=0.0, vmax=1.0,
                           aspect="auto")
-        fig.colorbar(image, ax=ax, label="share of the cases that pass")
+        fig.colorbar(image, ax=ax, label="share that passes (R: rejected, grey: all)")
     else:
         ax.imshow(grid, origin="lower", cmap=ListedColormap(COLOURS), vmin=-0.5,
                   vmax=len(OUTCOMES) - 0.5, aspect="auto")
