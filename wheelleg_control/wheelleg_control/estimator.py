@@ -291,7 +291,12 @@ class StateEstimator:
                          for a, v, v_last in zip(self._ddq, dq, self._last_dq)]
         self._last_dq = dq
         model = self.model
-        model.update(m.q, m.dq, m.specific_force)
+        # The legs' effective gravity is -f (torso_frame_model): f less the accelerometer
+        # bias learnt in stance (natural x, z), or a bias would weigh the legs wrong and
+        # with them the wheel loads (a -0.75 m/s^2 z bias read as a -1 kg payload)
+        bx, bz = self._accel_bias_x, self._accel_bias_z
+        model.update(m.q, m.dq, np.array(
+            [force[i] - bx * tilt_x[i] - bz * tilt_z[i] for i in range(3)]))
 
         r_wheel = model.wheel_radius
         heights, vz_kin, vx_kin = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0]
