@@ -27,7 +27,7 @@ from wheelleg_eval.battery.catalogue import select
 from wheelleg_eval.battery.report import format_result, format_table, results_json
 from wheelleg_eval.battery.results import CaseResult
 from wheelleg_eval.battery.runner import run_battery
-from wheelleg_eval.engine import add_engine_arguments
+from wheelleg_eval.engine import EngineError, add_engine_arguments
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,11 +72,15 @@ def main(argv: list[str] | None = None) -> int:
                    force=True)
 
     start = time.perf_counter()
-    with bar:
-        where = args.scheduler or f"{args.jobs} local worker(s)"
-        bar.update(0, where, force=True)
-        results = run_battery(cases, jobs=args.jobs, progress=progress,
-                              scheduler=args.scheduler)
+    where = args.scheduler or f"{args.jobs} local worker(s)"
+    try:
+        with bar:
+            bar.update(0, where, force=True)
+            results = run_battery(cases, jobs=args.jobs, progress=progress,
+                                  scheduler=args.scheduler)
+    except EngineError as error:
+        print(f"robustness: {error}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - start
     print(format_table(results))
     print(f"wall time {wall:.1f} s on {where}; {sum(r.wall_time for r in results):.1f} s "

@@ -24,7 +24,7 @@ import json
 import sys
 from pathlib import Path
 
-from wheelleg_eval.engine import CaseEngine, LostCase, add_engine_arguments
+from wheelleg_eval.engine import CaseEngine, EngineError, LostCase, add_engine_arguments
 from wheelleg_eval.robot_check import describe
 from wheelleg_eval.scaled_run import RobotCase, run_robot_case
 
@@ -61,8 +61,12 @@ def main() -> int:
             s, options = parse_robot(text)
             cases.append((text, RobotCase(text, s, tuple(sorted(options.items())))))
     workers = 0 if args.scheduler is None and len(cases) == 1 else min(args.jobs, len(cases))
-    with CaseEngine(args.scheduler, workers) as engine:
-        results = engine.run(run_robot_case, cases)
+    try:
+        with CaseEngine(args.scheduler, workers) as engine:
+            results = engine.run(run_robot_case, cases)
+    except EngineError as error:
+        print(f"scaled_robots: {error}", file=sys.stderr)
+        return 2
     lost = False
     for text, _ in cases:
         print(f"--- robot {text} ---")

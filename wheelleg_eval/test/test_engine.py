@@ -16,7 +16,7 @@ from pathlib import Path
 import cloudpickle
 import pytest
 
-from wheelleg_eval.engine import RETRIES, CaseEngine, LostCase
+from wheelleg_eval.engine import RETRIES, CaseEngine, EngineError, LostCase
 from wheelleg_eval.sweep.results_table import read_table
 
 REPO = Path(__file__).resolve().parents[2]
@@ -127,3 +127,9 @@ def test_a_study_survives_a_worker_killed_under_a_case(tmp_path):
             if process.poll() is None:
                 os.killpg(process.pid, signal.SIGKILL)
             process.wait(timeout=30)
+
+
+def test_a_scheduler_that_does_not_answer_is_a_clear_error():
+    with pytest.raises(EngineError, match="cannot reach the Dask scheduler tcp://127.0.0.1:9"):
+        with CaseEngine("tcp://127.0.0.1:9", connect_timeout=1.0):
+            pass

@@ -25,6 +25,11 @@ from typing import Any, Callable, Hashable, Sequence
 RETRIES = 1
 
 
+class EngineError(RuntimeError):
+    """The engine cannot start: the scheduler does not answer, or the local cluster does
+    not come up (the message says which and why)."""
+
+
 @dataclass(frozen=True)
 class LostCase:
     """A case that gave no result: ``reason`` (its worker died RETRIES + 1 times, or the
@@ -66,11 +71,13 @@ class CaseEngine:
     ``scheduler``: "tcp://HOST:PORT" of an existing cluster; None: a local cluster of
     ``workers`` processes (0: no engine, in this process)."""
 
-    def __init__(self, scheduler: str | None = None, workers: int = 2) -> None:
+    def __init__(self, scheduler: str | None = None, workers: int = 2,
+                 connect_timeout: float = 30.0) -> None:
         if scheduler is None and workers < 0:
             raise ValueError(f"workers must be >= 0, not {workers}")
         self.scheduler = scheduler
         self.workers = workers
+        self.connect_timeout = connect_timeout  # [s wall] for the scheduler to answer
         self._client = None
         self._cluster = None
         self._previous: tuple[int, float] | None = None
@@ -97,7 +104,11 @@ class CaseEngine:
         from distributed import Client, LocalCluster
 
         if self.scheduler:
-            self._client = Client(self.scheduler, timeout=30)
+            try:
+                self._client = Client(self.scheduler, timeout=self.connect_timeout)
+            except (OSError, TimeoutError, ValueError) as error:
+                raise EngineError(f"cannot reach the Dask scheduler {self.scheduler} within "
+                                  f"{self.connect_timeout:g} s: {error}") from error
         else:
             self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1,
                                          processes=True, dashboard_address=None,

@@ -20,7 +20,7 @@ from typing import Any
 from wheelleg_common.params import overriding
 from wheelleg_common.progress import Progress
 from wheelleg_eval.battery.results import ERROR, FAIL
-from wheelleg_eval.engine import CaseEngine, LostCase, add_engine_arguments
+from wheelleg_eval.engine import CaseEngine, EngineError, LostCase, add_engine_arguments
 from wheelleg_eval.sweep.maps import write_maps
 from wheelleg_eval.sweep.results_table import read_table, write_table
 from wheelleg_eval.sweep.study import StudyCase, StudyError, load_study
@@ -129,11 +129,15 @@ def main(argv: list[str] | None = None) -> int:
         bar.update(ran, f"{failed} failed", force=True)
 
     workers = 0 if args.scheduler is None and len(todo) <= 1 else args.jobs
-    with bar:
-        if todo:
-            with CaseEngine(args.scheduler, workers) as engine:
-                bar.update(0, engine.describe(), force=True)
-                engine.run(run_study_case, [(c.key, c) for c in todo], finished)
+    try:
+        with bar:
+            if todo:
+                with CaseEngine(args.scheduler, workers) as engine:
+                    bar.update(0, engine.describe(), force=True)
+                    engine.run(run_study_case, [(c.key, c) for c in todo], finished)
+    except EngineError as error:
+        print(f"sweep: {error}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - start
     write_table(table, rows, parameters)
     print(summary(rows))
